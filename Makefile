@@ -1,0 +1,38 @@
+# dualsteer: `make run` and `make test` work on a fresh machine with Python >= 3.11 and make.
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-stamp
+
+.PHONY: install run test test-fast derive check bench clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+## run the seed's figure-eight manoeuvre (results/figure8)
+run: install
+	$(BIN)/dualsteer simulate scenarios/figure8.toml --out results/figure8
+
+## the whole test suite (what CI runs)
+test: install
+	$(BIN)/python -m pytest
+
+## tests without the slow full-tractor integration runs
+test-fast: install
+	$(BIN)/python -m pytest -m "not slow"
+
+## regenerate generated/ from derive/ after a structural change
+derive: install
+	$(BIN)/dualsteer derive
+
+## fail when generated/ is stale
+check: install
+	$(BIN)/dualsteer derive --check
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

@@ -1,0 +1,54 @@
+"""``dualsteer derive``: regenerate generated/ (progress bar and timings), or
+``--check`` that it is up to date."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from . import generate
+from .models import MODELS
+
+DEFAULT_OUT = Path(__file__).resolve().parent.parent / "generated"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--check", action="store_true",
+                        help="only check that generated/ matches derive/ (exit 1 when stale)")
+    parser.add_argument("--model", action="append", choices=sorted(MODELS),
+                        help="derive only this model (repeatable); default: all")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
+                        help="output folder (default: the package's generated/)")
+
+
+def run(args: argparse.Namespace) -> int:
+    if args.check:
+        problems = generate.stale(args.out, args.model)
+        for p in problems:
+            print(f"stale: {p}", file=sys.stderr)
+        if problems:
+            print("generated/ is stale: run `dualsteer derive`", file=sys.stderr)
+            return 1
+        print(f"generated/ is up to date ({len(args.model or MODELS)} models)")
+        return 0
+    models = args.model or list(MODELS)
+    args.out.mkdir(parents=True, exist_ok=True)
+    generate.write_registry(args.out)
+    total = time.perf_counter()
+    for model in models:
+        with tqdm(total=8, desc=model, unit="stage", file=sys.stderr, leave=False) as bar:
+            def progress(stage):
+                bar.set_postfix_str(stage)
+                bar.update(1)
+            report = generate.derive_model(model, args.out, progress)
+        print(f"{model}: {report.counts['states']} states, {report.counts['parameters']} parameters, "
+              f"{report.counts['residual_operations']} residual operations after CSE")
+        for stage, seconds in report.timings.items():
+            print(f"  {stage:28s} {seconds:7.2f} s")
+        for name, size in report.sizes.items():
+            print(f"  {name:28s} {size / 1024:7.1f} KiB")
+    print(f"derived {len(models)} model(s) into {args.out} in {time.perf_counter() - total:.1f} s")
+    return 0

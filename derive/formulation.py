@@ -1,0 +1,237 @@
+"""From an assembly to an index-1 DAE residual F(t, y, y', p, u) = 0.
+
+Kane's method is applied to the kinematic *tree* (every coordinate and speed
+independent); the loops enter as holonomic constraints g(q) = 0 with
+multipliers.  Nothing is solved symbolically: the mass matrix stays a matrix
+and the dependent coordinates and speeds stay unknowns of the DAE.
+
+State vector, in this order:
+
+=========  ==================================================  =============
+block      meaning                                             rows
+=========  ==================================================  =============
+q          independent coordinates                             kinematic ODE
+q_dep      dependent coordinates (cylinders, tie bar ...)      g(q) = 0
+u          independent speeds                                  (see below)
+u_dep      dependent speeds                                    G(q) u = 0
+a_dep      accelerations of the dependent speeds               see below
+lambda     constraint multipliers (loop-closure forces)        see below
+x          tyre, hydraulic and other states                    their ODEs
+=========  ==================================================  =============
+
+Dynamic rows: ``M(q) [u_ind'; a_dep] - f(q, u, x, p, inputs) - G^T lambda = 0``;
+acceleration rows: ``G [u_ind'; a_dep] + dG/dt u = 0``.  With q_dep, u_dep,
+a_dep and lambda algebraic, the iteration matrix is nonsingular whenever M is
+positive definite and G has full row rank: the DAE has index 1 and the
+position and velocity constraints hold to Newton tolerance at every step (no
+drift).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from . import kane
+from .assembly import Assembly
+
+
+@dataclass(frozen=True)
+class State:
+    name: str
+    block: str          # q, q_dep, u, u_dep, a_dep, lambda, x
+    unit: str
+    doc: str
+    algebraic: bool
+    scale: float        # typical magnitude (for absolute tolerances)
+
+
+@dataclass
+class DAE:
+    name: str
+    options: dict
+    states: list[State]
+    residual: list[sm.Expr]
+    row_kinds: list[str]
+    t: sm.Symbol
+    y: list[sm.Symbol]
+    yp: list[sm.Symbol]
+    p: list[sm.Symbol]
+    inputs: list[sm.Symbol]
+    outputs: dict[str, sm.Expr]
+    output_units: dict[str, str]
+    parameter_infos: list
+    input_docs: dict
+    checks: list
+    definitions: list[tuple[sm.Symbol, sm.Expr]]   # evaluated in order before everything else
+    cylinder_pins: dict
+    settle: dict
+    mass_matrix: sm.Matrix           # M(q) of the tree, plain symbols (for tests)
+    forcing: sm.Matrix               # f of the tree, plain symbols (for tests)
+    constraint_jacobian: sm.Matrix   # G = d(gdot)/du
+    constraints: list[sm.Expr]
+    speed_order: list[str]           # order of the columns of M and G
+    energy: sm.Expr
+    timings: dict = field(default_factory=dict)
+
+
+def formulate(asm: Assembly) -> DAE:
+    timings = {}
+    tic = time.perf_counter()
+    t = me.dynamicsymbols._t
+    system = asm.system
+    q_all = list(system.q)
+    u_all = list(system.u)
+    speed_of = {}
+    for joint in system.joints:
+        for qi, ui in zip(joint.coordinates, joint.speeds):
+            speed_of[qi] = ui
+    dep_q = list(asm.dependent)
+    dep_u = [speed_of[q] for q in dep_q]
+    ind_q = [q for q in q_all if q not in dep_q]
+    ind_u = [u for u in u_all if u not in dep_u]
+    if len(asm.constraints) != len(dep_q):
+        raise ValueError(f"{asm.name}: {len(asm.constraints)} loop-closure equations "
+                         f"for {len(dep_q)} dependent coordinates")
+    speed_order = ind_u + dep_u
+
+    # Names and plain symbols of the state vector.
+    acc = [me.dynamicsymbols(f"{u.name}_acc") for u in dep_u]
+    lam = [me.dynamicsymbols(f"lambda_{c.name}") for c in asm.constraints]
+    x_states = [s.state for s in asm.states]
+    y_dyn = ind_q + dep_q + ind_u + dep_u + acc + lam + x_states
+    y = [sm.Symbol(s.name, real=True) for s in y_dyn]
+    yp = [sm.Symbol(f"{s.name}__dot", real=True) for s in y_dyn]
+    plain = dict(zip(y_dyn, y))
+    plain_t = sm.Symbol("t", real=True)
+    state_rates = {s.diff(t): d for s, d in zip(x_states, yp[len(y) - len(x_states):])}
+
+    # Kane's equations of the tree.
+    kane_tic = time.perf_counter()
+    qdot_map = kane.qdot_map(list(system.kdes), q_all)
+    loads = list(system.loads) + [load for act in system.actuators for load in act.to_loads()]
+    M, f = kane.kane_tree(asm.N, system.bodies, loads, q_all, speed_order, qdot_map, plain)
+    timings["kane"] = time.perf_counter() - kane_tic
+
+    conv_tic = time.perf_counter()
+
+    def to_plain(expr):
+        """dynamicsymbols -> plain symbols, q' -> its expression in u, x' -> y'."""
+        expr = sm.sympify(expr).xreplace(state_rates).xreplace(qdot_map).xreplace(plain)
+        expr = expr.xreplace({t: plain_t})
+        left = [a for a in expr.atoms(sm.Derivative, AppliedUndef)]
+        if left:
+            raise ValueError(f"{asm.name}: unreplaced time functions {left[:4]}")
+        return expr
+
+    definitions = [(s, to_plain(e)) for s, e in asm.definitions]
+    forces = {asm.cylinders[n].force: to_plain(e)
+              for n, e in getattr(asm, "cylinder_forces", {}).items()}
+    f = f.xreplace(forces)
+
+    qs = [plain[qi] for qi in q_all]
+    us = [plain[ui] for ui in speed_order]
+    qdot = sm.Matrix([qdot_map[qi.diff(t)] for qi in q_all]).xreplace(plain)
+    g = sm.Matrix([to_plain(c.expr) for c in asm.constraints])
+    gdot = g.jacobian(qs) * qdot
+    G = gdot.jacobian(us)
+    n_ind = len(ind_u)
+    accel = sm.Matrix(yp[len(ind_q) + len(dep_q):len(ind_q) + len(dep_q) + n_ind]
+                      + [plain[a] for a in acc])
+    lam_vec = sm.Matrix([plain[lv] for lv in lam])
+    gddot = G * accel + gdot.jacobian(qs) * qdot
+    dyn = M * accel - f - (G.T * lam_vec if lam else sm.zeros(len(us), 1))
+
+    # Kinematic rows of the independent coordinates (dependent ones obey g = 0).
+    ind_rates = {q.diff(t) for q in ind_q}
+    kin_rows = []
+    qdot_plain = {qi.diff(t): ypi for qi, ypi in zip(y_dyn, yp) if qi in ind_q}
+    for kde in system.kdes:
+        rates = set(kde.atoms(sm.Derivative))
+        if rates and rates <= ind_rates:
+            kin_rows.append(kde.xreplace(qdot_plain).xreplace(plain))
+        elif rates & ind_rates:
+            raise ValueError(f"kinematic equation mixes dependent and independent rates: {kde}")
+    if len(kin_rows) != len(ind_q):
+        raise ValueError(f"{asm.name}: {len(kin_rows)} kinematic equations for {len(ind_q)} coordinates")
+
+    residual, kinds = [], []
+    for rows, kind in ((kin_rows, "kinematic"), (list(g), "position"), (list(gdot), "velocity"),
+                       (list(dyn), "dynamic"), (list(gddot), "acceleration"),
+                       ([to_plain(s.residual).xreplace(forces) for s in asm.states], "state")):
+        residual.extend(rows)
+        kinds.extend([kind] * len(rows))
+
+    # Outputs: body poses, the assembly's own, energy.
+    outputs, units = _body_outputs(asm)
+    for name, expr in asm.outputs.items():
+        outputs[name] = expr
+        units[name] = asm.output_units[name]
+    outputs["E"] = _energy(asm)
+    units["E"] = "J"
+    outputs = {k: to_plain(v).xreplace(forces) for k, v in outputs.items()}
+    timings["to_symbols"] = time.perf_counter() - conv_tic
+
+    states = []
+    extra = {s.state: (s.unit, s.doc, s.scale) for s in asm.states}
+    blocks = ([(s, "q", False) for s in ind_q] + [(s, "q_dep", True) for s in dep_q]
+              + [(s, "u", False) for s in ind_u] + [(s, "u_dep", True) for s in dep_u]
+              + [(s, "a_dep", True) for s in acc] + [(s, "lambda", True) for s in lam]
+              + [(s, "x", False) for s in x_states])
+    for s, block, alg in blocks:
+        unit, doc, scale = extra[s] if block == "x" else _mechanical_unit(s.name, block)
+        states.append(State(s.name, block, unit, doc, alg, scale))
+
+    dae = DAE(
+        name=asm.name, options=dict(asm.options), states=states, residual=residual, row_kinds=kinds,
+        t=plain_t, y=y, yp=yp, p=asm.params.symbols, inputs=list(asm.inputs.values()),
+        outputs=outputs, output_units=units, parameter_infos=asm.params.infos(),
+        input_docs=dict(asm.input_docs), checks=list(asm.checks), definitions=definitions,
+        cylinder_pins=dict(asm.cylinder_pins), settle=dict(asm.settle),
+        mass_matrix=M, forcing=f, constraint_jacobian=G, constraints=list(g),
+        speed_order=[s.name for s in speed_order], energy=outputs["E"], timings=timings)
+    timings["formulate"] = time.perf_counter() - tic
+    return dae
+
+
+def _mechanical_unit(name: str, block: str) -> tuple[str, str, float]:
+    angular = not (name.endswith("_stroke") or name.split("_")[-1] in ("x", "y", "z")
+                   or name.endswith(("_stroke_dot", "_vx", "_vy", "_vz"))
+                   or name.endswith(("_stroke_dot_acc", "_vx_acc")))
+    if block in ("q", "q_dep"):
+        return ("rad" if angular else "m", "coordinate", 1e-3)
+    if block in ("u", "u_dep"):
+        return ("rad/s" if angular else "m/s", "speed", 1e-3)
+    if block == "a_dep":
+        return ("rad/s^2" if angular else "m/s^2", "acceleration of a dependent speed", 1.0)
+    return ("N", "loop-closure force (multiplier)", 10.0)
+
+
+def _body_outputs(asm: Assembly):
+    N = asm.N
+    outputs, units = {}, {}
+    for name, body in asm.bodies.items():
+        if body.massless:
+            continue
+        r = asm.position(body.masscenter)
+        R = body.frame.dcm(N).T        # columns: body axes in world components
+        for axis, comp in zip("xyz", (N.x, N.y, N.z)):
+            outputs[f"{name}.{axis}"] = r.dot(comp)
+            units[f"{name}.{axis}"] = "m"
+        outputs[f"{name}.yaw"] = sm.atan2(R[1, 0], R[0, 0])
+        outputs[f"{name}.pitch"] = sm.asin(-R[2, 0])
+        outputs[f"{name}.roll"] = sm.atan2(R[2, 1], R[2, 2])
+        for a in ("yaw", "pitch", "roll"):
+            units[f"{name}.{a}"] = "rad"
+    return outputs, units
+
+
+def _energy(asm: Assembly) -> sm.Expr:
+    N = asm.N
+    kinetic = sum((b.rigid.kinetic_energy(N) for b in asm.bodies.values() if not b.massless), sm.S.Zero)
+    gravity = sum((b.mass * asm.gravity * asm.height(b.masscenter)
+                   for b in asm.bodies.values() if not b.massless), sm.S.Zero)
+    return kinetic + gravity + sum(asm.potential_energy, sm.S.Zero)

@@ -1,0 +1,26 @@
+"""The models that ``dualsteer derive`` generates: a name, a builder and its
+structural options.  Numbers are never structural (they are parameters); add a
+model here to generate another structure."""
+from __future__ import annotations
+
+from .toy import build_toy
+from .tractor import build_tractor
+
+MODELS = {
+    "tractor": (build_tractor, {"oscillation": False, "tyre": "pacejka87", "circuit": "simple"}),
+    "tractor_oscillation": (build_tractor, {"oscillation": True, "tyre": "pacejka87", "circuit": "simple"}),
+    "tractor_seed_tyre": (build_tractor, {"oscillation": False, "tyre": "seed", "circuit": "simple"}),
+    "toy": (build_toy, {"circuit": "simple"}),
+}
+
+# Models of one family share a parameter file layout (params/vega85.toml serves
+# every tractor model; a key used by one model of the family is allowed in all).
+FAMILIES = {"tractor": "tractor", "tractor_oscillation": "tractor", "tractor_seed_tyre": "tractor",
+            "toy": "toy"}
+
+DESCRIPTIONS = {
+    "tractor": "the seed's 17-body tractor, full Pacejka '87 tyres, simple circuit (default)",
+    "tractor_oscillation": "as tractor, with an oscillation (roll) joint at the articulation",
+    "tractor_seed_tyre": "as tractor, with the seed's tyre: Pacejka Fx and a lateral damper",
+    "toy": "one articulation, one cylinder, one valve (fast tests)",
+}

@@ -1,0 +1,165 @@
+"""Smooth (C1) building blocks for contacts, stops and valves.
+
+Events are not used anywhere (CasADi's IDAS ignores them), so every switch in the
+model is one of these functions.  The ramp is exact outside a small transition
+width ``w``: ``ramp(x, w) == 0`` for ``x <= 0`` and ``== x`` for ``x >= w``,
+cubic in between (value and slope continuous).
+
+The piecewise functions are sympy Functions of their own (``Ramp``,
+``RampSlope`` ...) rather than inline ``Piecewise`` expressions: their
+derivatives are exact (derived from the template), and the generated code calls
+one small helper per use instead of branching inline (inline branches are what
+make numba compile slowly).
+"""
+from __future__ import annotations
+
+import sympy as sm
+
+
+_X, _W = sm.symbols("x w", real=True)
+
+
+class SmoothFunction(sm.Function):
+    """A function f(x, w) given by a Piecewise template in (x, w).
+
+    Derivatives are new SmoothFunctions whose templates are the derivatives of
+    the template (made on demand, cached by name), so any order is exact.
+    """
+
+    nargs = 2
+    is_real = True
+    template: sm.Expr = sm.S.Zero
+
+    @classmethod
+    def eval(cls, x, w):
+        if x.is_number and w.is_number:
+            return cls.template.subs({_X: x, _W: w})
+        return None
+
+    def fdiff(self, argindex=1):
+        return derivative_function(type(self), argindex)(*self.args)
+
+    def as_piecewise(self):
+        x, w = self.args
+        return self.template.xreplace({_X: x, _W: w})
+
+
+_REGISTRY: dict[str, type] = {}
+
+
+def smooth_function(name: str, template: sm.Expr) -> type:
+    if name not in _REGISTRY:
+        _REGISTRY[name] = type(name, (SmoothFunction,), {"template": template})
+    return _REGISTRY[name]
+
+
+def derivative_function(cls: type, argindex: int):
+    """The SmoothFunction that is d cls / d (x or w); a zero function if it vanishes."""
+    var = (_X, _W)[argindex - 1]
+    name = f"{cls.__name__}_d{'xw'[argindex - 1]}"
+    if name not in _REGISTRY:
+        d = sm.piecewise_fold(sm.diff(cls.template, var))
+        d = sm.Piecewise(*[(sm.factor(e), c) for e, c in d.args]) if isinstance(d, sm.Piecewise) else d
+        smooth_function(name, d)
+    return _REGISTRY[name]
+
+
+def registered_functions() -> dict[str, type]:
+    return dict(_REGISTRY)
+
+
+Ramp = smooth_function("Ramp", sm.Piecewise(
+    (0, _X <= 0), (_X**2 * (2 * _W - _X) / _W**2, _X < _W), (_X, True)))
+RampIntegral = smooth_function("RampIntegral", sm.Piecewise(
+    (0, _X <= 0), (2 * _X**3 / (3 * _W) - _X**4 / (4 * _W**2), _X < _W),
+    (_X**2 / 2 - _W**2 / 12, True)))
+RampSlope = derivative_function(Ramp, 1)
+
+
+class Step(sm.Function):
+    """1 for x > 0, else 0 (derivative of FloorMax); its own derivative is 0."""
+
+    nargs = 1
+    is_real = True
+
+    @classmethod
+    def eval(cls, x):
+        if x.is_number:
+            return sm.S.One if x > 0 else sm.S.Zero
+        return None
+
+    def fdiff(self, argindex=1):
+        return sm.S.Zero
+
+
+class FloorMax(sm.Function):
+    """max(x, lo): keeps a denominator away from zero without a branch."""
+
+    nargs = 2
+    is_real = True
+
+    @classmethod
+    def eval(cls, x, lo):
+        if x.is_number and lo.is_number:
+            return sm.Max(x, lo)
+        return None
+
+    def fdiff(self, argindex=1):
+        x, lo = self.args
+        return Step(x - lo) if argindex == 1 else Step(lo - x)
+
+
+def expand_smooth(expr):
+    """Replace the smooth functions by Piecewise / Max expressions (for tests)."""
+    reps = {}
+    for call in expr.atoms(SmoothFunction):
+        reps[call] = call.as_piecewise()
+    for call in expr.atoms(Step):
+        reps[call] = sm.Piecewise((1, call.args[0] > 0), (0, True))
+    for call in expr.atoms(FloorMax):
+        reps[call] = sm.Max(*call.args)
+    return expr.xreplace(reps) if reps else expr
+
+
+def ramp(x, w):
+    return Ramp(x, w)
+
+
+def ramp_slope(x, w):
+    return RampSlope(x, w)
+
+
+def ramp_integral(x, w):
+    return RampIntegral(x, w)
+
+
+def unilateral(penetration, penetration_rate, stiffness, damping, width, force_width):
+    """Force of a unilateral spring-damper contact, never negative (never a pull).
+
+    Spring ``k * ramp(pen)``; damping ``c * pen_rate`` faded in over the first
+    ``width`` of penetration; the sum passed through ``ramp`` again so that a
+    separating contact cannot pull.
+    """
+    raw = (stiffness * ramp(penetration, width)
+           + damping * penetration_rate * ramp_slope(penetration, width))
+    return ramp(raw, force_width)
+
+
+def unilateral_energy(penetration, stiffness, width):
+    """Potential energy stored in the spring part of :func:`unilateral`."""
+    return stiffness * ramp_integral(penetration, width)
+
+
+def smooth_abs(x, eps):
+    """sqrt(x^2 + eps^2): |x| rounded off below eps."""
+    return sm.sqrt(x**2 + eps**2)
+
+
+def smooth_sign(x, eps):
+    """x / sqrt(x^2 + eps^2): sign(x) rounded off below eps."""
+    return x / sm.sqrt(x**2 + eps**2)
+
+
+def saturated_opening(s, w):
+    """Valve opening 0..1 for a signal s: 0 for s <= 0, ~s in (w, 1), 1 beyond 1."""
+    return ramp(s, w) - ramp(s - 1, w)

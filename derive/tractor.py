@@ -1,0 +1,147 @@
+"""The dual-steering articulated tractor of the seed (BCS/Ferrari Vega 85).
+
+Seventeen bodies: front frame V1 (free in space), rear frame V2 on the central
+articulation at C, steering hubs VAL/VAR on vertical kingpins of V1, four
+wheels, barrel and rod of the four cylinders (P1/P2 central, P3/P4 front) and
+the tie bar BD.  Closed loops (four cylinders, the tie-bar four-bar) are cut at
+one pin each and closed by holonomic constraints.
+
+Structural options (need regeneration): ``oscillation`` adds a roll joint at
+the articulation (the central cylinder loops become spatial), ``tyre`` selects
+the tyre model, ``circuit`` the hydraulic circuit.
+"""
+from __future__ import annotations
+
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from . import loops, smooth, tyres
+from .assembly import Assembly
+from .bodies import massless_link, rigid_body
+from .cylinders import hydraulic_cylinder
+from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .joints import free_joint, pin
+
+# key, letter in the seed's drawings / Table 2, description
+POINTS = (
+    ("articulation", "C (P12)", "central articulation between V1 and V2"),
+    ("kingpin_FL", "D (P1AL)", "left kingpin (hub VAL on V1)"),
+    ("kingpin_FR", "E (P1AR)", "right kingpin (hub VAR on V1)"),
+    ("tiebar_FL", "N (BD1)", "tie bar on the left hub"),
+    ("tiebar_FR", "M (BD3)", "tie bar on the right hub"),
+    ("P1_barrel", "Q", "right central cylinder P1, barrel on V1"),
+    ("P1_rod", "P", "right central cylinder P1, rod on V2"),
+    ("P2_barrel", "R", "left central cylinder P2, barrel on V1"),
+    ("P2_rod", "S", "left central cylinder P2, rod on V2"),
+    ("P3_barrel", "K", "right front cylinder P3, barrel on V1"),
+    ("P3_rod", "L", "right front cylinder P3, rod on hub VAR"),
+    ("P4_barrel", "J", "left front cylinder P4, barrel on V1"),
+    ("P4_rod", "I", "left front cylinder P4, rod on hub VAL"),
+)
+
+DEFAULT_OPTIONS = {"oscillation": False, "tyre": "pacejka87", "circuit": "simple"}
+
+# Positive valve signals turn the tractor left (gamma > 0, delta > 0): extending
+# P1 (right) yaws V1 left relative to V2, extending P4 (left) steers the hubs left.
+STEERING_SYSTEMS = (
+    SteeringSystem("central", (Port("P1", "cap"), Port("P2", "rod")),
+                   (Port("P1", "rod"), Port("P2", "cap")), "central (articulation) steering"),
+    SteeringSystem("front", (Port("P4", "cap"), Port("P3", "rod")),
+                   (Port("P4", "rod"), Port("P3", "cap")), "front-wheel steering"),
+)
+
+
+def build_tractor(options: dict | None = None) -> Assembly:
+    opts = {**DEFAULT_OPTIONS, **(options or {})}
+    if opts["tyre"] not in tyres.TYRE_MODELS:
+        raise ValueError(f"tyre model {opts['tyre']!r}: allowed {tyres.TYRE_MODELS}")
+    if opts["circuit"] != "simple":
+        raise ValueError(f"circuit {opts['circuit']!r}: allowed ('simple',)")
+    asm = Assembly("tractor")
+    asm.options = opts
+    P = asm.params
+    N = asm.N
+    g = P.scalar("gravity", "m/s^2", "gravitational acceleration")
+    pts = {key: P.point(key, f"{doc}, {letter}") for key, letter, doc in POINTS}
+
+    V1 = asm.add_body(rigid_body(P, "V1", "the front frame"))
+    fj = free_joint(asm.ground, V1)
+    asm.system.add_coordinates(*fj.coordinates)
+    asm.system.add_speeds(*fj.speeds)
+    asm.system.add_kdes(*fj.kdes)
+    V2 = asm.add_body(rigid_body(P, "V2", "the rear frame"))
+    C = pts["articulation"]
+    # gamma is the yaw of V1 relative to V2: V2 turns about -z of V1.
+    if opts["oscillation"]:
+        yoke = asm.add_body(massless_link("articulation_yoke", C))
+        asm.add_joint(pin("gamma", V1, yoke, C, "-z"))
+        asm.add_joint(pin("oscillation", yoke, V2, C, "x"))
+        _oscillation_stops(asm, yoke, V2)
+    else:
+        asm.add_joint(pin("gamma", V1, V2, C, "-z"))
+
+    VAL = asm.add_body(rigid_body(P, "VAL", "the left steering hub"))
+    VAR = asm.add_body(rigid_body(P, "VAR", "the right steering hub"))
+    asm.add_joint(pin("delta_FL", V1, VAL, pts["kingpin_FL"], "z"))
+    asm.add_joint(pin("delta_FR", V1, VAR, pts["kingpin_FR"], "z"), dependent=True)
+
+    tyre = tyres.tyre_parameters(asm)
+    pac = {k: tyres.pacejka_parameters(asm, k) for k in ("Fx", "Fy", "Mz")} \
+        if opts["tyre"] == "pacejka87" else {"Fx": tyres.pacejka_parameters(asm, "Fx")}
+    tyres.wheel(asm, "FL", "VFL", VAL, "the front left wheel", tyre, pac)
+    tyres.wheel(asm, "FR", "VFR", VAR, "the front right wheel", tyre, pac)
+    tyres.wheel(asm, "BL", "VBL", V2, "the rear left wheel", tyre, pac)
+    tyres.wheel(asm, "BR", "VBR", V2, "the rear right wheel", tyre, pac)
+
+    BD = asm.add_body(rigid_body(P, "BD", "the tie bar"))
+    asm.add_joint(pin("tiebar", VAL, BD, pts["tiebar_FL"], "z"), dependent=True)
+    loops.close_loop(asm, "tiebar", BD.point("right_end", pts["tiebar_FR"], N),
+                     VAR.point("tiebar_pin", pts["tiebar_FR"], N), loops.planar(V1.frame))
+    asm.add_check("distinct", ("points.tiebar_FL", "points.tiebar_FR"), "the tie bar ends", "xy")
+    for side in ("FL", "FR"):
+        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.tiebar_{side}"),
+                      f"kingpin and tie-bar pin of hub {side} (steering arm)", "xy")
+        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.P{4 if side == 'FL' else 3}_rod"),
+                      f"kingpin and cylinder pin of hub {side} (cylinder lever)", "xy")
+
+    spatial = opts["oscillation"]
+    hydraulic_cylinder(asm, "P1", V1, pts["P1_barrel"], V2, pts["P1_rod"],
+                       "the right central cylinder P1", spatial=spatial)
+    hydraulic_cylinder(asm, "P2", V1, pts["P2_barrel"], V2, pts["P2_rod"],
+                       "the left central cylinder P2", spatial=spatial)
+    hydraulic_cylinder(asm, "P3", V1, pts["P3_barrel"], VAR, pts["P3_rod"],
+                       "the right front cylinder P3")
+    hydraulic_cylinder(asm, "P4", V1, pts["P4_barrel"], VAL, pts["P4_rod"],
+                       "the left front cylinder P4")
+    asm.cylinder_forces = SimpleCircuit(STEERING_SYSTEMS).connect(asm, asm.cylinders)
+
+    asm.gravity = g
+    asm.system.apply_uniform_gravity(-g * N.z)
+    asm.settle = {"unknowns": ["V1_z", "V1_pitch", "V1_roll"], "speeds": ["V1_vz", "V1_wx", "V1_wy"]}
+    if opts["oscillation"]:
+        asm.settle["unknowns"].append("oscillation")
+        asm.settle["speeds"].append("oscillation_dot")
+    q = {s.name: s for s in asm.system.q}
+    asm.add_output("gamma", q["gamma"], "rad")
+    asm.add_output("delta_FL", q["delta_FL"], "rad")
+    asm.add_output("delta_FR", q["delta_FR"], "rad")
+    if opts["oscillation"]:
+        asm.add_output("oscillation", q["oscillation"], "rad")
+    asm.add_output("speed", V1.masscenter.vel(N).dot(V1.frame.x), "m/s")
+    return asm
+
+
+def _oscillation_stops(asm: Assembly, yoke, V2) -> None:
+    P = asm.params
+    limit = P.scalar("articulation.oscillation_limit", "rad", "travel of the oscillation joint each way")
+    k = P.scalar("articulation.oscillation_stop_stiffness", "N m/rad", "stiffness of the oscillation stops")
+    c = P.scalar("articulation.oscillation_stop_damping", "N m s/rad", "damping of the oscillation stops")
+    w = P.scalar("articulation.oscillation_stop_width", "rad", "smoothing width of the oscillation stops")
+    theta = me.dynamicsymbols("oscillation")
+    rate = me.dynamicsymbols("oscillation_dot")
+    torque = (smooth.unilateral(-theta - limit, -rate, k, c, w, 1.0)
+              - smooth.unilateral(theta - limit, rate, k, c, w, 1.0))
+    axis = yoke.frame.x
+    asm.add_load((V2.frame, torque * axis), (yoke.frame, -torque * axis))
+    asm.potential_energy.append(smooth.unilateral_energy(-theta - limit, k, w)
+                                + smooth.unilateral_energy(theta - limit, k, w))

@@ -1,0 +1,1 @@
+"""dualsteer runtime: load a generated model, simulate, write results.  Never imports SymPy."""

@@ -1,0 +1,152 @@
+"""Consistent initial conditions, computed here rather than by IDA's own
+initial-condition search (which can fail on this kind of DAE).
+
+1. Independent states from the scenario (pose, speed, articulation and steer
+   angles, pressures); wheels rolling at the given speed.
+2. Static settling (``settle = true``): with everything at rest, Newton on the
+   model's settle unknowns (the tractor's height, pitch and roll on its tyres),
+   the dependent coordinates and the loop forces, so that the dynamic equations
+   of the settle speeds and of the dependent speeds and the loop closures hold.
+3. Consistency: Newton on all algebraic states and the derivatives of the
+   differential states so that F(t0, y, y') = 0 to round-off (loop closures to
+   better than 1e-10 m).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import Model
+
+
+class InitialConditionError(RuntimeError):
+    pass
+
+
+@dataclass
+class InitialState:
+    y: np.ndarray
+    yp: np.ndarray
+    settle_iterations: int
+    consistency_iterations: int
+    max_residual: dict
+
+
+def _newton(fun, jac, z0, tol=1e-13, max_iter=60, what="system"):
+    """Newton with a simple backtracking on the residual norm."""
+    z = z0.copy()
+    r = fun(z)
+    for it in range(1, max_iter + 1):
+        J = jac(z)
+        try:
+            dz = np.linalg.lstsq(J, -r, rcond=None)[0] if J.shape[0] != J.shape[1] \
+                else np.linalg.solve(J, -r)
+        except np.linalg.LinAlgError as exc:
+            raise InitialConditionError(f"{what}: singular Jacobian ({exc})") from None
+        step = 1.0
+        norm0 = np.linalg.norm(r)
+        for _ in range(30):
+            z_new = z + step * dz
+            r_new = fun(z_new)
+            if np.all(np.isfinite(r_new)) and np.linalg.norm(r_new) <= max(norm0, 1e-300) * (1 - 1e-4 * step) \
+                    or np.linalg.norm(r_new) < 1e-14:
+                break
+            step *= 0.5
+        z, r = z_new, r_new
+        if np.all(np.abs(step * dz) <= tol * (1.0 + np.abs(z))):
+            return z, it
+    raise InitialConditionError(f"{what}: Newton did not converge in {max_iter} iterations "
+                                f"(residual {np.linalg.norm(r):.3e})")
+
+
+def initial_guess(model: Model, params, initial) -> np.ndarray:
+    """State vector from the scenario's initial block (before settling)."""
+    idx = model.state_index
+    y = np.zeros(model.n)
+    if "V1_x" in idx:
+        y[idx["V1_x"]], y[idx["V1_y"]] = initial.position
+        y[idx["V1_yaw"]] = initial.heading
+        y[idx["V1_vx"]] = initial.speed
+        radius = params.get("tyre.radius")
+        for w in ("FL", "FR", "BL", "BR"):
+            if f"spin_{w}_dot" in idx:
+                y[idx[f"spin_{w}_dot"]] = initial.speed / radius
+        # start slightly pressed into the ground so that every tyre carries load
+        k = params.get("tyre.vertical_stiffness")
+        weight = sum(params.values[n] for n in model.parameter_names if n.endswith(".mass")) * \
+            params.get("gravity")
+        y[idx["V1_z"]] = -weight / (4 * k) - params.get("tyre.contact_width")
+    tank = params.get("circuit.tank_pressure") if "circuit.tank_pressure" in model.parameter_keys else 0.0
+    pressure = tank if initial.pressure is None else initial.pressure
+    for i in model.states_in("x"):
+        if model.manifest["states"][i]["unit"] == "Pa":
+            y[i] = pressure
+    for name, value in initial.states.items():
+        y[idx[name]] = value
+    return y
+
+
+def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
+    n = model.n
+    idx = model.state_index
+    alg = np.flatnonzero(model.algebraic)
+    diff = np.flatnonzero(~model.algebraic)
+    speeds = model.manifest["speed_order"]
+    dyn_rows = model.rows("dynamic")
+    pos_rows = model.rows("position")
+    y = y.copy()
+    settle_it = 0
+
+    if settle and model.manifest["settle"]["unknowns"]:
+        unknowns = [idx[s] for s in model.manifest["settle"]["unknowns"]]
+        rows = [dyn_rows[speeds.index(s)] for s in model.manifest["settle"]["speeds"]]
+        q_dep = list(model.states_in("q_dep"))
+        lam = list(model.states_in("lambda"))
+        u_dep_rows = [dyn_rows[speeds.index(model.state_names[i])] for i in model.states_in("u_dep")]
+        cols = np.array(unknowns + q_dep + lam, dtype=int)
+        eq = np.array(rows + list(pos_rows) + u_dep_rows, dtype=int)
+        y_rest = y.copy()
+        y_rest[model.states_in("u", "u_dep", "a_dep")] = 0.0
+        zeros = np.zeros(n)
+
+        def fun(z):
+            yy = y_rest.copy()
+            yy[cols] = z
+            return backend.residual(t0, yy, zeros, p, u)[eq]
+
+        def jac(z):
+            yy = y_rest.copy()
+            yy[cols] = z
+            return backend.iteration_matrix(t0, yy, zeros, p, u, 0.0)[np.ix_(eq, cols)]
+
+        z, settle_it = _newton(fun, jac, y_rest[cols], what="static settling")
+        y[cols] = z
+
+    # consistency: algebraic states and derivatives of the differential states
+    yp = np.zeros(n)
+
+    def split(z):
+        yy, yyp = y.copy(), yp.copy()
+        yy[alg] = z[:len(alg)]
+        yyp[diff] = z[len(alg):]
+        return yy, yyp
+
+    def fun(z):
+        yy, yyp = split(z)
+        return backend.residual(t0, yy, yyp, p, u)
+
+    def jac(z):
+        yy, yyp = split(z)
+        J0 = backend.iteration_matrix(t0, yy, yyp, p, u, 0.0)
+        J1 = backend.iteration_matrix(t0, yy, yyp, p, u, 1.0)
+        return np.hstack([J0[:, alg], (J1 - J0)[:, diff]])
+
+    z, cons_it = _newton(fun, jac, np.concatenate([y[alg], yp[diff]]), what="consistent initial conditions")
+    y, yp = split(z)
+    res = backend.residual(t0, y, yp, p, u)
+    kinds = model.row_kinds
+    worst = {k: float(np.max(np.abs(res[kinds == k]))) for k in np.unique(kinds)}
+    if worst.get("position", 0.0) > 1e-10:
+        raise InitialConditionError(f"loop closure residual {worst['position']:.2e} m after Newton")
+    return InitialState(y, yp, settle_it, cons_it, worst)

@@ -1,0 +1,120 @@
+"""A generated model as the runtime sees it: its manifest (names, units, state
+blocks, parameters, inputs, outputs) and its two backends."""
+from __future__ import annotations
+
+import importlib
+import json
+from dataclasses import dataclass
+from functools import cached_property
+from importlib import resources
+
+import numpy as np
+
+import generated
+
+
+class ModelError(ValueError):
+    """Unknown model or unusable generated files (one line)."""
+
+
+@dataclass(frozen=True)
+class Model:
+    name: str
+    manifest: dict
+
+    @staticmethod
+    def available() -> tuple[str, ...]:
+        return tuple(generated.MODELS)
+
+    @classmethod
+    def load(cls, name: str) -> "Model":
+        if name not in generated.MODELS:
+            raise ModelError(f"unknown model {name!r}: allowed {', '.join(generated.MODELS)}")
+        try:
+            text = resources.files(f"generated.{name}").joinpath("manifest.json").read_text()
+        except (FileNotFoundError, ModuleNotFoundError) as exc:
+            raise ModelError(f"model {name!r} is not generated ({exc}); run `dualsteer derive`") from exc
+        return cls(name, json.loads(text))
+
+    @property
+    def family(self) -> str:
+        return self.manifest["family"]
+
+    @cached_property
+    def state_names(self) -> list[str]:
+        return [s["name"] for s in self.manifest["states"]]
+
+    @cached_property
+    def state_index(self) -> dict[str, int]:
+        return {n: i for i, n in enumerate(self.state_names)}
+
+    @cached_property
+    def blocks(self) -> np.ndarray:
+        return np.array([s["block"] for s in self.manifest["states"]])
+
+    @cached_property
+    def algebraic(self) -> np.ndarray:
+        return np.array([s["algebraic"] for s in self.manifest["states"]], dtype=bool)
+
+    @cached_property
+    def scales(self) -> np.ndarray:
+        return np.array([s["scale"] for s in self.manifest["states"]], dtype=float)
+
+    @cached_property
+    def row_kinds(self) -> np.ndarray:
+        return np.array(self.manifest["rows"])
+
+    @cached_property
+    def parameter_names(self) -> list[str]:
+        return [p["name"] for p in self.manifest["parameters"]]
+
+    @cached_property
+    def parameter_keys(self) -> dict[str, list[dict]]:
+        """Parameter-file key -> its entries (one for a scalar, several for an array)."""
+        keys: dict[str, list[dict]] = {}
+        for p in self.manifest["parameters"]:
+            keys.setdefault(p["key"], []).append(p)
+        return keys
+
+    @cached_property
+    def input_names(self) -> list[str]:
+        return [i["name"] for i in self.manifest["inputs"]]
+
+    @cached_property
+    def output_names(self) -> list[str]:
+        return [o["name"] for o in self.manifest["outputs"]]
+
+    @cached_property
+    def output_units(self) -> dict[str, str]:
+        return {o["name"]: o["unit"] for o in self.manifest["outputs"]}
+
+    @cached_property
+    def state_units(self) -> dict[str, str]:
+        return {s["name"]: s["unit"] for s in self.manifest["states"]}
+
+    @property
+    def n(self) -> int:
+        return len(self.state_names)
+
+    def rows(self, kind: str) -> np.ndarray:
+        return np.flatnonzero(self.row_kinds == kind)
+
+    def states_in(self, *blocks: str) -> np.ndarray:
+        return np.flatnonzero(np.isin(self.blocks, blocks))
+
+    def numba(self):
+        """The generated numba module (compiled on first import, then cached)."""
+        return importlib.import_module(f"generated.{self.name}.numba_model")
+
+    def casadi(self):
+        return importlib.import_module(f"generated.{self.name}.casadi_model")
+
+
+def family_keys(family: str) -> dict[str, list[dict]]:
+    """All parameter-file keys used by the models of a family."""
+    keys: dict[str, list[dict]] = {}
+    for name in generated.MODELS:
+        if generated.FAMILIES[name] == family:
+            for key, entries in Model.load(name).parameter_keys.items():
+                keys.setdefault(key, entries)
+    return keys

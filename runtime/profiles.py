@@ -1,0 +1,234 @@
+"""Typed input profiles (never Python from a file): constant, step, ramp, sine,
+piecewise-linear table, CSV file.
+
+Each profile is evaluated three ways with the same arithmetic: ``value(t)`` in
+numpy, packed into arrays for the numba evaluator :func:`eval_inputs` (used
+inside the IDA residual), and as a CasADi expression of t (:meth:`casadi`).
+"""
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+
+KINDS = {"constant": 0, "step": 1, "ramp": 2, "sine": 3, "table": 4, "csv": 4}
+FIELDS = {
+    "constant": {"value"},
+    "step": {"time", "before", "after"},
+    "ramp": {"start", "end", "from", "to"},
+    "sine": {"amplitude", "omega", "frequency", "phase", "offset", "start"},
+    "table": {"time", "value"},
+    "csv": {"file", "column", "time_column"},
+}
+REQUIRED = {
+    "constant": {"value"},
+    "step": {"time", "before", "after"},
+    "ramp": {"start", "end", "from", "to"},
+    "sine": {"amplitude"},
+    "table": {"time", "value"},
+    "csv": {"file", "column"},
+}
+
+
+class ProfileError(ValueError):
+    pass
+
+
+@dataclass(frozen=True)
+class Profile:
+    kind: str
+    coef: tuple[float, ...]          # kind-specific coefficients (6)
+    times: tuple[float, ...] = ()    # table abscissae
+    values: tuple[float, ...] = ()   # table ordinates
+
+    def value(self, t: float) -> float:
+        c = self.coef
+        if self.kind == "constant":
+            return c[0]
+        if self.kind == "step":
+            return c[1] if t < c[0] else c[2]
+        if self.kind == "ramp":
+            if t <= c[0]:
+                return c[2]
+            if t >= c[1]:
+                return c[3]
+            return c[2] + (c[3] - c[2]) * (t - c[0]) / (c[1] - c[0])
+        if self.kind == "sine":
+            return c[3] + (c[0] * math.sin(c[1] * (t - c[4]) + c[2]) if t >= c[4] else 0.0)
+        return float(np.interp(t, self.times, self.values))
+
+    def breakpoints(self) -> list[float]:
+        """Times where the profile or its slope jumps (the solver stops there)."""
+        c = self.coef
+        if self.kind == "step":
+            return [c[0]]
+        if self.kind == "ramp":
+            return [c[0], c[1]]
+        if self.kind == "sine":
+            return [c[4]] if c[4] > 0 else []
+        if self.kind in ("table", "csv"):
+            return list(self.times)
+        return []
+
+    def casadi(self, t):
+        import casadi as ca
+        c = self.coef
+        if self.kind == "constant":
+            return ca.SX(c[0])
+        if self.kind == "step":
+            return ca.if_else(t < c[0], c[1], c[2])
+        if self.kind == "ramp":
+            inner = c[2] + (c[3] - c[2]) * (t - c[0]) / (c[1] - c[0])
+            return ca.if_else(t <= c[0], c[2], ca.if_else(t >= c[1], c[3], inner))
+        if self.kind == "sine":
+            return c[3] + ca.if_else(t >= c[4], c[0] * ca.sin(c[1] * (t - c[4]) + c[2]), 0.0)
+        ts, vs = self.times, self.values
+        out = ca.SX(vs[0])
+        for k in range(len(ts) - 1):
+            seg = vs[k] + (vs[k + 1] - vs[k]) * (t - ts[k]) / (ts[k + 1] - ts[k])
+            out = ca.if_else(t >= ts[k], seg, out)
+        return ca.if_else(t >= ts[-1], vs[-1], out)
+
+
+def _finite(where, key, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ProfileError(f"{where}: key {key!r}: must be a finite number, got {value!r}")
+    return float(value)
+
+
+def parse_profile(spec, where: str, base_dir: Path) -> Profile:
+    """A profile from a scenario table like ``{kind = "sine", amplitude = 1, omega = 0.5}``;
+    a bare number is a constant.  ``where`` names file and key for errors."""
+    if isinstance(spec, (int, float)) and not isinstance(spec, bool):
+        return Profile("constant", (_finite(where, "value", spec), 0, 0, 0, 0, 0))
+    if not isinstance(spec, dict):
+        raise ProfileError(f"{where}: must be a number or a table with 'kind' "
+                           f"({', '.join(KINDS)}), got {spec!r}")
+    kind = spec.get("kind")
+    if kind not in KINDS:
+        raise ProfileError(f"{where}: key 'kind': allowed {', '.join(KINDS)}, got {kind!r}")
+    extra = set(spec) - FIELDS[kind] - {"kind"}
+    if extra:
+        raise ProfileError(f"{where}: key {sorted(extra)[0]!r}: not a field of a {kind} profile "
+                           f"(allowed: {', '.join(sorted(FIELDS[kind]))})")
+    missing = REQUIRED[kind] - set(spec)
+    if missing:
+        raise ProfileError(f"{where}: key {sorted(missing)[0]!r}: required for a {kind} profile")
+    num = lambda k, default=None: _finite(where, k, spec[k]) if k in spec else default
+    if kind == "constant":
+        return Profile(kind, (num("value"), 0, 0, 0, 0, 0))
+    if kind == "step":
+        return Profile(kind, (num("time"), num("before"), num("after"), 0, 0, 0))
+    if kind == "ramp":
+        if num("end") <= num("start"):
+            raise ProfileError(f"{where}: key 'end': must be after 'start'")
+        return Profile(kind, (num("start"), num("end"), num("from"), num("to"), 0, 0))
+    if kind == "sine":
+        if "omega" in spec and "frequency" in spec:
+            raise ProfileError(f"{where}: key 'frequency': give either omega [rad/s] or frequency [Hz]")
+        omega = num("omega") if "omega" in spec else 2 * math.pi * num("frequency", 0.0)
+        return Profile(kind, (num("amplitude"), omega, num("phase", 0.0), num("offset", 0.0),
+                              num("start", 0.0), 0))
+    if kind == "table":
+        ts, vs = spec["time"], spec["value"]
+        if not isinstance(ts, list) or not isinstance(vs, list) or len(ts) != len(vs) or len(ts) < 2:
+            raise ProfileError(f"{where}: keys 'time', 'value': two lists of equal length >= 2")
+        ts = [_finite(where, "time", v) for v in ts]
+        vs = [_finite(where, "value", v) for v in vs]
+    else:
+        ts, vs = _read_csv(spec, where, base_dir)
+    if any(b <= a for a, b in zip(ts, ts[1:])):
+        raise ProfileError(f"{where}: key 'time': must be strictly increasing")
+    return Profile("table", (0, 0, 0, 0, 0, 0), tuple(ts), tuple(vs))
+
+
+def _read_csv(spec, where, base_dir: Path):
+    path = base_dir / str(spec["file"])
+    time_col = spec.get("time_column", "t")
+    col = spec["column"]
+    try:
+        with path.open(newline="") as fh:
+            rows = list(csv.DictReader(fh))
+    except OSError as exc:
+        raise ProfileError(f"{where}: key 'file': cannot read {path} ({exc.strerror})") from None
+    if not rows or time_col not in rows[0] or col not in rows[0]:
+        have = ", ".join(rows[0]) if rows else "no rows"
+        raise ProfileError(f"{path}: columns {time_col!r} and {col!r} needed (have: {have})")
+    ts, vs = [], []
+    for k, row in enumerate(rows, start=2):
+        try:
+            ts.append(float(row[time_col]))
+            vs.append(float(row[col]))
+        except ValueError:
+            raise ProfileError(f"{path}: line {k}: not a number in {time_col!r} or {col!r}") from None
+        if not (math.isfinite(ts[-1]) and math.isfinite(vs[-1])):
+            raise ProfileError(f"{path}: line {k}: non-finite value")
+    if len(ts) < 2:
+        raise ProfileError(f"{path}: at least two rows needed")
+    return ts, vs
+
+
+@dataclass(frozen=True)
+class PackedInputs:
+    """All input profiles of a run as arrays for :func:`eval_inputs`."""
+
+    kinds: np.ndarray     # int64 (n,)
+    coef: np.ndarray      # float64 (n, 6)
+    start: np.ndarray     # int64 (n,) offset into tab_t / tab_v
+    length: np.ndarray    # int64 (n,)
+    tab_t: np.ndarray
+    tab_v: np.ndarray
+
+    @classmethod
+    def pack(cls, profiles: list[Profile]) -> "PackedInputs":
+        n = len(profiles)
+        kinds = np.array([KINDS[p.kind] for p in profiles], dtype=np.int64)
+        coef = np.array([p.coef for p in profiles], dtype=float).reshape(n, 6)
+        start, length, ts, vs = [], [], [], []
+        for p in profiles:
+            start.append(len(ts))
+            length.append(len(p.times))
+            ts.extend(p.times)
+            vs.extend(p.values)
+        return cls(kinds, coef, np.array(start, dtype=np.int64), np.array(length, dtype=np.int64),
+                   np.array(ts + [0.0]), np.array(vs + [0.0]))
+
+    def evaluate(self, t: float, out: np.ndarray) -> np.ndarray:
+        eval_inputs(t, self.kinds, self.coef, self.start, self.length, self.tab_t, self.tab_v, out)
+        return out
+
+
+@nb.njit(cache=True)
+def eval_inputs(t, kinds, coef, start, length, tab_t, tab_v, out):
+    for i in range(kinds.shape[0]):
+        k = kinds[i]
+        c = coef[i]
+        if k == 0:
+            out[i] = c[0]
+        elif k == 1:
+            out[i] = c[1] if t < c[0] else c[2]
+        elif k == 2:
+            if t <= c[0]:
+                out[i] = c[2]
+            elif t >= c[1]:
+                out[i] = c[3]
+            else:
+                out[i] = c[2] + (c[3] - c[2]) * (t - c[0]) / (c[1] - c[0])
+        elif k == 3:
+            out[i] = c[3] + (c[0] * math.sin(c[1] * (t - c[4]) + c[2]) if t >= c[4] else 0.0)
+        else:
+            s = start[i]
+            m = length[i]
+            if t <= tab_t[s]:
+                out[i] = tab_v[s]
+            elif t >= tab_t[s + m - 1]:
+                out[i] = tab_v[s + m - 1]
+            else:
+                j = s
+                while tab_t[j + 1] < t:
+                    j += 1
+                out[i] = tab_v[j] + (tab_v[j + 1] - tab_v[j]) * (t - tab_t[j]) / (tab_t[j + 1] - tab_t[j])

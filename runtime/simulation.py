@@ -1,0 +1,170 @@
+"""One run: parameter set + scenario + backend -> a :class:`Result` with the
+trajectory, the named output channels and solver statistics."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import initial as ic
+from .backends import backend as make_backend
+from .model import Model
+from .params import ParameterSet, load_parameters
+from .profiles import PackedInputs
+from .scenario import Scenario, load_scenario
+from .solver import integrate_ida, integrate_idas
+
+DEFAULT_PARAMS = {"tractor": "vega85.toml", "toy": "toy.toml"}
+PARAMS_DIR = Path(__file__).resolve().parent.parent / "params"
+
+
+def default_parameters(model: Model) -> Path:
+    return PARAMS_DIR / DEFAULT_PARAMS[model.family]
+
+
+@dataclass
+class Result:
+    model: Model
+    scenario: Scenario
+    params: ParameterSet
+    backend: str
+    t: np.ndarray
+    y: np.ndarray
+    yp: np.ndarray
+    outputs: np.ndarray
+    complete: bool
+    stats: dict
+    failure: dict | None
+    initial: dict = field(default_factory=dict)
+    constraint_residual: dict = field(default_factory=dict)
+
+    def channel(self, name: str) -> np.ndarray:
+        """An output channel or a state by name (same names as the CSV columns)."""
+        if name == "t":
+            return self.t
+        if name in self.model.output_names:
+            return self.outputs[:, self.model.output_names.index(name)]
+        if name in self.model.state_index:
+            return self.y[:, self.model.state_index[name]]
+        raise KeyError(f"no channel {name!r} in model {self.model.name}")
+
+    def has(self, name: str) -> bool:
+        return name == "t" or name in self.model.output_names or name in self.model.state_index
+
+    @property
+    def columns(self) -> list[str]:
+        extra = [s for s in self.model.state_names if s not in self.model.output_names]
+        return ["t"] + self.model.output_names + extra
+
+    def units(self) -> dict[str, str]:
+        return {"t": "s", **self.model.state_units, **self.model.output_units}
+
+    def summary(self) -> dict:
+        return {
+            "model": self.model.name,
+            "scenario": str(self.scenario.path) if self.scenario.path else self.scenario.name,
+            "parameters": str(self.params.path) if self.params.path else None,
+            "backend": self.backend,
+            "status": "complete" if self.complete else "incomplete",
+            "failure": self.failure,
+            "simulated_time": float(self.t[-1]),
+            "requested_time": float(self.scenario.duration),
+            "output_points": int(len(self.t)),
+            "solver": self.stats,
+            "initial_conditions": self.initial,
+            "largest_constraint_residual": self.constraint_residual,
+        }
+
+    def write(self, out_dir: str | Path, plots: bool = True) -> Path:
+        """trajectory.csv, summary.json and the PNG plots into ``out_dir``
+        (written to a temporary folder first, then moved into place)."""
+        out_dir = Path(out_dir)
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".dualsteer-", dir=out_dir.parent))
+        try:
+            cols = self.columns
+            data = np.column_stack([self.channel(c) for c in cols])
+            np.savetxt(tmp / "trajectory.csv", data, delimiter=",", header=",".join(cols),
+                       comments="", fmt="%.10g")
+            units = self.units()
+            (tmp / "units.json").write_text(json.dumps({c: units.get(c, "") for c in cols}, indent=1))
+            (tmp / "summary.json").write_text(json.dumps(self.summary(), indent=2) + "\n")
+            if plots:
+                from .plots import standard_plots
+                standard_plots(self, tmp)
+            out_dir.mkdir(parents=True, exist_ok=True)
+            for f in tmp.iterdir():
+                os.replace(f, out_dir / f.name)
+        finally:
+            shutil.rmtree(tmp, ignore_errors=True)
+        return out_dir
+
+
+def simulate(scenario: Scenario | str | Path, params: ParameterSet | str | Path | None = None,
+             backend: str = "numba", progress: bool = False) -> Result:
+    """Run a scenario; ``params`` defaults to the scenario's, else the model's default file."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    model = Model.load(scenario.model)
+    if not isinstance(params, ParameterSet):
+        path = params or scenario.params or default_parameters(model)
+        params = load_parameters(path, model)
+    else:
+        params = params.for_model(model)
+    be = make_backend(model, backend)
+    p = params.vector()
+    profiles = [scenario.inputs[name] for name in model.input_names]
+    packed = PackedInputs.pack(profiles)
+    u0 = packed.evaluate(0.0, np.zeros(len(profiles)))
+    tic = time.perf_counter()
+    y_guess = ic.initial_guess(model, params, scenario.initial)
+    state = ic.consistent(model, be, p, u0, 0.0, y_guess, settle=scenario.initial.settle)
+    ic_time = time.perf_counter() - tic
+    times = scenario.output_times()
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=float(times[-1]), unit="s sim", file=sys.stderr, leave=False,
+                   bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]")
+
+    def advance(t):
+        if bar is not None:
+            bar.update(float(t) - bar.n)
+
+    try:
+        if backend == "numba":
+            traj = integrate_ida(model, be, p, packed, state.y, state.yp, times, scenario.breakpoints(),
+                                 scenario.solver, advance)
+        else:
+            traj = integrate_idas(model, be, p, profiles, state.y, state.yp, times,
+                                  scenario.breakpoints(), scenario.solver, advance)
+    finally:
+        if bar is not None:
+            bar.close()
+    outputs = np.empty((len(traj.t), len(model.output_names)))
+    u = np.zeros(len(profiles))
+    pos_rows, vel_rows = model.rows("position"), model.rows("velocity")
+    worst_pos = worst_vel = 0.0
+    for k, (tk, yk, ypk) in enumerate(zip(traj.t, traj.y, traj.yp)):
+        packed.evaluate(tk, u)
+        be.outputs(tk, yk, ypk, p, u, outputs[k])
+        r = be.residual(tk, yk, ypk, p, u)
+        if len(pos_rows):
+            worst_pos = max(worst_pos, float(np.max(np.abs(r[pos_rows]))))
+            worst_vel = max(worst_vel, float(np.max(np.abs(r[vel_rows]))))
+    traj.stats["real_time_factor"] = float(traj.t[-1] / traj.stats["wall_time"]) \
+        if traj.stats["wall_time"] > 0 else None
+    traj.stats["initial_conditions_time"] = ic_time
+    return Result(model, scenario, params, backend, traj.t, traj.y, traj.yp, outputs, traj.complete,
+                  traj.stats, traj.failure,
+                  initial={"settle_iterations": state.settle_iterations,
+                           "consistency_iterations": state.consistency_iterations,
+                           "residual_by_row_kind": state.max_residual},
+                  constraint_residual={"position_m": worst_pos, "velocity": worst_vel})

@@ -1,0 +1,75 @@
+"""Shared fixtures: models, parameter sets and backends (loaded once per session)."""
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+os.environ.setdefault("MPLBACKEND", "Agg")
+
+
+@pytest.fixture(scope="session")
+def root() -> Path:
+    return ROOT
+
+
+def _model(name):
+    from runtime.model import Model
+    return Model.load(name)
+
+
+@pytest.fixture(scope="session")
+def toy():
+    return _model("toy")
+
+
+@pytest.fixture(scope="session")
+def tractor():
+    return _model("tractor")
+
+
+@pytest.fixture(scope="session")
+def toy_params(toy):
+    from runtime.params import load_parameters
+    return load_parameters(ROOT / "params" / "toy.toml", toy)
+
+
+@pytest.fixture(scope="session")
+def vega85(tractor):
+    from runtime.params import load_parameters
+    return load_parameters(ROOT / "params" / "vega85.toml", tractor)
+
+
+@pytest.fixture(scope="session")
+def toy_numba(toy):
+    from runtime.backends import NumbaBackend
+    return NumbaBackend(toy)
+
+
+@pytest.fixture(scope="session")
+def tractor_numba(tractor):
+    from runtime.backends import NumbaBackend
+    return NumbaBackend(tractor)
+
+
+@pytest.fixture(scope="session")
+def tractor_casadi(tractor):
+    from runtime.backends import CasadiBackend
+    return CasadiBackend(tractor)
+
+
+@pytest.fixture(scope="session")
+def figure8_runs(root):
+    """figure8 on both backends (the slow integration fixture)."""
+    from runtime.simulation import simulate
+    return {b: simulate(root / "scenarios" / "figure8.toml", backend=b) for b in ("numba", "casadi")}
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261214)
