@@ -111,14 +111,10 @@ class FloorMax(sm.Function):
 
 def expand_smooth(expr):
     """Replace the smooth functions by Piecewise / Max expressions (for tests)."""
-    reps = {}
-    for call in expr.atoms(SmoothFunction):
-        reps[call] = call.as_piecewise()
-    for call in expr.atoms(Step):
-        reps[call] = sm.Piecewise((1, call.args[0] > 0), (0, True))
-    for call in expr.atoms(FloorMax):
-        reps[call] = sm.Max(*call.args)
-    return expr.xreplace(reps) if reps else expr
+    expr = expr.replace(lambda e: isinstance(e, SmoothFunction), lambda e: e.as_piecewise())
+    expr = expr.replace(lambda e: isinstance(e, Step),
+                        lambda e: sm.Piecewise((1, e.args[0] > 0), (0, True)))
+    return expr.replace(lambda e: isinstance(e, FloorMax), lambda e: sm.Max(*e.args))
 
 
 def ramp(x, w):

@@ -122,6 +122,8 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
     asm.add_output(f"{name}.Fz", fz, "N")
     asm.add_output(f"{name}.Mz", mz, "N m")
     asm.add_output(f"{name}.kappa", ux / tyre["sigma_x"], "1")
+    asm.add_output(f"{name}.v_sx", v_sx, "m/s")
+    asm.add_output(f"{name}.v_sy", v_sy, "m/s")
     asm.add_output(f"{name}.penetration", pen, "m")
     asm.wheels[name] = {"body": w, "joint": spin, "carrier": carrier}
     return w

@@ -16,7 +16,7 @@ EXIT_SOLVER_FAILED = 1
 
 def _simulate(args) -> int:
     from .initial import InitialConditionError
-    from .model import ModelError
+    from .model import Model, ModelError
     from .params import ParameterError
     from .scenario import ScenarioError, load_scenario
     from .simulation import simulate
@@ -24,6 +24,10 @@ def _simulate(args) -> int:
     try:
         scenario = load_scenario(args.scenario)
         out = Path(args.out) if args.out else Path("results") / scenario.name
+        model = Model.load(scenario.model)
+        if args.backend == "numba" and not model.numba_is_compiled():
+            print(f"compiling the numba code of model {model.name} (first use only, about a minute) ...",
+                  file=sys.stderr)
         result = simulate(scenario, params=args.params, backend=args.backend, progress=not args.quiet)
     except (ParameterError, ScenarioError, ModelError) as exc:
         print(f"dualsteer: error: {exc}", file=sys.stderr)

@@ -102,6 +102,15 @@ class Model:
     def states_in(self, *blocks: str) -> np.ndarray:
         return np.flatnonzero(np.isin(self.blocks, blocks))
 
+    def numba_is_compiled(self) -> bool:
+        """Whether numba's on-disk cache holds this model's compiled functions."""
+        cache = resources.files(f"generated.{self.name}").joinpath("__pycache__")
+        try:
+            return any(entry.name.startswith("numba_model.iteration_matrix") and entry.name.endswith(".nbi")
+                       for entry in cache.iterdir())
+        except (FileNotFoundError, NotADirectoryError):
+            return False
+
     def numba(self):
         """The generated numba module (compiled on first import, then cached)."""
         return importlib.import_module(f"generated.{self.name}.numba_model")

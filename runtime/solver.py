@@ -71,6 +71,7 @@ def integrate_ida(model: Model, backend, p, inputs: PackedInputs, y0, yp0, times
     steps, failure = 0, None
     last_t, last_y, last_yp = times[0], y0, yp0
     for t_out in times[1:]:
+        interval_steps = 0
         while True:
             stops = [b for b in breakpoints if last_t < b < t_out]
             tstop = stops[0] if stops else t_out
@@ -80,6 +81,13 @@ def integrate_ida(model: Model, backend, p, inputs: PackedInputs, y0, yp0, times
                            "states": _offending(model, last_y, last_yp, atol, r.t - last_t if r.t else 0)}
                 break
             steps += 1
+            interval_steps += 1
+            if interval_steps > opts.max_steps:
+                failure = {"time": float(r.t), "status": -1,
+                           "cause": f"more than {opts.max_steps} steps before the next output time "
+                                    f"{t_out:g} s (too much work; step size {r.t - last_t:.3g} s)",
+                           "states": _offending(model, r.y, r.yp, atol, r.t - last_t)}
+                break
             last_t, last_y, last_yp = float(r.t), np.array(r.y), np.array(r.yp)
             if last_t >= t_out - 1e-12 * max(1.0, abs(t_out)):
                 break
@@ -98,55 +106,144 @@ def integrate_ida(model: Model, backend, p, inputs: PackedInputs, y0, yp0, times
     return Trajectory(np.array(ts), np.array(ys), np.array(yps), failure is None, stats, failure)
 
 
-def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, breakpoints,
-                  opts, progress=None, chunk: float = 1.0) -> Trajectory:
-    """CasADi's IDAS on the semi-explicit form: x = differential states,
-    z = (algebraic states, derivatives of the differential states),
-    x' = z_xdot, 0 = F(t, y(x, z), y'(z)); states scaled by their typical size
-    so that one absolute tolerance fits all.  One integrator over the whole
-    output grid; if it fails, the run is repeated in chunks of ``chunk`` seconds
-    to keep what can be computed and to locate the failure."""
+def semi_explicit_dae(model: Model, module, profiles: list, n_params: int):
+    """The CasADi DAE dict for IDAS, and maps between (y, y') and (x, z).
+
+    Differential states x: independent coordinates, independent speeds and the
+    other states (tyres, hydraulics), scaled by their typical size.  Their ODEs
+    come from the kinematic and state rows, which are linear in y' (solved
+    block by block: the blocks are 1x1 except the 3x3 of the Euler angles).
+    Algebraic states z: dependent coordinates and speeds, dependent
+    accelerations, multipliers, and the accelerations of the independent
+    speeds; equations: loop closure, velocity, dynamic and acceleration rows.
+    """
     import casadi as ca
 
-    mod = backend.module
-    alg = np.flatnonzero(model.algebraic)
-    diff = np.flatnonzero(~model.algebraic)
+    blocks = model.blocks
     scale = model.scales
     n = model.n
+    xi = np.flatnonzero(np.isin(blocks, ("q", "u", "x")))
+    zi_states = np.flatnonzero(np.isin(blocks, ("q_dep", "u_dep", "a_dep", "lambda")))
+    ui = np.flatnonzero(blocks == "u")
+    kin = np.concatenate([model.rows("kinematic"), model.rows("state")])
+    ode_vars = np.concatenate([np.flatnonzero(blocks == "q"), np.flatnonzero(blocks == "x")])
+    alg_rows = np.concatenate([model.rows(k) for k in ("position", "velocity", "dynamic", "acceleration")])
+
     t = ca.SX.sym("t")
-    x = ca.SX.sym("x", len(diff))
-    z = ca.SX.sym("z", len(alg) + len(diff))
-    pp = ca.SX.sym("p", len(p))
+    x = ca.SX.sym("x", len(xi))
+    z = ca.SX.sym("z", len(zi_states) + len(ui))
+    pp = ca.SX.sym("p", n_params)
+    ypv = ca.SX.sym("ypv", len(ode_vars))       # y' of the ODE variables (eliminated below)
     y = [None] * n
     yp = [ca.SX(0)] * n
-    for k, i in enumerate(diff):
+    for k, i in enumerate(xi):
         y[i] = scale[i] * x[k]
-        yp[i] = scale[i] * z[len(alg) + k]
-    for k, i in enumerate(alg):
+    for k, i in enumerate(zi_states):
         y[i] = scale[i] * z[k]
-    F = mod.residual_expr(t, ca.vertcat(*y), ca.vertcat(*yp), pp,
-                          ca.vertcat(*[prof.casadi(t) for prof in profiles]))
-    dae = {"t": t, "x": x, "z": z, "p": pp, "ode": z[len(alg):], "alg": F}
-    options = {"abstol": opts.atol, "reltol": opts.rtol, "max_num_steps": opts.max_steps,
-               "calc_ic": False, "max_step_size": opts.max_step, "suppress_algebraic": True}
+    for k, i in enumerate(ui):
+        yp[i] = scale[i] * z[len(zi_states) + k]
+    for k, i in enumerate(ode_vars):
+        yp[i] = ypv[k]
+    u = ca.vertcat(*[prof.casadi(t) for prof in profiles]) if profiles else ca.SX(0, 1)
+    F = module.residual_expr(t, ca.vertcat(*y), ca.vertcat(*yp), pp, u)
+    Fk = F[list(kin)]
+    A = ca.jacobian(Fk, ypv)
+    b = ca.substitute(Fk, ypv, ca.DM.zeros(len(ode_vars)))
+    rates = _solve_blocks(A, -b)
+    rate_of = dict(zip(ode_vars, [rates[k] for k in range(len(ode_vars))]))
+    ode = []
+    for k, i in enumerate(xi):
+        ode.append(rate_of[i] / scale[i] if i in rate_of else z[len(zi_states) + list(ui).index(i)])
+    alg = ca.substitute(F[list(alg_rows)], ypv, rates)
+    dae = {"t": t, "x": x, "z": z, "p": pp, "ode": ca.vertcat(*ode), "alg": alg}
 
     def pack(yy, yyp):
-        return yy[diff] / scale[diff], np.concatenate([yy[alg] / scale[alg], yyp[diff] / scale[diff]])
+        return (yy[xi] / scale[xi],
+                np.concatenate([yy[zi_states] / scale[zi_states], yyp[ui] / scale[ui]]))
 
     def unpack(X, Z):
-        yy, yyp = np.empty(n), np.zeros(n)
-        yy[diff] = X * scale[diff]
-        yy[alg] = Z[:len(alg)] * scale[alg]
-        yyp[diff] = Z[len(alg):] * scale[diff]
-        return yy, yyp
+        yy = np.empty(n)
+        yy[xi] = X * scale[xi]
+        yy[zi_states] = Z[:len(zi_states)] * scale[zi_states]
+        return yy
+
+    return dae, pack, unpack
+
+
+def _solve_blocks(A, b):
+    """Solve A r = b for a block-diagonal (after permutation) SX matrix A."""
+    import casadi as ca
+
+    sp = A.sparsity()
+    n = A.shape[0]
+    rows_of = [[] for _ in range(n)]
+    for r, c in zip(*sp.get_triplet()):
+        rows_of[c].append(r)
+    parent = list(range(n))
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for c in range(n):        # a column couples the rows it touches; rows and columns are matched 1:1
+        for r in rows_of[c]:
+            parent[find(r)] = find(c)
+    groups = {}
+    for i in range(n):
+        groups.setdefault(find(i), []).append(i)
+    out = [None] * n
+    for members in groups.values():
+        idx = sorted(members)
+        if len(idx) == 1:
+            i = idx[0]
+            out[i] = b[i] / A[i, i]
+        else:
+            sol = ca.solve(A[idx, idx], b[idx])
+            for k, i in enumerate(idx):
+                out[i] = sol[k]
+    return ca.vertcat(*out)
+
+
+def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, breakpoints,
+                   opts, progress=None, chunk: float = 1.0) -> Trajectory:
+    """CasADi's IDAS on the semi-explicit form (see :func:`semi_explicit_dae`).
+    One integrator over the whole output grid; if it fails, the run is repeated
+    in chunks of ``chunk`` seconds to keep what can be computed and to locate
+    the failure."""
+    import casadi as ca
+
+    dae, pack, unpack = semi_explicit_dae(model, backend.module, profiles, len(p))
+    options = {"abstol": opts.atol, "reltol": opts.rtol, "max_num_steps": opts.max_steps,
+               "calc_ic": True, "max_step_size": opts.max_step, "suppress_algebraic": True}
+    res_fn = backend.residual
+    n = model.n
+    diff = ~model.algebraic
+
+    def complete(yy, tt, u_of_t):
+        """y' of the differential states at a solution point (from the residual)."""
+        J0 = backend.iteration_matrix(tt, yy, np.zeros(n), p, u_of_t, 0.0)
+        J1 = backend.iteration_matrix(tt, yy, np.zeros(n), p, u_of_t, 1.0)
+        r0 = res_fn(tt, yy, np.zeros(n), p, u_of_t)
+        A = (J1 - J0)[:, diff]
+        yyp = np.zeros(n)
+        yyp[diff] = np.linalg.lstsq(A, -r0, rcond=None)[0]
+        return yyp
 
     def run(t0, grid, yy, yyp):
         integ = ca.integrator("idas", "idas", dae, float(t0), [float(g) for g in grid], options)
         x0, z0 = pack(yy, yyp)
         out = integ(x0=x0, z0=z0, p=p)
         X, Z = np.asarray(out["xf"]), np.asarray(out["zf"])
-        states = [unpack(X[:, j], Z[:, j]) for j in range(len(grid))]
-        return states, int(integ.stats().get("nsteps", 0))
+        return [unpack(X[:, j], Z[:, j]) for j in range(len(grid))], int(integ.stats().get("nsteps", 0))
+
+    from .profiles import PackedInputs
+    packed = PackedInputs.pack(profiles)
+    u_buf = np.zeros(len(profiles))
+
+    def with_rates(tt, yy):
+        return yy, complete(yy, tt, packed.evaluate(tt, u_buf))
 
     tic = time.perf_counter()
     y0, yp0 = np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float)
@@ -154,7 +251,8 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
     failure, steps = None, 0
     try:
         states, steps = run(times[0], times[1:], y0, yp0)
-        for g, (yy, yyp) in zip(times[1:], states):
+        for g, yy in zip(times[1:], states):
+            yy, yyp = with_rates(g, yy)
             ts.append(g); ys.append(yy); yps.append(yyp)
         if progress:
             progress(times[-1])
@@ -174,9 +272,10 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
                            "states": _offending(model, ys[-1], yps[-1], _tolerances(model, opts), b - a)}
                 break
             steps += nst
-            current = states[-1]
-            for g, (yy, yyp) in zip(grid, states):
+            current = with_rates(grid[-1], states[-1])
+            for g, yy in zip(grid, states):
                 if any(abs(g - tt) < 1e-9 for tt in times):
+                    yy, yyp = with_rates(g, yy)
                     ts.append(g); ys.append(yy); yps.append(yyp)
             if progress:
                 progress(b)

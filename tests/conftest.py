@@ -73,3 +73,12 @@ def figure8_runs(root):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20261214)
+
+
+@pytest.fixture(scope="session")
+def tractor_dae():
+    """The tractor's DAE formulated in-process by derive (about 20 s)."""
+    from derive.formulation import formulate
+    from derive.models import MODELS
+    builder, options = MODELS["tractor"]
+    return formulate(builder(options))

@@ -1,0 +1,87 @@
+"""Scenarios and typed input profiles."""
+import math
+
+import numpy as np
+import pytest
+
+from runtime.profiles import PackedInputs, ProfileError, parse_profile
+from runtime.scenario import ScenarioError, load_scenario, scenario_from_table
+
+
+def test_figure8_scenario(root):
+    s = load_scenario(root / "scenarios" / "figure8.toml")
+    assert s.duration == 25.0 and s.model == "tractor"
+    assert len(s.output_times()) == 501
+    assert s.inputs["T_FL"].value(3.0) == 100.0 and s.inputs["T_BL"].value(3.0) == 0.0
+    assert s.inputs["valve_central"].value(1.0) == pytest.approx(math.sin(0.5))
+
+
+PROFILES = [
+    {"kind": "constant", "value": 2.5},
+    {"kind": "step", "time": 1.0, "before": -1.0, "after": 3.0},
+    {"kind": "ramp", "start": 0.5, "end": 2.0, "from": 0.0, "to": 4.0},
+    {"kind": "sine", "amplitude": 2.0, "omega": 0.5, "phase": 0.3, "offset": 1.0, "start": 0.2},
+    {"kind": "sine", "amplitude": 1.0, "frequency": 2.0},
+    {"kind": "table", "time": [0.0, 1.0, 2.5], "value": [0.0, 1.0, -2.0]},
+]
+
+
+def test_profiles_agree_numpy_numba_casadi(tmp_path):
+    import casadi as ca
+    csv = tmp_path / "u.csv"
+    csv.write_text("t,valve\n0,0\n1,1\n2.5,-2\n")
+    profs = [parse_profile(p, "x", tmp_path) for p in PROFILES]
+    profs.append(parse_profile({"kind": "csv", "file": "u.csv", "column": "valve"}, "x", tmp_path))
+    packed = PackedInputs.pack(profs)
+    t = ca.SX.sym("t")
+    f = ca.Function("f", [t], [ca.vertcat(*[p.casadi(t) for p in profs])])
+    out = np.zeros(len(profs))
+    for tt in np.linspace(-0.5, 3.0, 57):
+        ref = np.array([p.value(tt) for p in profs])
+        assert np.allclose(packed.evaluate(tt, out), ref, atol=1e-14)
+        assert np.allclose(np.array(f(tt)).ravel(), ref, atol=1e-14)
+    assert profs[-1].value(1.75) == profs[-2].value(1.75) == pytest.approx(-0.5)
+
+
+@pytest.mark.parametrize("spec, fragment", [
+    ({"kind": "square"}, "'kind'"),
+    ({"kind": "sine"}, "'amplitude'"),
+    ({"kind": "sine", "amplitude": 1, "omega": 1, "frequency": 1}, "either omega"),
+    ({"kind": "step", "time": 1, "before": 0, "after": 1, "slope": 2}, "'slope'"),
+    ({"kind": "ramp", "start": 2, "end": 1, "from": 0, "to": 1}, "after 'start'"),
+    ({"kind": "table", "time": [0, 1], "value": [1]}, "equal length"),
+    ({"kind": "table", "time": [0, 0], "value": [1, 2]}, "increasing"),
+    ({"kind": "constant", "value": float("nan")}, "finite"),
+    ("sin(t)", "must be a number or a table"),
+    ({"kind": "csv", "file": "none.csv", "column": "v"}, "cannot read"),
+])
+def test_bad_profiles(tmp_path, spec, fragment):
+    with pytest.raises(ProfileError) as info:
+        parse_profile(spec, "s.toml: inputs.valve_front", tmp_path)
+    assert fragment in str(info.value) and "inputs.valve_front" in str(info.value)
+
+
+def test_bad_csv_content(tmp_path):
+    (tmp_path / "m.csv").write_text("t,v\n0,1\n1,abc\n")
+    with pytest.raises(ProfileError, match=r"m.csv: line 3"):
+        parse_profile({"kind": "csv", "file": "m.csv", "column": "v"}, "x", tmp_path)
+    with pytest.raises(ProfileError, match="columns 't' and 'w'"):
+        parse_profile({"kind": "csv", "file": "m.csv", "column": "w"}, "x", tmp_path)
+
+
+@pytest.mark.parametrize("table, fragment", [
+    ({"duration": 1.0, "colour": "red"}, "'colour'"),
+    ({"model": "bicycle", "duration": 1.0}, "'model'"),
+    ({"output_rate": 10}, "'duration'"),
+    ({"duration": -1.0}, "> 0"),
+    ({"duration": 1.0, "inputs": {"T_XX": 1.0}}, "inputs.T_XX"),
+    ({"duration": 1.0, "initial": {"states": {"P1_stroke": 0.01}}}, "initial.states.P1_stroke"),
+    ({"duration": 1.0, "initial": {"speed": "fast"}}, "initial.speed"),
+    ({"duration": 1.0, "solver": {"rtol": 0}}, "solver.rtol"),
+    ({"duration": 1.0, "solver": {"order": 3}}, "solver.order"),
+])
+def test_bad_scenarios(tmp_path, table, fragment):
+    with pytest.raises(ScenarioError) as info:
+        scenario_from_table(table, tmp_path / "s.toml")
+    assert fragment in str(info.value) and "s.toml" in str(info.value)
+    assert "\n" not in str(info.value)
