@@ -2,6 +2,8 @@
 
     dualsteer derive [--check] [--model NAME]        regenerate generated/ (needs SymPy)
     dualsteer simulate SCENARIO [--params FILE] [--backend numba|casadi] [--out DIR]
+    dualsteer plot RUN_DIR [RUN_DIR ...] [--channels NAME ...] [--out DIR]
+    dualsteer animate RUN_DIR -o FILE.html|FILE.mp4|FILE.gif [--fps F] [--start T] [--end T]
 """
 from __future__ import annotations
 
@@ -52,6 +54,60 @@ def _simulate(args) -> int:
     return 0
 
 
+def _plot(args) -> int:
+    from . import plots
+    from .run import RunError, load_run
+
+    try:
+        runs = [load_run(d) for d in args.runs]
+    except RunError as exc:
+        print(f"dualsteer: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.out:
+        out = Path(args.out)
+    elif len(runs) == 1:
+        out = runs[0].path
+    else:
+        out = Path("results") / ("compare-" + "-".join(r.path.name for r in runs))
+    if args.channels:
+        try:
+            fig = plots.channels(runs, args.channels)
+        except KeyError as exc:
+            print(f"dualsteer: error: --channels: {exc.args[0]}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        out.mkdir(parents=True, exist_ok=True)
+        made = [plots.save(fig, out / ("channels-" + "-".join(args.channels) + ".png"))]
+    else:
+        out.mkdir(parents=True, exist_ok=True)
+        made = plots.standard_plots(runs, out)
+    for path in made:
+        print(path)
+    return 0
+
+
+def _animate(args) -> int:
+    from .animation import AnimationError, animate
+    from .run import RunError, load_run
+    from .scene import SceneError
+
+    try:
+        run = load_run(args.run)
+        anim = animate(run, fps=args.fps, start=args.start, end=args.end)
+        path = anim.save(args.output, width=args.width, height=args.height)
+    except (RunError, AnimationError, SceneError) as exc:
+        print(f"dualsteer: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(f"{path} ({anim.n_frames} frames, {anim.scene['t'][0]:.2f} to {anim.scene['t'][-1]:.2f} s)")
+    return 0
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="dualsteer", description="dualsteer: articulated, "
                                      "dual-steering vehicle simulation")
@@ -65,6 +121,21 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", help="output folder (default: results/<scenario name>)")
     sim.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
     sim.add_argument("--quiet", action="store_true", help="no progress bar")
+    plot = sub.add_parser("plot", help="plot one run, or overlay several (PNG files)")
+    plot.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run folder(s) written by simulate")
+    plot.add_argument("--channels", nargs="+", metavar="NAME",
+                      help="plot these trajectory.csv columns instead of the standard figures")
+    plot.add_argument("--out", help="folder for the PNGs (default: the run folder; for several runs "
+                                    "results/compare-<names>)")
+    anim = sub.add_parser("animate", help="3D animation of a run: HTML player, MP4 or GIF")
+    anim.add_argument("run", metavar="RUN_DIR", help="run folder written by simulate")
+    anim.add_argument("-o", "--output", required=True, help="output file: .html, .mp4 or .gif")
+    anim.add_argument("--fps", type=_positive, default=20.0, help="frames per second of simulated time "
+                      "(default 20; the run's output rate is the most there is)")
+    anim.add_argument("--start", type=float, default=0.0, help="first time shown [s]")
+    anim.add_argument("--end", type=float, default=None, help="last time shown [s] (default: the end)")
+    anim.add_argument("--width", type=int, default=800, help="MP4/GIF width [px]")
+    anim.add_argument("--height", type=int, default=600, help="MP4/GIF height [px]")
     return parser
 
 
@@ -81,6 +152,10 @@ def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     if args.command == "simulate":
         return _simulate(args)
+    if args.command == "plot":
+        return _plot(args)
+    if args.command == "animate":
+        return _animate(args)
     return EXIT_BAD_INPUT
 
 

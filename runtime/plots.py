@@ -1,96 +1,311 @@
-"""The seed's result plots (figures 58 to 61) as PNG files: trajectory, body
-positions, cylinder positions, pressures.  Channels a model lacks are skipped."""
+"""Result plots (the seed's figures 58 to 61 and more).  Every function takes
+one run or a list of runs (a :class:`~runtime.simulation.Result` or a
+:class:`~runtime.run.RunData` read from a folder) and returns a matplotlib
+Figure; several runs are overlaid, one line style per run.  Channels a model
+lacks are skipped; a figure with nothing to show returns None."""
 from __future__ import annotations
 
+import io
 from pathlib import Path
+from typing import Sequence
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure  # figures without pyplot: no global state, shown inline by Jupyter
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+from .pose import body_pose
+from .scene import SceneError, drawing_for, frame_box, wheel_tracks
 
-BODIES_OF_INTEREST = ("V1", "V2", "VFL", "VFR", "VBL", "VBR")
+LINESTYLES = ("-", "--", ":", "-.")
+DEG = 180.0 / np.pi
+WHEELS = ("FL", "FR", "BL", "BR")
 
 
-def _save(fig, path: Path) -> Path:
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=100, bbox_inches="tight")
+    return buf.getvalue()
+
+
+def _show_figures_in_jupyter():
+    """Figures made without pyplot have no display hook of their own: in an
+    IPython kernel, show them as PNG (what matplotlib-inline does for pyplot)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        return
+    shell = get_ipython()
+    if shell is not None:
+        shell.display_formatter.formatters["image/png"].for_type(Figure, _png)
+
+
+_show_figures_in_jupyter()
+
+
+def _subplots(*args, figsize, **kwargs):
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*args, **kwargs)
+
+
+def _runs(runs) -> list:
+    return list(runs) if isinstance(runs, (list, tuple)) else [runs]
+
+
+def _style(k: int) -> str:
+    return LINESTYLES[k % len(LINESTYLES)]
+
+
+def _label(run, what: str, many: bool) -> str:
+    return f"{what} - {run.label}" if many else what
+
+
+def _finish(fig, axes, title: str):
+    for ax in np.atleast_1d(axes).ravel():
+        ax.grid(True, alpha=0.3)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, ncol=2)
+    fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return fig
 
 
-def trajectory_plot(result, path: Path) -> Path | None:
-    if not result.has("V1.x"):
+def _present(runs, names) -> list[str]:
+    return [n for n in names if any(r.has(n) for r in runs)]
+
+
+def trajectory(runs, outline_every: float = 5.0):
+    """x-y paths of both frames' mass centres and the wheel contact points, with
+    the frames' outlines drawn every ``outline_every`` seconds."""
+    runs = _runs(runs)
+    if not any(r.has("V1.x") or r.has("V2.x") for r in runs):
         return None
-    fig, ax = plt.subplots(figsize=(7, 6))
-    for body, style in (("V1", "-"), ("V2", "--")):
-        if result.has(f"{body}.x"):
-            ax.plot(result.channel(f"{body}.x"), result.channel(f"{body}.y"), style,
-                    label=f"{body} mass centre")
+    fig, ax = _subplots(figsize=(8, 7))
+    many = len(runs) > 1
+    for k, run in enumerate(runs):
+        ls = _style(k)
+        for body, colour in (("V1", "C3"), ("V2", "C0")):
+            if run.has(f"{body}.x"):
+                ax.plot(run.channel(f"{body}.x"), run.channel(f"{body}.y"), ls, color=colour, lw=1.6,
+                        label=_label(run, f"{body} mass centre", many))
+        try:
+            tracks = wheel_tracks(run)
+        except SceneError:
+            tracks = {}
+        for j, (name, c) in enumerate(tracks.items()):
+            ax.plot(c[:, 0], c[:, 1], ls, color=f"C{4 + j}", lw=0.7, alpha=0.8,
+                    label=_label(run, f"wheel {name} contact", many))
+        if outline_every and outline_every > 0:
+            _outlines(ax, run, outline_every, ls)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    ax.set_title(f"Trajectory - {result.scenario.name}")
-    return _save(fig, path)
+    return _finish(fig, ax, "Trajectory (outlines every %.3g s)" % outline_every)
 
 
-def body_positions_plot(result, path: Path) -> Path | None:
-    bodies = [b for b in BODIES_OF_INTEREST if result.has(f"{b}.x")]
+def _outlines(ax, run, every: float, ls: str):
+    try:
+        drawing = drawing_for(run)
+    except SceneError:
+        return
+    times = np.arange(run.t[0], run.t[-1] + 1e-9, every)
+    idx = np.unique(np.searchsorted(run.t, times - 1e-9).clip(0, len(run.t) - 1))
+    for body, points in drawing.frames.items():
+        if not run.has(f"{body}.x"):
+            continue
+        box = frame_box(run, body, points)
+        lx, ly, _ = box["size"]
+        corners = np.array([[lx, ly, 0], [lx, -ly, 0], [-lx, -ly, 0], [-lx, ly, 0], [lx, ly, 0]]) / 2
+        pos, R = body_pose(run, body)
+        for i in idx:
+            c = pos[i] + corners @ R[i].T
+            ax.plot(c[:, 0], c[:, 1], ls, color=box["color"], lw=0.6, alpha=0.6)
+
+
+def body_positions(runs, bodies: Sequence[str] = ("V1", "V2", "VFL", "VFR", "VBL", "VBR")):
+    """x, y, z of the bodies' mass centres against time (the seed's figure 59)."""
+    runs = _runs(runs)
+    bodies = [b for b in bodies if any(r.has(f"{b}.x") for r in runs)]
     if not bodies:
         return None
-    fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
+    fig, axes = _subplots(3, 1, figsize=(9, 8), sharex=True)
+    many = len(runs) > 1
     for axis, ax in zip("xyz", axes):
-        for b in bodies:
-            ax.plot(result.t, result.channel(f"{b}.{axis}"), label=b)
+        for k, run in enumerate(runs):
+            for j, b in enumerate(bodies):
+                if run.has(f"{b}.{axis}"):
+                    ax.plot(run.t, run.channel(f"{b}.{axis}"), _style(k), color=f"C{j}",
+                            label=_label(run, b, many) if axis == "x" else None)
         ax.set_ylabel(f"{axis} [m]")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(ncol=3, fontsize=8)
     axes[-1].set_xlabel("t [s]")
-    axes[0].set_title("Rigid-body positions (mass centres)")
-    return _save(fig, path)
+    return _finish(fig, axes, "Body positions (mass centres)")
 
 
-def cylinder_plot(result, path: Path) -> Path | None:
-    cyls = [c for c in ("P1", "P2", "P3", "P4") if result.has(f"cyl_{c}")]
-    if not cyls:
-        return None
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for c in cyls:
-        line, = ax.plot(result.t, result.channel(f"cyl_{c}"), label=c)
-        lo = result.params.get(f"cylinders.{c}.closed_length")
-        hi = lo + result.params.get(f"cylinders.{c}.stroke")
-        ax.axhline(lo, color=line.get_color(), lw=0.6, ls=":")
-        ax.axhline(hi, color=line.get_color(), lw=0.6, ls=":")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("pin-to-pin length [m]")
-    ax.set_title("Cylinder positions (dotted: end stops)")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    return _save(fig, path)
-
-
-def pressure_plot(result, path: Path) -> Path | None:
-    names = [n for n in result.model.output_names if n.startswith("p_") and n.endswith(("_A", "_B"))
-             and n.count("_") == 2 and n[2] == "P"]
+def angles(runs):
+    """Articulation angle gamma and hub steer angles delta_FL, delta_FR [deg]."""
+    runs = _runs(runs)
+    names = _present(runs, ("gamma", "delta_FL", "delta_FR"))
     if not names:
         return None
-    fig, ax = plt.subplots(figsize=(8, 4.5))
-    for n in names:
-        ax.plot(result.t, result.channel(n) / 1e5, label=n)
+    fig, ax = _subplots(figsize=(9, 4.5))
+    many = len(runs) > 1
+    for k, run in enumerate(runs):
+        for j, n in enumerate(names):
+            if run.has(n):
+                ax.plot(run.t, run.channel(n) * DEG, _style(k), color=f"C{j}", label=_label(run, n, many))
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("pressure [bar]")
-    ax.set_title("Chamber pressures")
-    ax.grid(True, alpha=0.3)
-    ax.legend(ncol=2, fontsize=8)
-    return _save(fig, path)
+    ax.set_ylabel("angle [deg]")
+    return _finish(fig, ax, "Articulation (gamma) and wheel steer angles")
 
 
-def standard_plots(result, out_dir: Path) -> list[Path]:
+def _cylinders(runs) -> list[str]:
+    return sorted({n[4:] for r in runs for n in r.channels if n.startswith("cyl_")})
+
+
+def _grid(n: int, height: float = 3.0):
+    cols = 1 if n == 1 else 2
+    rows = (n + cols - 1) // cols
+    fig, axes = _subplots(rows, cols, figsize=(5.5 * cols, height * rows), sharex=True, squeeze=False)
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    return fig, axes.ravel()[:n]
+
+
+def cylinders(runs):
+    """Cylinder strokes (pin-to-pin length minus closed length) with the end
+    stops at 0 and at the full stroke (the seed's figure 60)."""
+    runs = _runs(runs)
+    cyls = _cylinders(runs)
+    if not cyls:
+        return None
+    fig, axes = _grid(len(cyls))
+    many = len(runs) > 1
+    for ax, c in zip(axes, cyls):
+        for k, run in enumerate(runs):
+            if not run.has(f"cyl_{c}"):
+                continue
+            closed, stroke = run.param(f"cylinders.{c}.closed_length"), run.param(f"cylinders.{c}.stroke")
+            ax.plot(run.t, (run.channel(f"cyl_{c}") - closed) * 1e3, _style(k), color="C0",
+                    label=_label(run, "stroke", many))
+            for limit in (0.0, stroke):
+                ax.axhline(limit * 1e3, color="C3", lw=0.8, ls=_style(k),
+                           label=_label(run, "end stops", many) if limit == 0.0 else None)
+        ax.set_title(f"cylinder {c}")
+        ax.set_ylabel("stroke [mm]")
+    for ax in axes[-2:]:
+        ax.set_xlabel("t [s]")
+    return _finish(fig, axes, "Cylinder strokes and end stops")
+
+
+def _relief_settings(run) -> dict[str, float]:
+    return {k.split(".")[1]: float(v) for k, v in run.parameters.items()
+            if k.startswith("circuit.") and k.endswith(".relief_pressure")}
+
+
+def pressures(runs):
+    """Chamber pressures of each cylinder (A cap side, B rod side) [bar] with
+    the relief settings (the seed's figure 61)."""
+    runs = _runs(runs)
+    cyls = [c for c in _cylinders(runs) if _present(runs, (f"p_{c}_A",))]
+    if not cyls:
+        return None
+    fig, axes = _grid(len(cyls))
+    many = len(runs) > 1
+    for ax, c in zip(axes, cyls):
+        for k, run in enumerate(runs):
+            for chamber, colour in (("A", "C0"), ("B", "C1")):
+                if run.has(f"p_{c}_{chamber}"):
+                    ax.plot(run.t, run.channel(f"p_{c}_{chamber}") / 1e5, _style(k), color=colour,
+                            label=_label(run, f"chamber {chamber}", many))
+            by_value: dict[float, list[str]] = {}
+            for system, value in sorted(_relief_settings(run).items()):
+                by_value.setdefault(value, []).append(system)
+            for value, systems in by_value.items():
+                ax.axhline(value / 1e5, color="C3", lw=0.8, ls=_style(k),
+                           label=_label(run, f"relief setting ({', '.join(systems)})", many))
+        ax.set_title(f"cylinder {c}")
+        ax.set_ylabel("pressure [bar]")
+    for ax in axes[-2:]:
+        ax.set_xlabel("t [s]")
+    return _finish(fig, axes, "Chamber pressures and relief settings")
+
+
+def tyre_forces(runs):
+    """Longitudinal, lateral and vertical tyre forces of every wheel [kN]."""
+    runs = _runs(runs)
+    wheels = [w for w in WHEELS if _present(runs, (f"{w}.Fz",))]
+    if not wheels:
+        return None
+    fig, axes = _subplots(3, 1, figsize=(9, 8), sharex=True)
+    many = len(runs) > 1
+    for comp, ax in zip(("Fx", "Fy", "Fz"), axes):
+        for k, run in enumerate(runs):
+            for j, w in enumerate(wheels):
+                if run.has(f"{w}.{comp}"):
+                    ax.plot(run.t, run.channel(f"{w}.{comp}") / 1e3, _style(k), color=f"C{j}",
+                            label=_label(run, w, many) if comp == "Fx" else None)
+        ax.set_ylabel(f"{comp} [kN]")
+    axes[-1].set_xlabel("t [s]")
+    return _finish(fig, axes, "Tyre forces (wheel axes: Fx forward, Fy left, Fz up)")
+
+
+def energy(runs):
+    """Total energy E and its change from the start [J]."""
+    runs = _runs(runs)
+    if not _present(runs, ("E",)):
+        return None
+    fig, axes = _subplots(2, 1, figsize=(9, 5.5), sharex=True)
+    many = len(runs) > 1
+    for k, run in enumerate(runs):
+        if run.has("E"):
+            e = run.channel("E")
+            axes[0].plot(run.t, e / 1e3, _style(k), color="C0", label=_label(run, "E", many))
+            axes[1].plot(run.t, e - e[0], _style(k), color="C1", label=_label(run, "E - E(0)", many))
+    axes[0].set_ylabel("E [kJ]")
+    axes[1].set_ylabel("E - E(0) [J]")
+    axes[1].set_xlabel("t [s]")
+    return _finish(fig, axes, "Energy (kinetic + potential + springs + oil)")
+
+
+def channels(runs, names: Sequence[str]):
+    """Any channels by name, one axes each, runs overlaid."""
+    runs = _runs(runs)
+    missing = [n for n in names if not any(r.has(n) for r in runs)]
+    if missing:
+        allowed = ", ".join(runs[0].channels[:8]) + ", ..."
+        raise KeyError(f"channel {missing[0]!r} is in none of the runs (channels are the "
+                       f"trajectory.csv columns, e.g. {allowed})")
+    fig, axes = _subplots(len(names), 1, figsize=(9, 2.6 * len(names) + 0.6), sharex=True,
+                             squeeze=False)
+    axes = axes.ravel()
+    for ax, name in zip(axes, names):
+        for k, run in enumerate(runs):
+            if run.has(name):
+                ax.plot(run.t, run.channel(name), _style(k), label=run.label)
+        unit = next((r.unit(name) for r in runs if r.has(name) and r.unit(name)), "")
+        ax.set_ylabel(f"{name} [{unit}]" if unit else name)
+    axes[-1].set_xlabel("t [s]")
+    return _finish(fig, axes, ", ".join(names))
+
+
+STANDARD = {"trajectory": trajectory, "body_positions": body_positions, "angles": angles,
+            "cylinders": cylinders, "pressures": pressures, "tyre_forces": tyre_forces,
+            "energy": energy}
+
+
+def save(fig, path: Path, dpi: int = 110) -> Path:
+    fig.savefig(path, dpi=dpi)
+    return Path(path)
+
+
+def standard_plots(runs, out_dir: Path) -> list[Path]:
+    """Every standard figure that has something to show, as ``<name>.png``."""
     out_dir = Path(out_dir)
-    made = [trajectory_plot(result, out_dir / "trajectory.png"),
-            body_positions_plot(result, out_dir / "body_positions.png"),
-            cylinder_plot(result, out_dir / "cylinders.png"),
-            pressure_plot(result, out_dir / "pressures.png")]
-    return [m for m in made if m is not None]
+    made = []
+    for name, make in STANDARD.items():
+        fig = make(runs)
+        if fig is not None:
+            made.append(save(fig, out_dir / f"{name}.png"))
+    return made
+
+
+__all__ = ["trajectory", "body_positions", "angles", "cylinders", "pressures", "tyre_forces", "energy",
+           "channels", "standard_plots", "save", "STANDARD"]

@@ -44,6 +44,7 @@ class Result:
     failure: dict | None
     initial: dict = field(default_factory=dict)
     constraint_residual: dict = field(default_factory=dict)
+    label: str = ""          # legend name in overlaid plots; default "<scenario> (<backend>)"
 
     def channel(self, name: str) -> np.ndarray:
         """An output channel or a state by name (same names as the CSV columns)."""
@@ -57,6 +58,30 @@ class Result:
 
     def has(self, name: str) -> bool:
         return name == "t" or name in self.model.output_names or name in self.model.state_index
+
+    def param(self, key: str):
+        """A parameter value by file key (float, or array for a point or vector)."""
+        return self.params.get(key)
+
+    @property
+    def parameters(self) -> dict:
+        """Every parameter value by file key (as written to parameters.json)."""
+        return self.params.raw()
+
+    def __post_init__(self):
+        if not self.label:
+            self.label = f"{self.scenario.name} ({self.backend})"
+
+    @property
+    def model_name(self) -> str:
+        return self.model.name
+
+    @property
+    def channels(self) -> list[str]:
+        return self.columns
+
+    def unit(self, name: str) -> str:
+        return self.units().get(name, "")
 
     @property
     def columns(self) -> list[str]:
@@ -83,7 +108,8 @@ class Result:
         }
 
     def write(self, out_dir: str | Path, plots: bool = True) -> Path:
-        """trajectory.csv, summary.json and the PNG plots into ``out_dir``
+        """trajectory.csv, units.json, summary.json, parameters.json (every value
+        used, by file key) and the PNG plots into ``out_dir``
         (written to a temporary folder first, then moved into place)."""
         out_dir = Path(out_dir)
         out_dir.parent.mkdir(parents=True, exist_ok=True)
@@ -96,6 +122,8 @@ class Result:
             units = self.units()
             (tmp / "units.json").write_text(json.dumps({c: units.get(c, "") for c in cols}, indent=1))
             (tmp / "summary.json").write_text(json.dumps(self.summary(), indent=2) + "\n")
+            (tmp / "parameters.json").write_text(json.dumps(
+                {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
             if plots:
                 from .plots import standard_plots
                 standard_plots(self, tmp)
@@ -108,8 +136,9 @@ class Result:
 
 
 def simulate(scenario: Scenario | str | Path, params: ParameterSet | str | Path | None = None,
-             backend: str = "numba", progress: bool = False) -> Result:
-    """Run a scenario; ``params`` defaults to the scenario's, else the model's default file."""
+             backend: str = "numba", progress: bool = False, label: str = "") -> Result:
+    """Run a scenario; ``params`` defaults to the scenario's, else the model's default file;
+    ``label`` names the run in overlaid plots."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     model = Model.load(scenario.model)
@@ -167,4 +196,4 @@ def simulate(scenario: Scenario | str | Path, params: ParameterSet | str | Path 
                   initial={"settle_iterations": state.settle_iterations,
                            "consistency_iterations": state.consistency_iterations,
                            "residual_by_row_kind": state.max_residual},
-                  constraint_residual={"position_m": worst_pos, "velocity": worst_vel})
+                  constraint_residual={"position_m": worst_pos, "velocity": worst_vel}, label=label)

@@ -82,3 +82,23 @@ def tractor_dae():
     from derive.models import MODELS
     builder, options = MODELS["tractor"]
     return formulate(builder(options))
+
+
+@pytest.fixture(scope="session")
+def short_tractor_result(root):
+    """The first 4 s of figure8 (steering, driving; about 1 s warm)."""
+    import tomllib
+    from runtime.scenario import scenario_from_table
+    from runtime.simulation import simulate
+    path = root / "scenarios" / "figure8.toml"
+    table = tomllib.loads(path.read_text())
+    table["duration"] = 4.0
+    return simulate(scenario_from_table(table, path))
+
+
+@pytest.fixture(scope="session")
+def short_tractor_run(short_tractor_result, tmp_path_factory):
+    """The same run written to a folder and read back (what `dualsteer plot` sees)."""
+    from runtime.run import load_run
+    out = short_tractor_result.write(tmp_path_factory.mktemp("runs") / "figure8-4s")
+    return load_run(out)

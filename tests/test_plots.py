@@ -1,0 +1,91 @@
+"""The plots show what they say: the right channels, limits and settings,
+one line per run when runs are overlaid."""
+import numpy as np
+import pytest
+
+from runtime import plots
+
+
+def _lines(ax):
+    return [ln for ln in ax.get_lines() if len(ln.get_xdata()) > 2]
+
+
+def _hlines(ax):
+    return sorted({float(ln.get_ydata()[0]) for ln in ax.get_lines() if len(ln.get_xdata()) == 2
+                   and ln.get_ydata()[0] == ln.get_ydata()[1]})
+
+
+def test_every_standard_figure_for_the_tractor(short_tractor_run, tmp_path):
+    made = plots.standard_plots(short_tractor_run, tmp_path)
+    assert sorted(p.stem for p in made) == sorted(plots.STANDARD)
+    for p in made:
+        assert p.stat().st_size > 10_000
+    for make in plots.STANDARD.values():
+        fig = make(short_tractor_run)
+        for ax in fig.axes:
+            if ax.get_visible():
+                assert "[" in ax.get_ylabel(), f"{make.__name__}: y label without unit"
+        assert fig._suptitle.get_text()
+
+
+def test_angles_are_in_degrees(short_tractor_run):
+    fig = plots.angles(short_tractor_run)
+    gamma = _lines(fig.axes[0])[0]
+    assert np.allclose(gamma.get_ydata(), np.degrees(short_tractor_run.channel("gamma")))
+
+
+def test_cylinder_strokes_with_their_end_stops(short_tractor_run):
+    run = short_tractor_run
+    fig = plots.cylinders(run)
+    titles = [ax.get_title() for ax in fig.axes if ax.get_visible()]
+    assert titles == ["cylinder P1", "cylinder P2", "cylinder P3", "cylinder P4"]
+    ax = fig.axes[2]
+    stroke = run.param("cylinders.P3.stroke")
+    assert _hlines(ax) == pytest.approx([0.0, stroke * 1e3])
+    line = _lines(ax)[0]
+    expected = (run.channel("cyl_P3") - run.param("cylinders.P3.closed_length")) * 1e3
+    assert np.allclose(line.get_ydata(), expected)
+
+
+def test_pressures_in_bar_with_the_relief_setting(short_tractor_run):
+    fig = plots.pressures(short_tractor_run)
+    ax = fig.axes[0]
+    assert _hlines(ax) == pytest.approx([160.0])        # both systems: 1.6e7 Pa
+    assert np.allclose(_lines(ax)[0].get_ydata(), short_tractor_run.channel("p_P1_A") / 1e5)
+
+
+def test_trajectory_draws_frames_wheels_and_outlines(short_tractor_run):
+    fig = plots.trajectory(short_tractor_run, outline_every=1.0)
+    ax = fig.axes[0]
+    labels = [ln.get_label() for ln in ax.get_lines()]
+    for name in ("V1 mass centre", "V2 mass centre", "wheel FL contact", "wheel BR contact"):
+        assert name in labels
+    outlines = [ln for ln in ax.get_lines() if len(ln.get_xdata()) == 5]
+    assert len(outlines) == 2 * 5                      # V1 and V2 at t = 0, 1, 2, 3, 4 s
+    box = outlines[0]
+    side = np.hypot(np.diff(box.get_xdata()), np.diff(box.get_ydata()))
+    assert side[0] == pytest.approx(side[2]) and side[1] == pytest.approx(side[3])
+
+
+def test_several_runs_are_overlaid(short_tractor_run, short_tractor_result):
+    one = plots.angles(short_tractor_run)
+    two = plots.angles([short_tractor_run, short_tractor_result])
+    assert len(_lines(two.axes[0])) == 2 * len(_lines(one.axes[0])) == 6
+    styles = {ln.get_linestyle() for ln in _lines(two.axes[0])}
+    assert len(styles) == 2
+    assert any(short_tractor_result.label in ln.get_label() for ln in _lines(two.axes[0]))
+
+
+def test_channels_by_name(short_tractor_run):
+    fig = plots.channels(short_tractor_run, ["F_P1", "speed"])
+    assert [ax.get_ylabel() for ax in fig.axes] == ["F_P1 [N]", "speed [m/s]"]
+    with pytest.raises(KeyError, match="nosuch"):
+        plots.channels(short_tractor_run, ["nosuch"])
+
+
+def test_toy_model_plots_what_it_has(root, tmp_path):
+    from runtime.simulation import simulate
+    res = simulate(root / "scenarios" / "toy_lift.toml")
+    made = {p.stem for p in plots.standard_plots(res, tmp_path)}
+    assert {"cylinders", "pressures", "energy"} <= made
+    assert "tyre_forces" not in made and "angles" not in made
