@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-fast derive check bench images clean
+.PHONY: install run test test-fast derive check validate bench images clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ derive: install
 ## fail when generated/ is stale
 check: install
 	$(BIN)/dualsteer derive --check
+
+## run every validation check and write docs/validation.md (+ docs/img/validation)
+validate: install
+	$(BIN)/python -m validation.report
 
 ## regenerate the example images in docs/img (needs Chromium for the animation frame)
 images: install

@@ -1,14 +1,12 @@
 """Equations of motion: the mass matrix, the accelerations the generated
 residual implies (against an independent numeric solve of the full mass matrix
-and constraint Jacobian), and conservation of energy."""
+and constraint Jacobian).  Conservation laws: validation/conservation.py."""
 import numpy as np
 import pytest
 import sympy as sm
 
 from helpers import mass_matrix, smooth_namespace
 from runtime import initial as ic
-from runtime.scenario import scenario_from_table
-from runtime.simulation import simulate
 
 
 def random_configuration(model, rng, scale=0.3):
@@ -96,33 +94,3 @@ def test_accelerations_equal_independent_constrained_solve(tractor, vega85, trac
         lam_gen = st.y[model.states_in("lambda")]
         np.testing.assert_allclose(acc_gen, acc_ref, rtol=1e-7, atol=1e-7 * np.abs(acc_ref).max())
         np.testing.assert_allclose(lam_gen, lam_ref, rtol=1e-7, atol=1e-7 * np.abs(lam_ref).max())
-
-
-LIFTED = {
-    "model": "tractor", "duration": 5.0, "output_rate": 20.0,
-    "initial": {"settle": False, "pressure": 5.0e6,   # oil springs stay well above cavitation
-                "states": {"V1_z": 1.0, "V1_vx": 0.5, "V1_wz": 0.3, "V1_wx": 0.1, "gamma_dot": 0.2,
-                           "delta_FL_dot": -0.1, "spin_FL_dot": 5.0, "spin_BR_dot": -3.0}},
-    "solver": {"rtol": 1e-11, "atol": 1e-12, "max_step": 0.01},
-}
-CONSERVATIVE = {"gravity": 0.0, "circuit.central.pump_flow": 0.0, "circuit.front.pump_flow": 0.0}
-
-
-@pytest.mark.slow
-def test_lifted_tractor_conserves_energy(tractor, vega85):
-    """Off the ground, gravity off, valves closed, friction and pumps off: kinetic
-    energy plus oil compression energy stays constant while the frames, hubs and
-    wheels move and the oil springs oscillate."""
-    changes = dict(CONSERVATIVE)
-    for c in ("P1", "P2", "P3", "P4"):
-        changes[f"cylinders.{c}.friction"] = 0.0
-        changes[f"cylinders.{c}.viscous"] = 0.0
-    params = vega85.replace(changes)
-    result = simulate(scenario_from_table(LIFTED), params=params)
-    assert result.complete
-    E = result.channel("E")
-    kinetic_scale = E[0]
-    assert kinetic_scale > 50.0
-    assert np.max(np.abs(E - E[0])) / E[0] < 1e-6
-    assert np.ptp(result.channel("gamma")) > 1e-3         # it did move
-    assert max(np.max(np.abs(result.channel(f"{w}.Fz"))) for w in ("FL", "FR", "BL", "BR")) == 0.0
