@@ -38,6 +38,10 @@ check: install
 validate: install
 	$(BIN)/python -m validation.report
 
+## benchmark suite (about 12 minutes): docs/performance.md and bench/results.json
+bench: install
+	$(BIN)/python -m bench.run
+
 ## regenerate the example images in docs/img (needs Chromium for the animation frame)
 images: install
 	$(BIN)/python tools/docs_images.py

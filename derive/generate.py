@@ -141,7 +141,7 @@ def derive_model(model: str, out_root: Path, progress=None) -> Report:
     digest = source_hash(model)
     head = header(model, digest)
     texts = {
-        "numba_model.py": numba_source(dae, head, residual, tangent, columns, outputs),
+        "numba_model.py": numba_source(dae, head, residual, tangent, pattern, outputs),
         "casadi_model.py": casadi_source(dae, head, residual, outputs),
         "manifest.json": json.dumps(manifest(dae, digest, pattern, report.counts), indent=1) + "\n",
     }

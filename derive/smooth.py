@@ -68,6 +68,16 @@ def registered_functions() -> dict[str, type]:
     return dict(_REGISTRY)
 
 
+def python_functions() -> dict:
+    """Plain-Python versions of the smooth functions (their Piecewise templates,
+    lambdified), by name: the namespace ``sympy.lambdify`` needs for derived
+    expressions (tests and the lambdify benchmark baseline)."""
+    ns = {name: sm.lambdify((_X, _W), cls.template, "math") for name, cls in _REGISTRY.items()}
+    ns["Step"] = lambda x: 1.0 if x > 0 else 0.0
+    ns["FloorMax"] = max
+    return ns
+
+
 Ramp = smooth_function("Ramp", sm.Piecewise(
     (0, _X <= 0), (_X**2 * (2 * _W - _X) / _W**2, _X < _W), (_X, True)))
 RampIntegral = smooth_function("RampIntegral", sm.Piecewise(

@@ -3,7 +3,11 @@ blocks, parameters, inputs, outputs) and its two backends."""
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import json
+import os
+import py_compile
+import sys
 from dataclasses import dataclass
 from functools import cached_property
 from importlib import resources
@@ -113,10 +117,33 @@ class Model:
 
     def numba(self):
         """The generated numba module (compiled on first import, then cached)."""
-        return importlib.import_module(f"generated.{self.name}.numba_model")
+        name = f"generated.{self.name}.numba_model"
+        _write_bytecode(name)
+        return importlib.import_module(name)
 
     def casadi(self):
         return importlib.import_module(f"generated.{self.name}.casadi_model")
+
+
+def _write_bytecode(module: str) -> None:
+    """Byte-compile a generated module once, next to numba's cache, even where
+    PYTHONDONTWRITEBYTECODE is set: compiling the 0.5 MB source costs 0.13 s
+    at every start otherwise.  A read-only installation just skips it."""
+    if module in sys.modules:
+        return
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin or not spec.origin.endswith(".py"):
+        return
+    cached = importlib.util.cache_from_source(spec.origin)
+    try:
+        if os.path.getmtime(cached) >= os.path.getmtime(spec.origin):
+            return
+    except OSError:
+        pass
+    try:
+        py_compile.compile(spec.origin, cfile=cached, doraise=True)
+    except (OSError, py_compile.PyCompileError):
+        pass
 
 
 def family_keys(family: str) -> dict[str, list[dict]]:

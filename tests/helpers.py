@@ -10,13 +10,6 @@ def mass_matrix(model, backend, p, y, u=None, t=0.0):
 
 
 def smooth_namespace():
-    """Python implementations of derive's smooth functions, for sympy.lambdify
-    (lambdify calls them by name; each is its Piecewise template, lambdified)."""
-    import sympy as sm
+    """Python implementations of derive's smooth functions, for sympy.lambdify."""
     from derive import smooth
-    ns = {}
-    for name, cls in smooth.registered_functions().items():
-        ns[name] = sm.lambdify((smooth._X, smooth._W), cls.template, "math")
-    ns["Step"] = lambda x: 1.0 if x > 0 else 0.0
-    ns["FloorMax"] = max
-    return ns
+    return smooth.python_functions()

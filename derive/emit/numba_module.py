@@ -11,6 +11,23 @@ from .program import Program, TangentProgram
 _ARRAYS = (("y", "y"), ("yp", "yp"), ("p", "p"), ("inputs", "u"))
 
 
+def colour_columns(pattern: list[list[int]], n: int) -> list[list[int]]:
+    """Greedy (largest-first) distance-2 colouring of the columns: columns in one
+    group share no row of ``pattern`` (rows -> structurally non-zero columns of
+    dF/dy + c dF/dy'), so one forward pass per group gives all of them."""
+    rows_of = [[] for _ in range(n)]
+    for i, r in enumerate(pattern):
+        for j in r:
+            rows_of[j].append(i)
+    colour = [-1] * n
+    for j in sorted(range(n), key=lambda j: (-len(rows_of[j]), j)):
+        if not rows_of[j]:
+            continue                      # structurally zero column: no pass at all
+        taken = {colour[k] for i in rows_of[j] for k in pattern[i] if colour[k] >= 0}
+        colour[j] = next(c for c in range(n) if c not in taken)
+    return [[j for j in range(n) if colour[j] == g] for g in range(max(colour, default=-1) + 1)]
+
+
 def _names(dae, local: bool = False) -> dict[sm.Symbol, str]:
     """Code names of the inputs: ``y[3]`` or, with ``local``, ``y_3`` (a local
     loaded once at the top of the function)."""
@@ -67,7 +84,7 @@ def _assignments(printer, assignments, indent="    "):
 
 
 def numba_source(dae, header: str, residual: Program, tangent: TangentProgram,
-                 columns: list[int], outputs: Program) -> str:
+                 pattern: list[list[int]], outputs: Program) -> str:
     names = _names(dae, local=True)
     printer = NumbaPrinter(names)
     n = len(dae.y)
@@ -94,22 +111,46 @@ def numba_source(dae, header: str, residual: Program, tangent: TangentProgram,
     out += _assignments(printer, residual.assignments)
     out += [f"    out[{i}] = {printer.doprint(e)}" for i, e in enumerate(residual.results)]
 
-    # iteration matrix: forward-mode tangent, one pass per structurally non-zero column
+    # iteration matrix: forward-mode tangent, one pass per group of structurally
+    # orthogonal columns (colouring of the pattern), scattered into ``out``
     seed_names = {}
     for i, s in enumerate(dae.y):
         seed_names[tangent.seeds[s]] = f"sy[{i}]"
     for i, s in enumerate(dae.yp):
         seed_names[tangent.seeds[s]] = f"syp[{i}]"
     tprinter = NumbaPrinter({**names, **seed_names})
-    out += ["", "", f"_COLUMNS = np.array({columns!r}, dtype=np.int64)", "",
+    groups = colour_columns(pattern, n)
+    gptr, gcols, sptr, srow, scol = [0], [], [0], [], []
+    for g in groups:
+        gcols += g
+        gptr.append(len(gcols))
+        members = set(g)
+        for i, r in enumerate(pattern):
+            for j in r:
+                if j in members:
+                    srow.append(i)
+                    scol.append(j)
+        sptr.append(len(srow))
+    out += ["", "",
+            "# column groups: group g seeds columns _GCOLS[_GPTR[g]:_GPTR[g + 1]] at once;",
+            "# its non-zeros are (_SROW[k], _SCOL[k]) for k in _SPTR[g]:_SPTR[g + 1]",
+            f"_GPTR = np.array({gptr!r}, dtype=np.int64)",
+            f"_GCOLS = np.array({gcols!r}, dtype=np.int64)",
+            f"_SPTR = np.array({sptr!r}, dtype=np.int64)",
+            f"_SROW = np.array({srow!r}, dtype=np.int64)",
+            f"_SCOL = np.array({scol!r}, dtype=np.int64)", "",
             "@nb.njit(nb.void(_f, _in, _in, _in, _in, _f, _out2), cache=True, error_model='numpy')",
             "def iteration_matrix(t, y, yp, p, u, c, out):",
             '    """Iteration matrix dF/dy + c dF/dyp (forward-mode derivative of\n'
             '    ``residual``, exact), written into the (n, n) array ``out``."""']
     out += _loads(dae, [sm.sympify(e) for e in tangent_exprs])
     out += _assignments(tprinter, tangent.coefficients)
-    out += [f"    sy = np.zeros({n})", f"    syp = np.zeros({n})", "    out[:, :] = 0.0",
-            "    for j in _COLUMNS:", "        sy[j] = 1.0", "        syp[j] = c"]
+    out += [f"    sy = np.zeros({n})", f"    syp = np.zeros({n})", f"    col = np.zeros({n})",
+            "    out[:, :] = 0.0",
+            f"    for g in range({len(groups)}):",
+            "        for k in range(_GPTR[g], _GPTR[g + 1]):",
+            "            sy[_GCOLS[k]] = 1.0",
+            "            syp[_GCOLS[k]] = c"]
 
     def lin(terms):
         parts = []
@@ -127,8 +168,12 @@ def numba_source(dae, header: str, residual: Program, tangent: TangentProgram,
         out.append(f"        {dw.name} = {lin(terms)}")
     for i, terms in enumerate(tangent.results):
         if terms:
-            out.append(f"        out[{i}, j] = {lin(terms)}")
-    out += ["        sy[j] = 0.0", "        syp[j] = 0.0"]
+            out.append(f"        col[{i}] = {lin(terms)}")
+    out += ["        for k in range(_SPTR[g], _SPTR[g + 1]):",
+            "            out[_SROW[k], _SCOL[k]] = col[_SROW[k]]",
+            "        for k in range(_GPTR[g], _GPTR[g + 1]):",
+            "            sy[_GCOLS[k]] = 0.0",
+            "            syp[_GCOLS[k]] = 0.0"]
 
     # outputs
     out += ["", "", "@nb.njit(nb.void(_f, _in, _in, _in, _in, _out), cache=True, error_model='numpy')",

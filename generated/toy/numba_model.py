@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=5a6506548b1ba7820c3c sympy=1.14.0
+# dualsteer-generated model=toy source-hash=39e720c54b849f79e3ad sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -354,7 +354,13 @@ def residual(t, y, yp, p, u, out):
     out[12] = -y_5*w108 - p_57*_Ramp(-y_12 - w140, p_50) + 2.0*p_51*p_52*w123*w127*w128*w144/(w131 + math.sqrt(w126 + 4.0*math.sqrt(w121 + (w144*w144)))) + yp_12*w120*(-w108*w109 + w142) - w139
 
 
-_COLUMNS = np.array([0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12], dtype=np.int64)
+# column groups: group g seeds columns _GCOLS[_GPTR[g]:_GPTR[g + 1]] at once;
+# its non-zeros are (_SROW[k], _SCOL[k]) for k in _SPTR[g]:_SPTR[g + 1]
+_GPTR = np.array([0, 1, 3, 5, 6, 8, 9, 10, 11, 12, 13], dtype=np.int64)
+_GCOLS = np.array([2, 0, 11, 1, 10, 5, 3, 12, 4, 6, 7, 8, 9], dtype=np.int64)
+_SPTR = np.array([0, 10, 22, 33, 41, 51, 57, 61, 65, 68, 71], dtype=np.int64)
+_SROW = np.array([1, 2, 3, 4, 6, 7, 8, 9, 11, 12, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 1, 2, 3, 4, 6, 7, 8, 9, 10, 11, 12, 3, 4, 6, 7, 8, 9, 11, 12, 0, 3, 4, 5, 6, 7, 8, 9, 10, 12, 3, 4, 6, 7, 8, 9, 6, 7, 8, 9, 6, 7, 8, 9, 5, 6, 7, 5, 6, 7], dtype=np.int64)
+_SCOL = np.array([2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 0, 0, 0, 0, 0, 0, 11, 11, 0, 0, 11, 11, 1, 1, 1, 1, 1, 1, 1, 1, 10, 10, 10, 5, 5, 5, 5, 5, 5, 5, 5, 3, 3, 3, 3, 12, 12, 3, 3, 12, 12, 4, 4, 4, 4, 4, 4, 6, 6, 6, 6, 7, 7, 7, 7, 8, 8, 8, 9, 9, 9], dtype=np.int64)
 
 @nb.njit(nb.void(_f, _in, _in, _in, _in, _f, _out2), cache=True, error_model='numpy')
 def iteration_matrix(t, y, yp, p, u, c, out):
@@ -621,10 +627,12 @@ def iteration_matrix(t, y, yp, p, u, c, out):
     c46 = c45 + w131
     sy = np.zeros(13)
     syp = np.zeros(13)
+    col = np.zeros(13)
     out[:, :] = 0.0
-    for j in _COLUMNS:
-        sy[j] = 1.0
-        syp[j] = c
+    for g in range(10):
+        for k in range(_GPTR[g], _GPTR[g + 1]):
+            sy[_GCOLS[k]] = 1.0
+            syp[_GCOLS[k]] = c
         d_w2 = (-math.sin(y_0))*sy[0]
         d_w5 = math.cos(y_0)*sy[0]
         d_w6 = w4*d_w5
@@ -686,21 +694,24 @@ def iteration_matrix(t, y, yp, p, u, c, out):
         d_w139 = (-c22*c26/(c23*c24*(c25*c25)) + w138/c25)*d_w134
         d_w143 = sy[11]
         d_w144 = sy[12]
-        out[0, j] = -syp[0] + sy[3]
-        out[1, j] = w1*d_w2 + d_w21 + -d_w6
-        out[2, j] = w22*sy[2] + c0*d_w22 + d_w23
-        out[3, j] = w24*sy[3] + y_3*d_w24 + d_w28
-        out[4, j] = w22*sy[5] + w21*sy[4] + w30*sy[3] + y_4*d_w21 + y_5*d_w22 + y_3*d_w30
-        out[5, j] = (-w24)*sy[8] + (-w30)*sy[9] + (p_12 + p_10*((w32*w32) + (w35*w35)))*syp[3] + (-c27*w31)*d_w2 + c28*d_w24 + c29*d_w30 + (p_10*(-w31 - w35))*d_w34 + (-c27*w32)*d_w5
-        out[6, j] = c30*sy[7] + (p_19 + p_17*((w37*w37) + (w40*w40)) + p_25*(w50*w50) + p_26*(w54*w54) + p_27*(w59*w59) + p_24*((w64*w64) + (w70*w70) + (w74*w74)))*sy[6] + (-w27)*sy[8] + (-w21)*sy[9] + c31*d_w100 + (-p_25*c32)*d_w101 + (w54*(p_25 - p_27))*d_w102 + (-w116*(w112*w50 - w115*w54 - w69) - w65*(-w112*w59 + w113*w54 - w114) - w99*(-w113*w50 + w115*w59 + w64))*d_w111 + (y_7*p_24)*d_w117 + (p_24*p_0*(-w114*w92 - w56*w57*w66 + w59*w64 - w69*w95) - c33*w39)*d_w18 + c29*d_w21 + c28*d_w27 + (-c34*w56*(w18*w57 + w56*w8*w91))*d_w66 + (p_24*w97 + c35*c36)*d_w70 + (-c34*w8)*d_w73 + (p_24*w100 + c31*c36)*d_w74 + (c37*w50 + w50*(p_27*w54*w59 - c37))*d_w75 + (p_17*c3)*d_w76 + (p_24*p_0*(-c4*w66*w91 + w114*w98 - w50*w64 + w69*w92 - w73) - c33*w37)*d_w8 + (p_24*w64)*d_w90 + c35*d_w97
-        out[7, j] = (p_24*(w46 + w94))*sy[7] + c30*sy[6] + (-w20)*sy[8] + (-w22)*sy[9] + (p_24*w65)*d_w100 + -d_w111 + (y_6*p_24)*d_w117 + (c28 + c34)*d_w20 + c29*d_w22 + (p_24*w99)*d_w90 + (p_24*w116)*d_w97
-        out[8, j] = (c38*w19)*sy[2] + w20*sy[7] + (c2*(y_2*w19 + w15*w19) + 2.0*w118)*sy[4] + w27*sy[6] + w24*syp[3] + c2*d_w118 + (c0*c38)*d_w19 + y_7*d_w20 + yp_3*d_w24 + y_6*d_w27 + w33*d_w29 + w29*d_w33
-        out[9, j] = w22*sy[7] + (w25 + w28)*sy[4] + w21*sy[6] + w30*syp[3] + y_6*d_w21 + y_7*d_w22 + w33*d_w24 + y_4*d_w25 + y_4*d_w28 + yp_3*d_w30 + w24*d_w33
-        out[10, j] = (p_47*w120)*syp[10] + (-p_49*_Ramp_dx(-p_48 - p_43 - w119, p_50))*d_w119 + d_w133 + d_w139
-        out[11, j] = w141*sy[5] + (p_57*_Ramp_dx(-y_11 - w140, p_50))*sy[11] + (w120*(w103*w141 + w142))*syp[11] + (yp_11*w120*w141)*d_w103 + -d_w133 + (-c26*c39/(c40*c41*(c42*c42)) + w138/c42)*d_w143
-        out[12, j] = (-w108)*sy[5] + (p_57*_Ramp_dx(-y_12 - w140, p_50))*sy[12] + (w120*(-w108*w109 + w142))*syp[12] + (-yp_12*w108*w120)*d_w109 + -d_w139 + (-4.0*c43*p_51*p_52*w123*w127*w128/(c44*c45*(c46*c46)) + 2.0*p_51*p_52*w123*w127*w128/c46)*d_w144
-        sy[j] = 0.0
-        syp[j] = 0.0
+        col[0] = -syp[0] + sy[3]
+        col[1] = w1*d_w2 + d_w21 + -d_w6
+        col[2] = w22*sy[2] + c0*d_w22 + d_w23
+        col[3] = w24*sy[3] + y_3*d_w24 + d_w28
+        col[4] = w22*sy[5] + w21*sy[4] + w30*sy[3] + y_4*d_w21 + y_5*d_w22 + y_3*d_w30
+        col[5] = (-w24)*sy[8] + (-w30)*sy[9] + (p_12 + p_10*((w32*w32) + (w35*w35)))*syp[3] + (-c27*w31)*d_w2 + c28*d_w24 + c29*d_w30 + (p_10*(-w31 - w35))*d_w34 + (-c27*w32)*d_w5
+        col[6] = c30*sy[7] + (p_19 + p_17*((w37*w37) + (w40*w40)) + p_25*(w50*w50) + p_26*(w54*w54) + p_27*(w59*w59) + p_24*((w64*w64) + (w70*w70) + (w74*w74)))*sy[6] + (-w27)*sy[8] + (-w21)*sy[9] + c31*d_w100 + (-p_25*c32)*d_w101 + (w54*(p_25 - p_27))*d_w102 + (-w116*(w112*w50 - w115*w54 - w69) - w65*(-w112*w59 + w113*w54 - w114) - w99*(-w113*w50 + w115*w59 + w64))*d_w111 + (y_7*p_24)*d_w117 + (p_24*p_0*(-w114*w92 - w56*w57*w66 + w59*w64 - w69*w95) - c33*w39)*d_w18 + c29*d_w21 + c28*d_w27 + (-c34*w56*(w18*w57 + w56*w8*w91))*d_w66 + (p_24*w97 + c35*c36)*d_w70 + (-c34*w8)*d_w73 + (p_24*w100 + c31*c36)*d_w74 + (c37*w50 + w50*(p_27*w54*w59 - c37))*d_w75 + (p_17*c3)*d_w76 + (p_24*p_0*(-c4*w66*w91 + w114*w98 - w50*w64 + w69*w92 - w73) - c33*w37)*d_w8 + (p_24*w64)*d_w90 + c35*d_w97
+        col[7] = (p_24*(w46 + w94))*sy[7] + c30*sy[6] + (-w20)*sy[8] + (-w22)*sy[9] + (p_24*w65)*d_w100 + -d_w111 + (y_6*p_24)*d_w117 + (c28 + c34)*d_w20 + c29*d_w22 + (p_24*w99)*d_w90 + (p_24*w116)*d_w97
+        col[8] = (c38*w19)*sy[2] + w20*sy[7] + (c2*(y_2*w19 + w15*w19) + 2.0*w118)*sy[4] + w27*sy[6] + w24*syp[3] + c2*d_w118 + (c0*c38)*d_w19 + y_7*d_w20 + yp_3*d_w24 + y_6*d_w27 + w33*d_w29 + w29*d_w33
+        col[9] = w22*sy[7] + (w25 + w28)*sy[4] + w21*sy[6] + w30*syp[3] + y_6*d_w21 + y_7*d_w22 + w33*d_w24 + y_4*d_w25 + y_4*d_w28 + yp_3*d_w30 + w24*d_w33
+        col[10] = (p_47*w120)*syp[10] + (-p_49*_Ramp_dx(-p_48 - p_43 - w119, p_50))*d_w119 + d_w133 + d_w139
+        col[11] = w141*sy[5] + (p_57*_Ramp_dx(-y_11 - w140, p_50))*sy[11] + (w120*(w103*w141 + w142))*syp[11] + (yp_11*w120*w141)*d_w103 + -d_w133 + (-c26*c39/(c40*c41*(c42*c42)) + w138/c42)*d_w143
+        col[12] = (-w108)*sy[5] + (p_57*_Ramp_dx(-y_12 - w140, p_50))*sy[12] + (w120*(-w108*w109 + w142))*syp[12] + (-yp_12*w108*w120)*d_w109 + -d_w139 + (-4.0*c43*p_51*p_52*w123*w127*w128/(c44*c45*(c46*c46)) + 2.0*p_51*p_52*w123*w127*w128/c46)*d_w144
+        for k in range(_SPTR[g], _SPTR[g + 1]):
+            out[_SROW[k], _SCOL[k]] = col[_SROW[k]]
+        for k in range(_GPTR[g], _GPTR[g + 1]):
+            sy[_GCOLS[k]] = 0.0
+            syp[_GCOLS[k]] = 0.0
 
 
 @nb.njit(nb.void(_f, _in, _in, _in, _in, _out), cache=True, error_model='numpy')

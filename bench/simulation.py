@@ -1,0 +1,108 @@
+"""figure8 on both backends (wall time, steps, evaluations, real-time factor),
+a warm ``dualsteer simulate`` process, and the baseline a user would try
+first: scipy's solve_ivp (BDF, Radau) on the same equations as an explicit
+ODE (the algebraic states solved by Newton inside every right-hand side)."""
+from __future__ import annotations
+
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from .common import ROOT
+
+FIGURE8 = ROOT / "scenarios" / "figure8.toml"
+
+
+def figure8(backend: str, repeats: int = 3) -> dict:
+    from runtime.simulation import simulate
+    runs = []
+    for _ in range(repeats):
+        tic = time.perf_counter()
+        r = simulate(FIGURE8, backend=backend)
+        runs.append((time.perf_counter() - tic, r))
+    runs.sort(key=lambda x: x[0])
+    wall, r = runs[len(runs) // 2]
+    s = r.stats
+    return {"wall_total": wall, "integration": s["wall_time"], "steps": s["steps"],
+            "residual_evaluations": s.get("residual_evaluations"),
+            "jacobian_evaluations": s.get("jacobian_evaluations"),
+            "real_time_factor": r.t[-1] / s["wall_time"], "simulated": float(r.t[-1]),
+            "repeats": repeats, "integration_all": sorted(x[1].stats["wall_time"] for x in runs)}
+
+
+def cli_process(repeats: int = 3, plots: bool = True) -> dict:
+    walls = []
+    with tempfile.TemporaryDirectory() as out:
+        for _ in range(repeats):
+            cmd = [sys.executable, "-m", "runtime.cli", "simulate", str(FIGURE8), "--out", out, "--quiet"]
+            if not plots:
+                cmd.append("--no-plots")
+            tic = time.perf_counter()
+            subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
+            walls.append(time.perf_counter() - tic)
+    return {"wall": statistics.median(walls), "wall_all": walls, "plots": plots}
+
+
+class _OutOfTime(Exception):
+    pass
+
+
+def solve_ivp_baseline(method: str, horizon: float = 2.0, budget: float = 60.0) -> dict:
+    """solve_ivp on x' = f(t, x, z(t, x)) over the first ``horizon`` seconds of
+    figure8, stopped after ``budget`` seconds of wall time."""
+    import casadi as ca
+    from scipy.integrate import solve_ivp
+
+    from runtime import initial as ic
+    from runtime.backends import backend as make_backend
+    from runtime.model import Model
+    from runtime.params import load_parameters
+    from runtime.profiles import PackedInputs
+    from runtime.scenario import load_scenario
+    from runtime.solver import semi_explicit_dae
+
+    scen = load_scenario(FIGURE8)
+    model = Model.load(scen.model)
+    params = load_parameters(scen.params, model)
+    p = params.vector()
+    profiles = [scen.inputs[n] for n in model.input_names]
+    u0 = PackedInputs.pack(profiles).evaluate(0.0, np.zeros(len(profiles)))
+    be = make_backend(model, "numba")
+    st = ic.consistent(model, be, p, u0, 0.0, ic.initial_guess(model, params, scen.initial))
+    dae, pack, _ = semi_explicit_dae(model, model.casadi(), profiles, len(p))
+    x0, z0 = pack(st.y, st.yp)
+    par = ca.vertcat(dae["t"], dae["x"], dae["p"])
+    g = ca.Function("g", [dae["z"], par], [dae["alg"]])
+    solve_z = ca.rootfinder("solve_z", "newton", g, {"abstol": 1e-9, "max_iter": 50, "error_on_fail": False})
+    ode = ca.Function("ode", [dae["t"], dae["x"], dae["z"], dae["p"]], [dae["ode"]])
+    state = {"z": np.asarray(z0, float), "calls": 0}
+    tic = time.perf_counter()
+
+    def rhs(t, x):
+        if time.perf_counter() - tic > budget:
+            raise _OutOfTime(t)
+        z = np.asarray(solve_z(state["z"], np.concatenate([[t], x, p]))).ravel()
+        state["z"], state["calls"] = z, state["calls"] + 1
+        return np.asarray(ode(t, x, z, p)).ravel()
+
+    reached, finished = 0.0, False
+    try:
+        sol = solve_ivp(rhs, (0.0, horizon), np.asarray(x0, float), method=method, rtol=scen.solver.rtol,
+                        atol=scen.solver.atol, max_step=scen.solver.max_step)
+        reached, finished = float(sol.t[-1]), bool(sol.success)
+    except _OutOfTime as exc:
+        reached = float(exc.args[0])
+    wall = time.perf_counter() - tic
+    return {"method": method, "horizon": horizon, "budget": budget, "reached": reached,
+            "finished": finished, "wall": wall, "rhs_calls": state["calls"],
+            "real_time_factor": reached / wall if wall > 0 else None}
+
+
+def run() -> dict:
+    return {"numba": figure8("numba"), "casadi": figure8("casadi"),
+            "cli_with_plots": cli_process(plots=True), "cli_no_plots": cli_process(plots=False),
+            "solve_ivp_BDF": solve_ivp_baseline("BDF"), "solve_ivp_Radau": solve_ivp_baseline("Radau")}
