@@ -120,23 +120,29 @@ def _outlines(ax, run, every: float, ls: str):
             ax.plot(c[:, 0], c[:, 1], ls, color=box["color"], lw=0.6, alpha=0.6)
 
 
+def _component_rows(runs, items, components, unit: str, scale: float, title: str):
+    """One axes per component (``<item>.<component>`` channels divided by
+    ``scale``), one colour per item, one line style per run."""
+    fig, axes = _subplots(len(components), 1, figsize=(9, 8), sharex=True)
+    many = len(runs) > 1
+    for comp, ax in zip(components, axes):
+        for k, run in enumerate(runs):
+            for j, item in enumerate(items):
+                if run.has(f"{item}.{comp}"):
+                    ax.plot(run.t, run.channel(f"{item}.{comp}") / scale, _style(k), color=f"C{j}",
+                            label=_label(run, item, many) if comp == components[0] else None)
+        ax.set_ylabel(f"{comp} [{unit}]")
+    axes[-1].set_xlabel("t [s]")
+    return _finish(fig, axes, title)
+
+
 def body_positions(runs, bodies: Sequence[str] = ("V1", "V2", "VFL", "VFR", "VBL", "VBR")):
     """x, y, z of the bodies' mass centres against time (the seed's figure 59)."""
     runs = _runs(runs)
     bodies = [b for b in bodies if any(r.has(f"{b}.x") for r in runs)]
     if not bodies:
         return None
-    fig, axes = _subplots(3, 1, figsize=(9, 8), sharex=True)
-    many = len(runs) > 1
-    for axis, ax in zip("xyz", axes):
-        for k, run in enumerate(runs):
-            for j, b in enumerate(bodies):
-                if run.has(f"{b}.{axis}"):
-                    ax.plot(run.t, run.channel(f"{b}.{axis}"), _style(k), color=f"C{j}",
-                            label=_label(run, b, many) if axis == "x" else None)
-        ax.set_ylabel(f"{axis} [m]")
-    axes[-1].set_xlabel("t [s]")
-    return _finish(fig, axes, "Body positions (mass centres)")
+    return _component_rows(runs, bodies, ("x", "y", "z"), "m", 1.0, "Body positions (mass centres)")
 
 
 def angles(runs):
@@ -234,17 +240,8 @@ def tyre_forces(runs):
     wheels = [w for w in WHEELS if _present(runs, (f"{w}.Fz",))]
     if not wheels:
         return None
-    fig, axes = _subplots(3, 1, figsize=(9, 8), sharex=True)
-    many = len(runs) > 1
-    for comp, ax in zip(("Fx", "Fy", "Fz"), axes):
-        for k, run in enumerate(runs):
-            for j, w in enumerate(wheels):
-                if run.has(f"{w}.{comp}"):
-                    ax.plot(run.t, run.channel(f"{w}.{comp}") / 1e3, _style(k), color=f"C{j}",
-                            label=_label(run, w, many) if comp == "Fx" else None)
-        ax.set_ylabel(f"{comp} [kN]")
-    axes[-1].set_xlabel("t [s]")
-    return _finish(fig, axes, "Tyre forces (wheel axes: Fx forward, Fy left, Fz up)")
+    return _component_rows(runs, wheels, ("Fx", "Fy", "Fz"), "kN", 1e3,
+                           "Tyre forces (wheel axes: Fx forward, Fy left, Fz up)")
 
 
 def energy(runs):
