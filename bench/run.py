@@ -132,9 +132,13 @@ def render(r: dict) -> str:
         L.append(f"| iteration matrix | CasADi compiled C | {1e6 * ev['casadi']['c_iteration_matrix']:.0f} | |")
     L += ["", f"lambdify baseline built in {ev['lambdify']['build']:.1f} s; it agrees with the numba residual to "
           f"{ev['lambdify']['agrees']:.1e} (relative).", "",
-          "## Simulation: figure8 (25 s simulated)", "",
+          "## Simulation: figure8 (25 s simulated) and the headland turn", "",
           "| run | wall [s] | steps | residual / Jacobian evaluations | real-time factor |", "|---|---|---|---|---|"]
-    for key, label in (("numba", "numba + IDA (scikit-sundae)"), ("casadi", "CasADi + IDAS")):
+    for key, label in (("numba", "numba + IDA (scikit-sundae)"), ("casadi", "CasADi + IDAS"),
+                       ("headland_numba", "headland_turn (10 s), numba + IDA"),
+                       ("headland_casadi", "headland_turn (10 s), CasADi + IDAS")):
+        if key not in sim:
+            continue
         s = sim[key]
         evals = f"{s['residual_evaluations']} / {s['jacobian_evaluations']}" if s["residual_evaluations"] else "-"
         L.append(f"| {label} | {s['integration']:.2f} (whole `simulate` {s['wall_total']:.2f}) | {s['steps']:,} | "

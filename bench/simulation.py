@@ -15,14 +15,15 @@ import numpy as np
 from .common import ROOT
 
 FIGURE8 = ROOT / "scenarios" / "figure8.toml"
+HEADLAND = ROOT / "scenarios" / "headland_turn.toml"
 
 
-def figure8(backend: str, repeats: int = 3) -> dict:
+def scenario_timing(path, backend: str, repeats: int = 3) -> dict:
     from runtime.simulation import simulate
     runs = []
     for _ in range(repeats):
         tic = time.perf_counter()
-        r = simulate(FIGURE8, backend=backend)
+        r = simulate(path, backend=backend)
         runs.append((time.perf_counter() - tic, r))
     runs.sort(key=lambda x: x[0])
     wall, r = runs[len(runs) // 2]
@@ -103,6 +104,8 @@ def solve_ivp_baseline(method: str, horizon: float = 2.0, budget: float = 60.0) 
 
 
 def run() -> dict:
-    return {"numba": figure8("numba"), "casadi": figure8("casadi"),
+    return {"numba": scenario_timing(FIGURE8, "numba"), "casadi": scenario_timing(FIGURE8, "casadi"),
+            "headland_numba": scenario_timing(HEADLAND, "numba"),
+            "headland_casadi": scenario_timing(HEADLAND, "casadi"),
             "cli_with_plots": cli_process(plots=True), "cli_no_plots": cli_process(plots=False),
             "solve_ivp_BDF": solve_ivp_baseline("BDF"), "solve_ivp_Radau": solve_ivp_baseline("Radau")}

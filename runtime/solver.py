@@ -231,12 +231,18 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
         yyp[diff] = np.linalg.lstsq(A, -r0, rcond=None)[0]
         return yyp
 
+    counts = {"steps": 0, "residual_evaluations": 0, "jacobian_evaluations": 0}
+
     def run(t0, grid, yy, yyp):
         integ = ca.integrator("idas", "idas", dae, float(t0), [float(g) for g in grid], options)
         x0, z0 = pack(yy, yyp)
         out = integ(x0=x0, z0=z0, p=p)
         X, Z = np.asarray(out["xf"]), np.asarray(out["zf"])
-        return [unpack(X[:, j], Z[:, j]) for j in range(len(grid))], int(integ.stats().get("nsteps", 0))
+        st = integ.stats()
+        for key, name in (("nsteps", "steps"), ("n_call_daeF", "residual_evaluations"),
+                          ("n_call_jacF", "jacobian_evaluations")):
+            counts[name] += int(st.get(key, 0))
+        return [unpack(X[:, j], Z[:, j]) for j in range(len(grid))]
 
     from .profiles import PackedInputs
     packed = PackedInputs.pack(profiles)
@@ -248,9 +254,9 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
     tic = time.perf_counter()
     y0, yp0 = np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float)
     ts, ys, yps = [times[0]], [y0], [yp0]
-    failure, steps = None, 0
+    failure = None
     try:
-        states, steps = run(times[0], times[1:], y0, yp0)
+        states = run(times[0], times[1:], y0, yp0)
         for g, yy in zip(times[1:], states):
             yy, yyp = with_rates(g, yy)
             ts.append(g); ys.append(yy); yps.append(yyp)
@@ -265,13 +271,12 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
             if not grid or grid[-1] < b - 1e-12:
                 grid.append(b)
             try:
-                states, nst = run(a, grid, *current)
+                states = run(a, grid, *current)
             except RuntimeError as exc:
                 lines = [ln for ln in str(exc).strip().splitlines() if ln.strip()]
                 failure = {"time": float(a), "cause": lines[-1] if lines else "IDAS failed",
                            "states": _offending(model, ys[-1], yps[-1], _tolerances(model, opts), b - a)}
                 break
-            steps += nst
             current = with_rates(grid[-1], states[-1])
             for g, yy in zip(grid, states):
                 if any(abs(g - tt) < 1e-9 for tt in times):
@@ -280,6 +285,6 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
             if progress:
                 progress(b)
     wall = time.perf_counter() - tic
-    stats = {"solver": "SUNDIALS IDAS (CasADi)", "steps": steps, "wall_time": wall,
+    stats = {"solver": "SUNDIALS IDAS (CasADi)", **counts, "wall_time": wall,
              "rtol": opts.rtol, "atol": opts.atol, "max_step": opts.max_step}
     return Trajectory(np.array(ts), np.array(ys), np.array(yps), failure is None, stats, failure)

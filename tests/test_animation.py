@@ -1,12 +1,9 @@
 """The animation: scene geometry from the parameter set, HTML that plays
 offline (checked in headless Chromium), MP4 and GIF with one image per frame."""
 import json
-import os
 import re
-import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np

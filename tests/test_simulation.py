@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from runtime.scenario import load_scenario, scenario_from_table
+from runtime.scenario import load_scenario
 from runtime.simulation import simulate
 
 
