@@ -84,7 +84,25 @@ def lambdify_times(model, state) -> dict:
     r = np.array(f(*vals), dtype=float)
     ref = np.empty(model.n)
     model.numba().residual(t, y, yp, p, u, ref)
+    n = model.n
+
+    def fd_iteration_matrix(c=0.5, h=1e-7):
+        """dF/dy + c dF/dy' by forward differences of the lambdified residual
+        (the Jacobian a lambdify user gets): 1 + 2n residual calls."""
+        f0 = np.array(f(*vals), dtype=float)
+        J = np.empty((n, n))
+        for j in range(n):
+            v = list(vals)
+            v[1 + j] += h
+            dy = (np.array(f(*v), dtype=float) - f0) / h
+            v = list(vals)
+            v[1 + n + j] += h
+            dyp = (np.array(f(*v), dtype=float) - f0) / h
+            J[:, j] = dy + c * dyp
+        return J
+
     return {"residual": median_time(lambda: f(*vals), 5, 20), "build": t_make,
+            "iteration_matrix_fd": median_time(fd_iteration_matrix, 3, 1),
             "agrees": float(np.max(np.abs(r - ref)) / np.max(np.abs(ref)))}
 
 

@@ -126,10 +126,17 @@ def render(r: dict) -> str:
     if "c_residual" in ev["casadi"]:
         L.append(f"| residual | CasADi compiled C | {1e6 * ev['casadi']['c_residual']:.1f} | "
                  f"{base / ev['casadi']['c_residual']:.0f} x |")
-    L += [f"| iteration matrix | numba | {1e6 * nb['iteration_matrix']:.0f} | |",
-          f"| iteration matrix | CasADi virtual machine | {1e6 * ev['casadi']['vm_iteration_matrix']:.0f} | |"]
+    jbase = ev["lambdify"].get("iteration_matrix_fd")
+    rows = [("numba (exact, forward mode)", nb["iteration_matrix"]),
+            ("CasADi virtual machine (exact, AD)", ev["casadi"]["vm_iteration_matrix"])]
     if "c_iteration_matrix" in ev["casadi"]:
-        L.append(f"| iteration matrix | CasADi compiled C | {1e6 * ev['casadi']['c_iteration_matrix']:.0f} | |")
+        rows.append(("CasADi compiled C (exact, AD)", ev["casadi"]["c_iteration_matrix"]))
+    if jbase:
+        L.append(f"| iteration matrix | sympy.lambdify residual + forward differences, 1 + 2n calls (baseline) | "
+                 f"{1e6 * jbase:.0f} | 1 |")
+    for label, value in rows:
+        L.append(f"| iteration matrix | {label} | {1e6 * value:.0f} | "
+                 f"{f'{jbase / value:.0f} x' if jbase else ''} |")
     L += ["", f"lambdify baseline built in {ev['lambdify']['build']:.1f} s; it agrees with the numba residual to "
           f"{ev['lambdify']['agrees']:.1e} (relative).", "",
           "## Simulation: figure8 (25 s simulated) and the headland turn", "",
