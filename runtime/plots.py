@@ -175,6 +175,20 @@ def _grid(n: int, height: float = 3.0):
     return fig, axes.ravel()[:n]
 
 
+def _per_cylinder(runs, cyls, draw, ylabel: str, title: str):
+    """One axes per cylinder; ``draw(ax, run, k, c, many)`` draws run k of cylinder c."""
+    fig, axes = _grid(len(cyls))
+    many = len(runs) > 1
+    for ax, c in zip(axes, cyls):
+        for k, run in enumerate(runs):
+            draw(ax, run, k, c, many)
+        ax.set_title(f"cylinder {c}")
+        ax.set_ylabel(ylabel)
+    for ax in axes[-2:]:
+        ax.set_xlabel("t [s]")
+    return _finish(fig, axes, title)
+
+
 def cylinders(runs):
     """Cylinder strokes (pin-to-pin length minus closed length) with the end
     stops at 0 and at the full stroke (the seed's figure 60)."""
@@ -182,28 +196,27 @@ def cylinders(runs):
     cyls = _cylinders(runs)
     if not cyls:
         return None
-    fig, axes = _grid(len(cyls))
-    many = len(runs) > 1
-    for ax, c in zip(axes, cyls):
-        for k, run in enumerate(runs):
-            if not run.has(f"cyl_{c}"):
-                continue
-            closed, stroke = run.param(f"cylinders.{c}.closed_length"), run.param(f"cylinders.{c}.stroke")
-            ax.plot(run.t, (run.channel(f"cyl_{c}") - closed) * 1e3, _style(k), color="C0",
-                    label=_label(run, "stroke", many))
-            for limit in (0.0, stroke):
-                ax.axhline(limit * 1e3, color="C3", lw=0.8, ls=_style(k),
-                           label=_label(run, "end stops", many) if limit == 0.0 else None)
-        ax.set_title(f"cylinder {c}")
-        ax.set_ylabel("stroke [mm]")
-    for ax in axes[-2:]:
-        ax.set_xlabel("t [s]")
-    return _finish(fig, axes, "Cylinder strokes and end stops")
+
+    def draw(ax, run, k, c, many):
+        if not run.has(f"cyl_{c}"):
+            return
+        closed, stroke = run.param(f"cylinders.{c}.closed_length"), run.param(f"cylinders.{c}.stroke")
+        ax.plot(run.t, (run.channel(f"cyl_{c}") - closed) * 1e3, _style(k), color="C0",
+                label=_label(run, "stroke", many))
+        for limit in (0.0, stroke):
+            ax.axhline(limit * 1e3, color="C3", lw=0.8, ls=_style(k),
+                       label=_label(run, "end stops", many) if limit == 0.0 else None)
+
+    return _per_cylinder(runs, cyls, draw, "stroke [mm]", "Cylinder strokes and end stops")
 
 
-def _relief_settings(run) -> dict[str, float]:
-    return {k.split(".")[1]: float(v) for k, v in run.parameters.items()
-            if k.startswith("circuit.") and k.endswith(".relief_pressure")}
+def _relief_settings(run) -> dict[float, list[str]]:
+    """Relief pressure [Pa] -> the circuit systems set to it."""
+    by_value: dict[float, list[str]] = {}
+    for k, v in sorted(run.parameters.items()):
+        if k.startswith("circuit.") and k.endswith(".relief_pressure"):
+            by_value.setdefault(float(v), []).append(k.split(".")[1])
+    return by_value
 
 
 def pressures(runs):
@@ -213,25 +226,17 @@ def pressures(runs):
     cyls = [c for c in _cylinders(runs) if _present(runs, (f"p_{c}_A",))]
     if not cyls:
         return None
-    fig, axes = _grid(len(cyls))
-    many = len(runs) > 1
-    for ax, c in zip(axes, cyls):
-        for k, run in enumerate(runs):
-            for chamber, colour in (("A", "C0"), ("B", "C1")):
-                if run.has(f"p_{c}_{chamber}"):
-                    ax.plot(run.t, run.channel(f"p_{c}_{chamber}") / 1e5, _style(k), color=colour,
-                            label=_label(run, f"chamber {chamber}", many))
-            by_value: dict[float, list[str]] = {}
-            for system, value in sorted(_relief_settings(run).items()):
-                by_value.setdefault(value, []).append(system)
-            for value, systems in by_value.items():
-                ax.axhline(value / 1e5, color="C3", lw=0.8, ls=_style(k),
-                           label=_label(run, f"relief setting ({', '.join(systems)})", many))
-        ax.set_title(f"cylinder {c}")
-        ax.set_ylabel("pressure [bar]")
-    for ax in axes[-2:]:
-        ax.set_xlabel("t [s]")
-    return _finish(fig, axes, "Chamber pressures and relief settings")
+
+    def draw(ax, run, k, c, many):
+        for chamber, colour in (("A", "C0"), ("B", "C1")):
+            if run.has(f"p_{c}_{chamber}"):
+                ax.plot(run.t, run.channel(f"p_{c}_{chamber}") / 1e5, _style(k), color=colour,
+                        label=_label(run, f"chamber {chamber}", many))
+        for value, systems in _relief_settings(run).items():
+            ax.axhline(value / 1e5, color="C3", lw=0.8, ls=_style(k),
+                       label=_label(run, f"relief setting ({', '.join(systems)})", many))
+
+    return _per_cylinder(runs, cyls, draw, "pressure [bar]", "Chamber pressures and relief settings")
 
 
 def tyre_forces(runs):
