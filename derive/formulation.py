@@ -118,10 +118,16 @@ def formulate(asm: Assembly) -> DAE:
 
     conv_tic = time.perf_counter()
 
+    # One substitution instead of four passes: xreplace matches whole subtrees
+    # first, so x'(t) and q'(t) are replaced before the q(t) inside them, and
+    # the values are already in plain symbols.
+    to_plain_map = {**plain, t: plain_t}
+    for k, v in {**qdot_map, **state_rates}.items():
+        to_plain_map[k] = sm.sympify(v).xreplace(plain).xreplace({t: plain_t})
+
     def to_plain(expr):
         """dynamicsymbols -> plain symbols, q' -> its expression in u, x' -> y'."""
-        expr = sm.sympify(expr).xreplace(state_rates).xreplace(qdot_map).xreplace(plain)
-        expr = expr.xreplace({t: plain_t})
+        expr = sm.sympify(expr).xreplace(to_plain_map)
         left = [a for a in expr.atoms(sm.Derivative, AppliedUndef)]
         if left:
             raise ValueError(f"{asm.name}: unreplaced time functions {left[:4]}")

@@ -28,6 +28,53 @@ def _cross(a: sm.Matrix, b: sm.Matrix) -> sm.Matrix:
     return sm.Matrix([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
+class _NotLinear(Exception):
+    pass
+
+
+def linear_coefficients(expr: sm.Expr, speeds: frozenset) -> dict:
+    """{u_r: coefficient} of an expression that is linear and homogeneous in
+    ``speeds``, in one memoised pass over its (shared) subtrees; raises
+    _NotLinear for anything else (a product of speeds, a speed inside a
+    function or power, a speed-free term in a sum)."""
+    memo: dict = {}
+
+    def has(e) -> bool:
+        key = ("has", e)
+        if key not in memo:
+            memo[key] = e in speeds or any(has(a) for a in e.args)
+        return memo[key]
+
+    def coeffs(e) -> dict:
+        if e in memo:
+            return memo[e]
+        if e in speeds:
+            out = {e: sm.S.One}
+        elif e.is_Add:
+            out = {}
+            for a in e.args:
+                if not has(a):
+                    raise _NotLinear(e)
+                for k, v in coeffs(a).items():
+                    out[k] = out[k] + v if k in out else v
+        elif e.is_Mul:
+            active = [a for a in e.args if has(a)]
+            if len(active) != 1:
+                raise _NotLinear(e)
+            rest = sm.Mul(*[a for a in e.args if a is not active[0]])
+            out = {k: rest * v for k, v in coeffs(active[0]).items()}
+        else:
+            raise _NotLinear(e)
+        memo[e] = out
+        return out
+
+    if expr == 0:
+        return {}
+    if not has(expr):
+        raise _NotLinear(expr)
+    return coeffs(expr)
+
+
 def kane_tree(N: me.ReferenceFrame, bodies, loads, q: list, u: list, qdot_map: dict, plain: dict):
     """Mass matrix and forcing of a tree of rigid bodies with speeds ``u``.
 
@@ -47,9 +94,19 @@ def kane_tree(N: me.ReferenceFrame, bodies, loads, q: list, u: list, qdot_map: d
     def components(vec: me.Vector, frame) -> sm.Matrix:
         return _components(vec, frame).xreplace(qdot_map).xreplace(plain)
 
+    speed_set = frozenset(us)
+
     def jacobian(vec: me.Vector, frame) -> sm.Matrix:
         v = components(vec, frame)
-        return sm.Matrix.hstack(*[v.xreplace(sub) for sub in unit_speeds])
+        J = sm.zeros(3, o)
+        for i in range(3):
+            try:
+                c = linear_coefficients(v[i], speed_set)
+            except _NotLinear:          # not in the expected form: substitute unit speeds
+                c = {uj: v[i].xreplace(sub) for uj, sub in zip(us, unit_speeds)}
+            for j, uj in enumerate(us):
+                J[i, j] = c.get(uj, sm.S.Zero)
+        return J
 
     def rate(vec: me.Vector) -> me.Vector:
         """d/dt in N with u' = 0, as a vector."""

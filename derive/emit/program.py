@@ -111,7 +111,7 @@ def tangent_program(program: Program, active: list[sm.Symbol], seed_names: dict[
 
     def linear(expr):
         terms = []
-        for arg in sorted(expr.free_symbols & tangent_of.keys(), key=sm.default_sort_key):
+        for arg in sorted(expr.free_symbols & tangent_of.keys(), key=lambda s: s.name):
             d = sm.diff(expr, arg)
             if d == 0:
                 continue
