@@ -60,14 +60,15 @@ def derive_naive(model: str = "tractor") -> dict:
             "printed_bytes": int(size * scale)}
 
 def numba_import(model: str = "tractor") -> dict:
-    """Import of the generated numba module (NUMBA_CACHE_DIR set by the caller:
-    an empty folder gives the cold compile, a filled one the cache-warm start)."""
+    """Loading the generated numba module the way the runtime does
+    (``Model.numba()``; NUMBA_CACHE_DIR set by the caller: an empty folder gives
+    the cold compile, a filled one the cache-warm start)."""
     tic = time.perf_counter()
     import numba  # noqa: F401
     t_numba = time.perf_counter() - tic
-    import importlib
+    from runtime.model import Model
     tic = time.perf_counter()
-    importlib.import_module(f"generated.{model}.numba_model")
+    Model.load(model).numba()
     t_module = time.perf_counter() - tic
     return {"wall": t_numba + t_module, "import_numba": t_numba, "module": t_module}
 
