@@ -46,6 +46,15 @@ def repeated_fresh(name: str, repeats: int, *args: str, env: dict | None = None,
     return out
 
 
+def flat_residual(dae) -> list:
+    """The residual with every definition substituted (the expression tree a
+    derivation without CSE has): the input of the no-CSE and lambdify baselines."""
+    subs = {}
+    for s, e in dae.definitions:
+        subs[s] = e.xreplace(subs)
+    return [r.xreplace(subs) for r in dae.residual]
+
+
 def machine() -> dict:
     cpu = platform.processor() or ""
     try:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import ROOT, median_time
+from .common import ROOT, flat_residual, median_time
 
 
 def random_state(model, params, seed=0):
@@ -72,10 +72,7 @@ def lambdify_times(model, state) -> dict:
     builder, options = MODELS[model.name]
     tic = time.perf_counter()
     dae = formulate(builder(options))
-    subs = {}
-    for s, e in dae.definitions:
-        subs[s] = e.xreplace(subs)
-    flat = [r.xreplace(subs) for r in dae.residual]
+    flat = flat_residual(dae)
     args = [dae.t] + dae.y + dae.yp + dae.p + dae.inputs
     f = sm.lambdify(args, flat, [smooth.python_functions(), "numpy"], cse=True)
     t_make = time.perf_counter() - tic

@@ -30,15 +30,14 @@ def derive_naive(model: str = "tractor") -> dict:
 
     from derive.formulation import formulate
     from derive.models import MODELS
+
+    from .common import flat_residual
     tic = time.perf_counter()
     builder, options = MODELS[model]
     dae = formulate(builder(options))
     t_formulate = time.perf_counter() - tic
     tic = time.perf_counter()
-    subs = {}
-    for s, e in dae.definitions:
-        subs[s] = e.xreplace(subs)
-    flat = [r.xreplace(subs) for r in dae.residual]
+    flat = flat_residual(dae)
     t_subs = time.perf_counter() - tic
     tic = time.perf_counter()
     ops = int(sum(sm.count_ops(r) for r in flat))

@@ -22,31 +22,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from runtime.pose import rotation
+
 CYLINDERS = ("P1", "P2", "P3", "P4")
 CYL_POINTS = {c: (f"{c}_barrel", f"{c}_rod") for c in CYLINDERS}   # barrel pin on A, rod pin on B
 CENTRAL = ("P1", "P2")     # spatial (universal-joint) mountings when the oscillation joint exists
-
-
-def rot_x(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-
-
-def rot_y(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-
-
-def rot_z(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
-def euler_zyx(yaw, pitch, roll):
-    """World components of the body axes (columns) for sympy's body-fixed z-y-x
-    angles: ``B.orient_body_fixed(N, (yaw, pitch, roll), 'zyx')`` gives
-    ``N.dcm(B) = Rz(yaw) Ry(pitch) Rx(roll)`` (checked in sympy 1.14)."""
-    return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 
 def tree_spec(params, oscillation=False, mutate=None):
@@ -148,7 +128,7 @@ def pin_q(model, values):
     for jid in range(1, model.njoints):
         name, j = model.names[jid], model.joints[jid]
         if name == "V1":
-            R = euler_zyx(values["V1_yaw"], values["V1_pitch"], values["V1_roll"])
+            R = rotation(values["V1_yaw"], values["V1_pitch"], values["V1_roll"])   # Rz Ry Rx
             q[j.idx_q:j.idx_q + 3] = [values["V1_x"], values["V1_y"], values["V1_z"]]
             q[j.idx_q + 3:j.idx_q + 7] = pin.Quaternion(R).coeffs()   # x, y, z, w
         else:

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from runtime.pose import rotation
+
 from .check import Check, check
 
 WHEELS = {"FL": "VFL", "FR": "VFR", "BL": "VBL", "BR": "VBR"}
@@ -14,18 +16,13 @@ ALL_BODIES = ("V1", "V2", "VFL", "VFR", "VBL", "VBR", "VAL", "VAR", "BD", "P1A",
               "P3A", "P3B", "P4A", "P4B")
 
 
-def _rz(a):
-    c, s = np.cos(a), np.sin(a)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
 def design_positions(params, gamma: float) -> dict[str, np.ndarray]:
     """Mass-centre positions with V1 at its design pose and V2 turned by -gamma
     about the articulation axis (gamma is V1's yaw relative to V2); a central
     cylinder's barrel turns about its V1 pin and its rod about its V2 pin, both
     with the cylinder axis."""
     C = params.get("points.articulation")
-    R = _rz(-gamma)
+    R = rotation(-gamma, 0.0, 0.0)
     pos = {b: np.asarray(params.get(f"bodies.{b}.cm"), dtype=float) for b in ALL_BODIES}
     for b in REAR_BODIES:
         pos[b] = C + R @ (pos[b] - C)
@@ -33,7 +30,7 @@ def design_positions(params, gamma: float) -> dict[str, np.ndarray]:
         a0, b0 = params.get(f"points.{c}_barrel"), params.get(f"points.{c}_rod")
         b1 = C + R @ (b0 - C)
         turn = np.arctan2(*(b1 - a0)[1::-1]) - np.arctan2(*(b0 - a0)[1::-1])
-        Rc = _rz(turn)
+        Rc = rotation(turn, 0.0, 0.0)
         pos[f"{c}A"] = a0 + Rc @ (pos[f"{c}A"] - a0)
         pos[f"{c}B"] = b1 + Rc @ (pos[f"{c}B"] - b0)
     return pos
