@@ -9,6 +9,7 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -63,7 +64,7 @@ class Result:
         """A parameter value by file key (float, or array for a point or vector)."""
         return self.params.get(key)
 
-    @property
+    @cached_property
     def parameters(self) -> dict:
         """Every parameter value by file key (as written to parameters.json)."""
         return self.params.raw()
