@@ -5,31 +5,51 @@ from __future__ import annotations
 
 from ..smooth import _W, _X
 from .numba_module import _names, _program_exprs
+from .printed import PrintedProgram, print_program
 from .printers import CasadiPrinter, smooth_helpers_used
 from .program import Program
 
 
+def casadi_printer(dae) -> CasadiPrinter:
+    # sympy's own printer, not the fast one: the CasADi module is made off the critical
+    # path (in the derivation's child process, or kept with the mechanics), and with the
+    # same text as before, CasADi's results stay bit for bit what the calibration and
+    # sensitivity tests were tuned on (reassociated sums moved a marginal fit and two
+    # sensitivity checks past their limits).
+    return CasadiPrinter(_names(dae))
+
+
+def casadi_helpers(exprs) -> dict[str, list[str]]:
+    """The CasADi helper functions of the smooth functions ``exprs`` call, by name."""
+    hp = CasadiPrinter({_X: "x", _W: "w"})
+    return {f"_{cls.__name__}": ["", f"def _{cls.__name__}(x, w):", f"    return {hp.doprint(cls.template)}", ""]
+            for cls in smooth_helpers_used(exprs)}
+
+
 def casadi_source(dae, header: str, residual: Program, outputs: Program) -> str:
-    # sympy's own printer, not the fast one: the CasADi module runs in the derivation's
-    # child process (off the critical path), and with the same text as before, CasADi's
-    # results stay bit for bit what the calibration and sensitivity tests were tuned on
-    # (reassociated sums moved a marginal fit and two sensitivity checks past their limits).
-    printer = CasadiPrinter(_names(dae))
+    """The CasADi module from its programs (in one process)."""
+    printer = casadi_printer(dae)
+    return casadi_text(dae, header, print_program(printer, residual), print_program(printer, outputs),
+                       casadi_helpers(_program_exprs(residual) + _program_exprs(outputs)))
+
+
+def casadi_text(dae, header: str, residual: PrintedProgram, outputs: PrintedProgram,
+                helpers: dict[str, list[str]]) -> str:
+    """The CasADi module from its printed programs (``helpers``: casadi_helpers of their expressions)."""
     n = len(dae.y)
 
-    def body(prog: Program, name: str) -> list[str]:
+    def body(prog: PrintedProgram, name: str) -> list[str]:
         lines = [f"def _{name}(t, y, yp, p, u):"]
-        lines += [f"    {s.name} = {printer.doprint(e)}" for s, e in prog.assignments]
-        items = ", ".join(printer.doprint(e) for e in prog.results)
+        lines += [f"    {s} = {text}" for s, text in prog.assignments]
+        items = ", ".join(prog.results)
         lines += [f"    return ca.vertcat({items})", ""]
         return lines
 
     out = [header, '"""CasADi backend of model %r (generated)."""' % dae.name, "import casadi as ca", "",
            f"N_STATES = {n}", f"N_PARAMETERS = {len(dae.p)}", f"N_INPUTS = {len(dae.inputs)}",
            f"N_OUTPUTS = {len(dae.output_units)}", ""]
-    hp = CasadiPrinter({_X: "x", _W: "w"})
-    for cls in smooth_helpers_used(_program_exprs(residual) + _program_exprs(outputs)):
-        out += ["", f"def _{cls.__name__}(x, w):", f"    return {hp.doprint(cls.template)}", ""]
+    for name in sorted(helpers):
+        out += helpers[name]
     out += [""]
     out += body(residual, "residual")
     out += [""] + body(outputs, "outputs")

@@ -18,7 +18,6 @@ size).
 """
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,13 +25,14 @@ import sympy as sm
 
 from ..smooth import _W, _X
 from .fast_printer import FastPrinter
+from .printed import (PrintedJacobian, PrintedProgram, jacobian_expressions, print_jacobian, print_program,
+                      reads)
 from .printers import NumbaPrinter, smooth_helpers_used
 from .program import Program, SparseJacobian, depth_first
 
 _ARRAYS = (("y", "y"), ("yp", "yp"), ("p", "p"), ("inputs", "u"))
 LOWERING = (Path(__file__).with_name("straight_line.py")).read_text()
 SPLIT_ABOVE = 100_000       # [characters] bodies larger than this are compiled in two processes
-_NAME = re.compile(r"[A-Za-z_][A-Za-z_0-9]*")
 
 
 def _names(dae, local: bool = False) -> dict[sm.Symbol, str]:
@@ -74,11 +74,6 @@ def _docstring(dae, what: str) -> str:
     return "\n".join("    " + line if line else "" for line in lines)
 
 
-def _reads(text: str) -> list[str]:
-    """The names a printed expression reads, in the order it reads them."""
-    return _NAME.findall(text)
-
-
 class _Body:
     """Statements of a function body, ordered depth first from its stores."""
 
@@ -92,12 +87,12 @@ class _Body:
         self.index[name] = len(self.text)
         self.targets.append(name)
         self.text.append(f"    {name} = {text}")
-        self.reads.append(_reads(text))
+        self.reads.append(reads(text))
 
     def store(self, target: str, text: str) -> None:
         self.targets.append(None)
         self.text.append(f"    {target} = {text}")
-        self.reads.append(_reads(text))
+        self.reads.append(reads(text))
 
     def ordered(self) -> list[int]:
         """Statement indices: each store in turn, right after what it needs."""
@@ -109,53 +104,31 @@ def _function(name: str, params: str, doc: str, lines: list[str], loads: dict[st
     """A plain-Python body: its array loads first (array order), then ``lines``."""
     used = set()
     for line in lines:
-        used.update(_reads(line))
+        used.update(reads(line))
     return (["", "", f"def {name}({params}):", f'    """{doc}"""']
             + [line for local, line in loads.items() if local in used] + lines)
 
 
-def _program_function(dae, printer, prog: Program, name: str) -> list[str]:
+def _program_function(dae, prog: PrintedProgram, name: str) -> list[str]:
     body = _Body()
-    for s, e in prog.assignments:
-        body.assign(s.name, printer.doprint(e))
-    for i, e in enumerate(prog.results):
-        body.store(f"out[{i}]", printer.doprint(e))
+    for s, text in prog.assignments:
+        body.assign(s, text)
+    for i, text in enumerate(prog.results):
+        body.store(f"out[{i}]", text)
     lines = [body.text[i] for i in body.ordered()]
     return _function(f"_{name}", "t, y, yp, p, u, out", f"Body of ``{name}`` (plain Python).", lines,
                      _load_lines(dae))
 
 
-def _combination(printer, combo) -> str:
-    """Text of sum(coefficient * value) (``a - x*d`` for ``a + (-x)*d``: the same
-    number, one operation less)."""
-    text = ""
-    for coef, value in combo:
-        coef = sm.sympify(coef)
-        negative = coef.could_extract_minus_sign()
-        if negative:
-            coef = -coef
-        if value is None:
-            term = printer.parenthesize(coef, 50) if text or negative else printer.doprint(coef)
-        elif coef == 1:
-            term = value
-        else:
-            term = f"{printer.parenthesize(coef, 50)}*{value}"
-        if not text:
-            text = f"-{term}" if negative else term
-        else:
-            text += f" - {term}" if negative else f" + {term}"
-    return text
-
-
-def _jacobian_body(dae, printer, jac: SparseJacobian) -> tuple[_Body, list[int]]:
+def _jacobian_body(dae, jac: PrintedJacobian) -> tuple[_Body, list[int]]:
     n = len(dae.y)
     body = _Body()
-    for s, e in jac.coefficients:
-        body.assign(s.name, printer.doprint(e))
-    for name, combo in jac.steps:
-        body.assign(name, _combination(printer, combo))
-    for i, j, combo in jac.entries:
-        body.store(f"out[{i * n + j}]", _combination(printer, combo))
+    for name, text in jac.coefficients:
+        body.assign(name, text)
+    for name, text in jac.steps:
+        body.assign(name, text)
+    for i, j, text in jac.entries:
+        body.store(f"out[{i * n + j}]", text)
     return body, body.ordered()
 
 
@@ -256,7 +229,8 @@ class NumbaResidual:
     helpers: dict[str, list[str]]
 
 
-def _printer(dae) -> FastPrinter:
+def numba_printer(dae) -> FastPrinter:
+    """The printer of the numba module's statements (y, y', p, u as locals ``y_3`` ...)."""
     names = _names(dae, local=True)
     return FastPrinter(names, NumbaPrinter(names))
 
@@ -266,30 +240,33 @@ def _size_checks(dae) -> list[str]:
             f"u.shape[0] != {len(dae.inputs)}"]
 
 
-def numba_outputs(dae, outputs: Program) -> NumbaOutputs:
-    lines = _program_function(dae, _printer(dae), outputs, "outputs")
+def numba_outputs(dae, outputs: PrintedProgram, helpers: dict[str, list[str]]) -> NumbaOutputs:
+    """The outputs function from its printed program (``helpers``: numba_helpers of its expressions)."""
+    lines = _program_function(dae, outputs, "outputs")
     size = sum(len(line) for line in lines)
     params = "t, y, yp, p, u, out"
     lines += _intrinsic("outputs", params)
     lines += _jitted("outputs", params, '    """Named output channels (see OUTPUT_NAMES), written into '
                      '``out`` (orders as in ``residual``)."""',
                      _size_checks(dae) + [f"out.shape[0] != {len(dae.output_units)}"], [f"    _outputs_lowered({params})"])
-    return NumbaOutputs(lines, numba_helpers(_program_exprs(outputs)), size)
+    return NumbaOutputs(lines, helpers, size)
 
 
-def numba_residual(dae, residual: Program, jacobian: SparseJacobian) -> NumbaResidual:
-    printer = _printer(dae)
-    jac_exprs = ([e for _, e in jacobian.coefficients]
-                 + [sm.sympify(c) for _, combo in jacobian.steps for c, _ in combo]
-                 + [sm.sympify(c) for _, _, combo in jacobian.entries for c, _ in combo])
-    body, order = _jacobian_body(dae, printer, jacobian)
-    return NumbaResidual(_program_function(dae, printer, residual, "residual"), body, order,
-                         numba_helpers(_program_exprs(residual) + jac_exprs))
+def numba_residual(dae, residual: PrintedProgram, jacobian: PrintedJacobian,
+                   helpers: dict[str, list[str]]) -> NumbaResidual:
+    """The residual and Jacobian functions from their printed programs (``helpers``:
+    numba_helpers of their expressions)."""
+    body, order = _jacobian_body(dae, jacobian)
+    return NumbaResidual(_program_function(dae, residual, "residual"), body, order, helpers)
 
 
 def numba_source(dae, header: str, residual: Program, jacobian: SparseJacobian, outputs: Program) -> str:
-    """The whole numba module (in one process)."""
-    return numba_module(dae, header, numba_residual(dae, residual, jacobian), numba_outputs(dae, outputs))
+    """The whole numba module from its programs (in one process)."""
+    printer = numba_printer(dae)
+    res = numba_residual(dae, print_program(printer, residual), print_jacobian(printer, jacobian),
+                         numba_helpers(_program_exprs(residual) + jacobian_expressions(jacobian)))
+    outs = numba_outputs(dae, print_program(printer, outputs), numba_helpers(_program_exprs(outputs)))
+    return numba_module(dae, header, res, outs)
 
 
 def numba_module(dae, header: str, res: NumbaResidual, outs: NumbaOutputs) -> str:
