@@ -10,7 +10,10 @@ from pathlib import Path
 from tqdm import tqdm
 
 from . import generate
+from .mechanics_cache import MechanicsCache
 from .models import MODELS
+
+MECHANICS = {"hit": "from the cache", "miss": "derived and cached", "off": "derived (cache off)"}
 
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "generated"
 
@@ -22,6 +25,9 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
                         help="derive only this model (repeatable); default: all")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT,
                         help="output folder (default: the package's generated/)")
+    parser.add_argument("--no-cache", action="store_true",
+                        help="derive the mechanics too, without reading or writing the mechanics cache "
+                             "(.derive-cache/ or $DUALSTEER_DERIVE_CACHE; the files are the same either way)")
 
 
 def run(command: str, args: argparse.Namespace) -> int:
@@ -38,15 +44,17 @@ def run(command: str, args: argparse.Namespace) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     tqdm.monitor_interval = 0       # no monitor thread: derive forks a child (derive.side_job)
     generate.write_registry(args.out)
+    cache = MechanicsCache(enabled=not args.no_cache)
     total = time.perf_counter()
     for model in models:
-        with tqdm(total=8, desc=model, unit="stage", file=sys.stderr, leave=False) as bar:
+        with tqdm(desc=model, unit="stage", file=sys.stderr, leave=False) as bar:
             def progress(stage):
                 bar.set_postfix_str(stage)
                 bar.update(1)
-            report = generate.derive_model(model, args.out, progress)
+            report = generate.derive_model(model, args.out, progress, cache=cache)
         print(f"{model}: {report.counts['states']} states, {report.counts['parameters']} parameters, "
-              f"{report.counts['residual_operations']} residual operations after CSE")
+              f"{report.counts['residual_operations']} residual operations after CSE; mechanics "
+              f"{MECHANICS[report.mechanics] if report.mechanics in MECHANICS else 'derived, cache entry ' + report.mechanics}")
         for stage, seconds in report.timings.items():
             print(f"  {stage:28s} {seconds:7.2f} s")
         for name, size in report.sizes.items():

@@ -79,6 +79,11 @@ class DAE:
     speed_order: list[str]           # order of the columns of M and G
     output_expressions: Callable[[], dict] = field(repr=False, default=dict)
     timings: dict = field(default_factory=dict)
+    # What turns further expressions of this assembly into plain symbols (the circuit
+    # stage, derive/circuit_part.py): dynamicsymbols, q' and x' -> plain symbols (to_plain),
+    # and the rates of the speeds outputs may use (u' -> y' or an acceleration state).
+    plain_map: dict = field(repr=False, default_factory=dict)
+    speed_rates: dict = field(repr=False, default_factory=dict)
 
     @cached_property
     def outputs(self) -> dict[str, sm.Expr]:
@@ -95,6 +100,9 @@ class DAE:
 
 
 def formulate(asm: Assembly) -> DAE:
+    """The DAE of ``asm``.  The cylinder forces of ``asm.cylinder_forces`` (set by a
+    circuit) are substituted for their symbols ``F_<cylinder>``; an assembly
+    without a circuit (a mechanics stage, derive/builder.py) keeps the symbols."""
     timings = {}
     tic = time.perf_counter()
     t = me.dynamicsymbols._t
@@ -221,7 +229,8 @@ def formulate(asm: Assembly) -> DAE:
         input_docs=dict(asm.input_docs), checks=list(asm.checks), definitions=definitions,
         cylinder_pins=dict(asm.cylinder_pins), settle=dict(asm.settle),
         mass_matrix=M, forcing=f, constraint_jacobian=G, constraints=list(g),
-        speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings)
+        speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings,
+        plain_map=to_plain_map, speed_rates=speed_rates)
     timings["formulate"] = time.perf_counter() - tic
     return dae
 

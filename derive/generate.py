@@ -1,5 +1,11 @@
 """The derive stage: model structure -> generated/ (numba module, CasADi
 module, manifest).  Deterministic: the same sources give byte-identical files.
+
+A model is derived in two parts (derive/builder.py): its mechanics
+(derive/mechanics_part.py), kept in a cache by their own source hash
+(derive/mechanics_cache.py), and its circuit (derive/circuit_part.py), put
+together as text (derive/compose.py).  A cold and a warm cache give the same
+files: the mechanics part is always used as read back from its bytes.
 """
 from __future__ import annotations
 
@@ -12,22 +18,26 @@ from pathlib import Path
 
 import sympy as sm
 
-from .emit.casadi_module import casadi_source
-from .emit.numba_module import numba_module, numba_outputs, numba_residual
-from .emit.program import Program, cse_program, sparse_jacobian, tangent_program
-from .formulation import DAE, formulate
+from .builder import StagedBuilder
+from .circuit_part import derive_circuit
+from .compose import compose
+from .mechanics_cache import MechanicsCache, decode, mechanics_key
+from .mechanics_part import derive_mechanics
 from .models import DESCRIPTIONS, FAMILIES, MODELS
-from .side_job import SideJob
 
 DERIVE_DIR = Path(__file__).resolve().parent
 FILES = ("numba_model.py", "casadi_model.py", "manifest.json")
 MARKER = "# dualsteer-generated"
+SOURCE_SUFFIXES = (".py", ".toml")
 
 
 def source_hash(model: str) -> str:
-    """Hash of the derive sources, the model's options and the sympy version."""
+    """Hash of the derive sources (every .py and .toml file: the circuits' too), the
+    model's options and the sympy version."""
     h = hashlib.sha256()
-    for path in sorted(DERIVE_DIR.rglob("*.py")):
+    for path in sorted(DERIVE_DIR.rglob("*")):
+        if path.suffix not in SOURCE_SUFFIXES or not path.is_file() or "__pycache__" in path.parts:
+            continue
         h.update(path.relative_to(DERIVE_DIR).as_posix().encode())
         h.update(path.read_bytes())
     builder, options = MODELS[model]
@@ -50,33 +60,10 @@ class Report:
     timings: dict = field(default_factory=dict)
     counts: dict = field(default_factory=dict)
     sizes: dict = field(default_factory=dict)
+    mechanics: str = ""          # the mechanics cache: "hit", "miss", "off", "corrupt (...)"
 
 
-def dependency_pattern(program: Program, inputs: list[sm.Symbol]) -> list[set[int]]:
-    """For each result of ``program``: indices of ``inputs`` it depends on."""
-    index = {s: i for i, s in enumerate(inputs)}
-    deps: dict[sm.Symbol, frozenset] = {}
-    for s, e in program.assignments:
-        d = set()
-        for a in e.free_symbols:
-            if a in index:
-                d.add(index[a])
-            elif a in deps:
-                d |= deps[a]
-        deps[s] = frozenset(d)
-    rows = []
-    for e in program.results:
-        d = set()
-        for a in e.free_symbols:
-            if a in index:
-                d.add(index[a])
-            elif a in deps:
-                d |= deps[a]
-        rows.append(d)
-    return rows
-
-
-def manifest(dae: DAE, digest: str, pattern: list[list[int]], counts: dict) -> dict:
+def manifest(dae, digest: str, pattern: list[list[int]], counts: dict) -> dict:
     return {
         "model": dae.name,
         "source_hash": digest,
@@ -102,77 +89,61 @@ def manifest(dae: DAE, digest: str, pattern: list[list[int]], counts: dict) -> d
     }
 
 
-def _outputs_and_casadi(dae, residual: Program, head: str) -> dict:
-    """The derivation's second half: output expressions, their CSE, the numba
-    outputs function and the CasADi module (text: run in a child process)."""
-    timings = {}
-    tic = time.perf_counter()
-    expressions = list(dae.outputs.values())
-    timings["  outputs in symbols"] = time.perf_counter() - tic
-    tic = time.perf_counter()
-    outputs = cse_program(expressions, dae.definitions)
-    timings["  CSE outputs"] = time.perf_counter() - tic
-    tic = time.perf_counter()
-    numba = numba_outputs(dae, outputs)
-    casadi = casadi_source(dae, head, residual, outputs)
-    timings["  emit outputs and CasADi module"] = time.perf_counter() - tic
-    return {"numba": numba, "casadi": casadi, "operations": outputs.operation_count, "timings": timings}
+class Stages:
+    """``stages(name, fn, *args)`` runs a stage of the derivation, reports its name
+    to ``progress`` and records its time in ``timings``; ``stages.note(name, seconds)``
+    records a time measured elsewhere (indented names: part of the stage above)."""
 
+    def __init__(self, timings: dict, progress):
+        self.timings, self.progress = timings, progress
 
-def derive_model(model: str, out_root: Path, progress=None, parallel: bool = True) -> Report:
-    """Derive ``model`` and write its three files into ``out_root/model``.
-
-    After the residual's CSE, the outputs and the CasADi module are made in a
-    forked child process (``parallel``; see derive.side_job) while this one forms
-    the Jacobian and prints the numba residual; the files are the same either way."""
-    report = Report(model)
-    step = progress or (lambda name: None)
-
-    def timed(name, fn, *args):
-        step(name)
+    def __call__(self, name, fn, *args):
+        self.progress(name)
         tic = time.perf_counter()
         result = fn(*args)
-        report.timings[name] = time.perf_counter() - tic
+        self.timings[name] = time.perf_counter() - tic
         return result
 
+    def note(self, name: str, seconds: float) -> None:
+        self.timings[name] = seconds
+
+
+def derive_model(model: str, out_root: Path, progress=None, parallel: bool = True,
+                 cache: MechanicsCache | None = None) -> Report:
+    """Derive ``model`` and write its three files into ``out_root/model``.
+
+    The mechanics part comes from ``cache`` (default: MechanicsCache()) or is
+    derived and stored there; in its derivation, after the residual's CSE, the
+    outputs and the CasADi printing are made in a forked child process
+    (``parallel``; see derive.side_job).  The files are the same either way."""
+    report = Report(model)
+    step = progress or (lambda name: None)
+    timed = Stages(report.timings, step)
     builder, options = MODELS[model]
-    asm = timed("build system", builder, options)
-    dae = timed("Kane's equations", formulate, asm)
-    report.timings.update({f"  {k}": v for k, v in dae.timings.items() if k != "formulate"})
-    residual = timed("CSE residual", cse_program, dae.residual, dae.definitions)
+    if not isinstance(builder, StagedBuilder):
+        raise TypeError(f"model {model}: its builder must be a derive.builder.StagedBuilder (mechanics, circuit)")
+    cache = cache if cache is not None else MechanicsCache()
+    key = mechanics_key(builder, options)
+    step("mechanics cache")
+    tic = time.perf_counter()
+    mech, report.mechanics = cache.load(key)
+    report.timings["mechanics from cache" if mech else "look up mechanics cache"] = time.perf_counter() - tic
+    if mech is None:
+        derived = derive_mechanics(builder, options, key, timed, parallel)
+        # continue from the bytes a later derivation would read: the same files either way
+        mech = timed("store mechanics", lambda: decode(cache.store(derived), key))
+    circuit = derive_circuit(mech, builder, options, timed)
     digest = source_hash(model)
     head = header(model, digest)
-    side = SideJob(_outputs_and_casadi, dae, residual, head, parallel=parallel)
-    active = dae.y + dae.yp
-    tangent = timed("Jacobian (forward mode)", tangent_program, residual, active,
-                    {s: f"seed_{i}" for i, s in enumerate(active)})
-    jacobian = timed("sparse Jacobian", sparse_jacobian, tangent, dae.y, dae.yp)
-    numba = timed("emit residual and Jacobian", numba_residual, dae, residual, jacobian)
-    step("outputs and CasADi module")
-    wait = time.perf_counter()
-    second = side.result()
-    report.timings["outputs and CasADi module (waited for)"] = time.perf_counter() - wait
-    report.timings.update(second["timings"])
+    composed = timed("compose and emit", compose, mech, circuit, head)
     step("write")
     tic = time.perf_counter()
-    n = len(dae.y)
-    rows = dependency_pattern(residual, active)
-    pattern = [sorted({j % n for j in r}) for r in rows]
-    columns = sorted({j for r in pattern for j in r})
-    report.counts = {
-        "states": n, "parameters": len(dae.p), "inputs": len(dae.inputs), "outputs": len(dae.output_units),
-        "residual_operations": residual.operation_count,
-        "residual_assignments": len(residual.assignments),
-        "jacobian_columns": len(columns),
-        "jacobian_nonzeros": sum(len(r) for r in pattern),
-        "tangent_terms": sum(len(t) for _, t in tangent.steps) + sum(len(r) for r in tangent.results),
-        "jacobian_terms": sum(len(t) for _, t in jacobian.steps) + sum(len(t) for _, _, t in jacobian.entries),
-        "output_operations": second["operations"],
-    }
+    report.counts = composed.counts
     texts = {
-        "numba_model.py": numba_module(dae, head, numba, second["numba"]),
-        "casadi_model.py": second["casadi"],
-        "manifest.json": json.dumps(manifest(dae, digest, pattern, report.counts), indent=1) + "\n",
+        "numba_model.py": composed.numba,
+        "casadi_model.py": composed.casadi,
+        "manifest.json": json.dumps(manifest(composed.layout, digest, composed.pattern, report.counts),
+                                    indent=1) + "\n",
     }
     out_dir = out_root / model
     out_dir.mkdir(parents=True, exist_ok=True)

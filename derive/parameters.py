@@ -44,6 +44,14 @@ class Parameters:
         self._keys[key] = self._keys[key] + (name,)
         return symbol
 
+    @classmethod
+    def from_infos(cls, infos: list[ParameterInfo]) -> Parameters:
+        """A registry holding ``infos`` in their order (symbols equal to the originals)."""
+        registry = cls()
+        for i in infos:
+            registry._add(i.name, i.key, i.index, i.unit, i.doc, i.kind)
+        return registry
+
     def scalar(self, key: str, unit: str, doc: str, kind: str = "scalar") -> sm.Symbol:
         """A scalar parameter ``key`` in ``unit``."""
         return self._add(key, key, None, unit, doc, kind)

@@ -11,6 +11,7 @@ import sympy.physics.mechanics as me
 
 from .assembly import Assembly
 from .bodies import rigid_body
+from .builder import StagedBuilder
 from .cylinders import hydraulic_cylinder
 from .hydraulics import Port, SimpleCircuit, SteeringSystem
 from .joints import pin
@@ -18,7 +19,8 @@ from .joints import pin
 BOOM = SteeringSystem("boom", (Port("P1", "cap"),), (Port("P1", "rod"),), "boom cylinder circuit")
 
 
-def build_toy(options: dict | None = None) -> Assembly:
+def toy_mechanics(options: dict | None = None) -> Assembly:
+    """The toy without its circuit (the first stage of build_toy)."""
     asm = Assembly("toy")
     asm.options = dict(options or {})
     P = asm.params
@@ -30,10 +32,17 @@ def build_toy(options: dict | None = None) -> Assembly:
     asm.add_body(asm.ground)
     asm.add_joint(pin("theta", asm.ground, arm, pivot, "y"))
     hydraulic_cylinder(asm, "P1", asm.ground, barrel_mount, arm, rod_mount, "the cylinder P1", axis="y")
-    asm.cylinder_forces = SimpleCircuit((BOOM,)).connect(asm, asm.cylinders)
     asm.gravity = g
     asm.system.apply_uniform_gravity(-g * asm.N.z)
     # at rest the cap-side pressure holds the arm against gravity
     asm.settle = {"unknowns": ["p_boom_A"], "speeds": ["theta_dot"]}
     asm.add_output("theta", me.dynamicsymbols("theta"), "rad")
     return asm
+
+
+def connect_circuit(asm: Assembly) -> None:
+    """The circuit stage of build_toy: the simple circuit with one valve on P1."""
+    asm.cylinder_forces = SimpleCircuit((BOOM,)).connect(asm, asm.cylinders)
+
+
+build_toy = StagedBuilder(toy_mechanics, connect_circuit)

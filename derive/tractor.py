@@ -20,6 +20,7 @@ import sympy.physics.mechanics as me
 from . import loops, smooth, terrain, tyres
 from .assembly import Assembly
 from .bodies import massless_link, rigid_body
+from .builder import StagedBuilder
 from .cylinders import hydraulic_cylinder
 from .hydraulics import Port, SimpleCircuit, SteeringSystem
 from .joints import free_joint, pin
@@ -53,12 +54,11 @@ STEERING_SYSTEMS = (
 )
 
 
-def build_tractor(options: dict | None = None) -> Assembly:
+def tractor_mechanics(options: dict | None = None) -> Assembly:
+    """The tractor without its hydraulic circuit (the first stage of build_tractor)."""
     opts = {**DEFAULT_OPTIONS, **(options or {})}
     if opts["tyre"] not in tyres.TYRE_MODELS:
         raise ValueError(f"tyre model {opts['tyre']!r}: allowed {tyres.TYRE_MODELS}")
-    if opts["circuit"] != "simple":
-        raise ValueError(f"circuit {opts['circuit']!r}: allowed ('simple',)")
     if opts.get("terrain", "flat") not in terrain.TERRAINS:
         raise ValueError(f"terrain {opts['terrain']!r}: allowed {terrain.TERRAINS}")
     asm = Assembly("tractor")
@@ -119,7 +119,6 @@ def build_tractor(options: dict | None = None) -> Assembly:
                        "the right front cylinder P3")
     hydraulic_cylinder(asm, "P4", V1, pts["P4_barrel"], VAL, pts["P4_rod"],
                        "the left front cylinder P4")
-    asm.cylinder_forces = SimpleCircuit(STEERING_SYSTEMS).connect(asm, asm.cylinders)
 
     asm.gravity = g
     asm.system.apply_uniform_gravity(-g * N.z)
@@ -136,6 +135,18 @@ def build_tractor(options: dict | None = None) -> Assembly:
     asm.add_output("speed", V1.masscenter.vel(N).dot(V1.frame.x), "m/s")
     _imu(asm, V1, g)
     return asm
+
+
+def connect_circuit(asm: Assembly) -> None:
+    """The circuit stage of build_tractor: the hydraulic circuit ``asm.options["circuit"]``
+    on the four cylinders (adds parameters, inputs, states, outputs and energy only)."""
+    opts = asm.options
+    if opts["circuit"] != "simple":
+        raise ValueError(f"circuit {opts['circuit']!r}: allowed ('simple',)")
+    asm.cylinder_forces = SimpleCircuit(STEERING_SYSTEMS).connect(asm, asm.cylinders)
+
+
+build_tractor = StagedBuilder(tractor_mechanics, connect_circuit)
 
 
 def _imu(asm: Assembly, V1, g) -> None:

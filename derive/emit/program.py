@@ -8,7 +8,7 @@ backends evaluate the same arithmetic.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import sympy as sm
 from sympy.core.function import ArgumentIndexError
@@ -244,26 +244,40 @@ class SparseJacobian:
     summed in order, where ``coefficient`` is a sympy expression (or number)
     and ``value`` the name of an earlier step, ``"c"`` or ``None`` (1).  Its
     coefficients read ``coefficients`` (the tangent program's primal and
-    partial assignments).
+    partial assignments).  ``derivatives``: the column values of every tangent
+    symbol (``{column: value}``), for composing this Jacobian with another.
     """
 
     coefficients: list[tuple[sm.Symbol, sm.Expr]]
     steps: list[tuple[str, list[tuple[object, str | None]]]]
-    entries: list[tuple[int, int, list[tuple[object, str | None]]]]
+    entries: list[tuple[int, int | str, list[tuple[object, str | None]]]]
+    derivatives: dict = field(default_factory=dict, repr=False)
+
+
+def _column_order(j):
+    return (isinstance(j, str), j)
 
 
 def sparse_jacobian(tangent: TangentProgram, y: list[sm.Symbol], yp: list[sm.Symbol],
-                    c: str = "c") -> SparseJacobian:
-    """Columns j of dF/dy + c dF/dyp: the seed of y_j is 1, that of yp_j is ``c``."""
+                    c: str = "c", virtual: dict | None = None, known: dict | None = None,
+                    prefix: str = "k") -> SparseJacobian:
+    """Columns j of dF/dy + c dF/dyp: the seed of y_j is 1, that of yp_j is ``c``.
+
+    ``virtual``: further seeds (active inputs of the tangent that are not states),
+    seed symbol -> the name of their own column (1 in it), after the state columns:
+    the program's derivatives with respect to them, to be chained with theirs.
+    ``known``: tangent symbols computed elsewhere, symbol -> ``{column: value}``."""
     # value of d(tangent symbol)/d(column j): a name, "c", or None for 1
-    derivative: dict[sm.Symbol, dict[int, str | None]] = {}
+    derivative: dict[sm.Symbol, dict[int | str, str | None]] = dict(known or {})
     for j, s in enumerate(y):
         derivative[tangent.seeds[s]] = {j: None}
     for j, s in enumerate(yp):
         derivative[tangent.seeds[s]] = {j: c}
+    for seed, label in (virtual or {}).items():
+        derivative[seed] = {label: None}
     steps = []
     coefficients = list(tangent.coefficients)
-    names = _symbols("k")
+    names = _symbols(prefix)
 
     def combine(terms) -> dict[int, list]:
         by_column: dict[int, list] = {}
@@ -280,7 +294,7 @@ def sparse_jacobian(tangent: TangentProgram, y: list[sm.Symbol], yp: list[sm.Sym
 
     for dw, terms in tangent.steps:
         values = {}
-        for j, combo in sorted(combine(terms).items()):
+        for j, combo in sorted(combine(terms).items(), key=lambda item: _column_order(item[0])):
             if len(combo) == 1 and combo[0][0] == 1:
                 values[j] = combo[0][1]          # a copy: no statement
                 continue
@@ -289,5 +303,27 @@ def sparse_jacobian(tangent: TangentProgram, y: list[sm.Symbol], yp: list[sm.Sym
             values[j] = name
         derivative[dw] = values
     entries = [(i, j, combo) for i, terms in enumerate(tangent.results)
-               for j, combo in sorted(combine(terms).items())]
-    return SparseJacobian(coefficients, steps, entries)
+               for j, combo in sorted(combine(terms).items(), key=lambda item: _column_order(item[0]))]
+    return SparseJacobian(coefficients, steps, entries, derivative)
+
+
+def dependencies(program: Program, inputs: list[sm.Symbol], known: dict | None = None):
+    """Which of ``inputs`` each assignment and each result of ``program`` depends on
+    (structurally, through the assignments): ``({symbol: frozenset of input
+    indices}, [set of input indices per result])``.  ``known``: further free
+    symbols of the program and the input indices they depend on."""
+    index = {s: i for i, s in enumerate(inputs)}
+    deps: dict[sm.Symbol, frozenset] = {s: frozenset(d) for s, d in (known or {}).items()}
+
+    def of(e) -> set:
+        d = set()
+        for a in e.free_symbols:
+            if a in index:
+                d.add(index[a])
+            elif a in deps:
+                d |= deps[a]
+        return d
+
+    for s, e in program.assignments:
+        deps[s] = frozenset(of(e))
+    return deps, [of(e) for e in program.results]
