@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=5d89974de416385f05fb sympy=1.14.0
+# dualsteer-generated model=toy source-hash=cc46fab139a3ab87d5c1 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

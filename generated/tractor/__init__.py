@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor source-hash=407a1e919942cf3d1b4f sympy=1.14.0
+# dualsteer-generated model=tractor source-hash=3bd279838483ca342a32 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (the seed's 17-body tractor, full Pacejka '87 tyres, simple circuit (default)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

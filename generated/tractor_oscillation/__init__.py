@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_oscillation source-hash=636f3d6b4051d9d5a3c9 sympy=1.14.0
+# dualsteer-generated model=tractor_oscillation source-hash=8bab94ba366d353d5617 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with an oscillation (roll) joint at the articulation).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
