@@ -35,9 +35,14 @@ def test_nine_directions_at_once_agree_with_central_differences(joint):
     sc, sens = joint
     params = ds.load_parameters(sc.params)
     assert sens.stats["directions"] == 9 and "compiled C" in sens.stats["solver"]
+    # the differences at 10 x tighter tolerances: their solver noise (~ rtol / h) stays well
+    # below the 1e-4 asked of the sensitivities also in the weakest direction (pipe resistance,
+    # whose noise at the sensitivities' own rtol came to 0.5 to 1.6e-4, depending on round-off)
+    fine = _swing(rtol=1e-11, atol=1e-10)
+
     def central(d, h):
-        up = ds.simulate(sc, params=with_values(params, [d], [d.value + h]), backend="casadi")
-        down = ds.simulate(sc, params=with_values(params, [d], [d.value - h]), backend="casadi")
+        up = ds.simulate(fine, params=with_values(params, [d], [d.value + h]), backend="casadi")
+        down = ds.simulate(fine, params=with_values(params, [d], [d.value - h]), backend="casadi")
         return {ch: (up.channel(ch) - down.channel(ch)) / (2 * h) for ch in SMOOTH}
 
     for d in sens.directions[:8]:
