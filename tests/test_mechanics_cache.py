@@ -103,3 +103,18 @@ def test_the_cache_can_be_turned_off(tmp_path, monkeypatch):
     monkeypatch.setenv("DUALSTEER_DERIVE_CACHE", "off")
     cache = MechanicsCache()
     assert not cache.enabled and cache.load("0" * 32) == (None, "off")
+
+
+def test_the_generated_files_hash_still_covers_the_circuits(tmp_path, monkeypatch):
+    """What the cache leaves out of its key, `dualsteer derive --check` still sees."""
+    from dualsteer.derive import generate
+    copy = _copy_of_derive(tmp_path, monkeypatch)
+    monkeypatch.setattr(generate, "DERIVE_DIR", copy)
+    digest = generate.source_hash("toy")
+    (copy / "circuits").mkdir()
+    (copy / "circuits" / "another.toml").write_text("[pump]\n")
+    assert generate.source_hash("toy") != digest
+    digest = generate.source_hash("toy")
+    with (copy / "hydraulics" / "simple.py").open("a") as f:
+        f.write("\n# a circuit-only change\n")
+    assert generate.source_hash("toy") != digest
