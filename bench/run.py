@@ -29,7 +29,10 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
     res.update({"machine": machine(), "quick": quick})
     tic = time.perf_counter()
     if "derive" in parts:
-        res["derive"] = repeated_fresh("derive", repeats, "tractor")
+        res["derive"] = repeated_fresh("derive", repeats, "tractor")          # empty mechanics cache each
+        with tempfile.TemporaryDirectory(prefix="bench-mechanics-") as cache:
+            in_fresh_process("derive", "tractor", cache)                      # fills it
+            res["derive_circuit_only"] = repeated_fresh("derive", max(repeats, 3), "tractor", cache)
         res["derive_naive"] = in_fresh_process("derive_naive", "tractor")
     if "compilation" in parts:
         with tempfile.TemporaryDirectory(prefix="bench-numba-") as cache:
@@ -63,6 +66,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
 
 TARGETS = [
     ("full derive + emit of both backends (tractor)", lambda r: r["derive"]["wall"], "<", 15.0, "s"),
+    ("circuit-only regeneration of the tractor (mechanics from the cache)",
+     lambda r: r["derive_circuit_only"]["wall"], "<", 5.0, "s"),
     ("numba residual evaluation", lambda r: 1e6 * r["evaluation"]["numba"]["residual_python_call"], "<", 3.0, "us"),
     ("numba residual vs sympy.lambdify (cse=True)", lambda r: r["evaluation"]["lambdify"]["residual"]
      / r["evaluation"]["numba"]["residual_python_call"], ">", 100.0, "x"),
@@ -113,11 +118,20 @@ def render(r: dict) -> str:
         ok = {"<": value < goal, "<=": value <= goal, ">": value > goal, ">=": value >= goal}[op]
         L.append(f"| {name} | {_f(value)} {unit} | {op} {goal:g} {unit} | {'yes' if ok else '**no**'} |")
     L += ["", "## Derivation (full tractor, fresh process each)", "",
-          f"`dualsteer derive --model tractor`: **{d['wall']:.1f} s** (repeats {d['repeats']}: "
-          + ", ".join(f"{x:.1f}" for x in d["wall_all"]) + " s).", "",
+          f"`dualsteer derive --model tractor` with an empty mechanics cache: **{d['wall']:.1f} s** (repeats "
+          f"{d['repeats']}: " + ", ".join(f"{x:.1f}" for x in d["wall_all"]) + " s).", "",
           "| stage | time [s] |", "|---|---|"]
     for stage, sec in d["timings"].items():
         L.append(f"| {stage.strip()}{' (part of the above)' if stage.startswith('  ') else ''} | {sec:.2f} |")
+    if "derive_circuit_only" in r:
+        w = r["derive_circuit_only"]
+        L += ["", "Circuit-only regeneration (what a change in derive/hydraulics/ or derive/circuits/ costs): the "
+              "mechanics part comes from the cache (derive/mechanics_cache.py, keyed by the mechanics' own "
+              f"sources), only the circuit is derived: **{w['wall']:.2f} s** (repeats {w['repeats']}: "
+              + ", ".join(f"{x:.2f}" for x in w["wall_all"]) + f" s; {d['wall'] / w['wall']:.0f} x faster than "
+              "the full derivation above; both include importing sympy).", "",
+              "| stage | time [s] |", "|---|---|"]
+        L += [f"| {stage.strip()} | {sec:.2f} |" for stage, sec in w["timings"].items()]
     c = d["counts"]
     L += ["", "| size | value |", "|---|---|",
           f"| residual operations after CSE | {c['residual_operations']:,} ({c['residual_assignments']:,} assignments) |",

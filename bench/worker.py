@@ -12,14 +12,16 @@ from pathlib import Path
 PRINT_BUDGET = 30.0      # [s] printing the un-CSE'd residual stops here (the rest extrapolated)
 
 
-def derive(model: str = "tractor") -> dict:
-    """`dualsteer derive --model MODEL` into a temporary folder, per stage."""
-    from dualsteer.derive import generate
+def derive(model: str = "tractor", cache: str = "") -> dict:
+    """`dualsteer derive --model MODEL` into a temporary folder, per stage, with the
+    mechanics cache in folder ``cache`` (default: a new, empty one: the full derivation)."""
     tic = time.perf_counter()
-    with tempfile.TemporaryDirectory() as out:
-        report = generate.derive_model(model, Path(out))
+    from dualsteer.derive import generate
+    from dualsteer.derive.mechanics_cache import MechanicsCache
+    with tempfile.TemporaryDirectory() as out, tempfile.TemporaryDirectory() as empty:
+        report = generate.derive_model(model, Path(out), cache=MechanicsCache(cache or empty))
     return {"wall": time.perf_counter() - tic, "timings": report.timings, "counts": report.counts,
-            "sizes": report.sizes}
+            "sizes": report.sizes, "mechanics": report.mechanics}
 
 
 def derive_naive(model: str = "tractor") -> dict:

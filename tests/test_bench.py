@@ -23,6 +23,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
                    "counts": {"residual_operations": 100, "residual_assignments": 10, "tangent_terms": 50,
                               "jacobian_nonzeros": 5, "output_operations": 20},
                    "sizes": {"numba_model.py": 1000}},
+        "derive_circuit_only": {"wall": 2.0, "wall_all": [1.9, 2.0, 2.1], "repeats": 3,
+                                "timings": {"mechanics from cache": 0.1, "connect circuit": 0.1}},
         "derive_naive": {"tree_operations": 10000, "formulate": 1.0, "substitute": 1.0, "print": 1.0,
                          "printed_bytes": 50000},
         "numba_cold": {"module": 12.0}, "numba_warm": {"wall": 0.4, "import_numba": 0.3, "module": 0.1},
@@ -64,6 +66,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert text.count("| yes |") + text.count("| **no** |") == len(run.TARGETS)
     assert "| numba residual evaluation | 2 us | < 3 us | yes |" in text
+    assert "| circuit-only regeneration of the tractor (mechanics from the cache) | 2 s | < 5 s | yes |" in text
+    assert "**2.00 s** (repeats 3: 1.90, 2.00, 2.10 s; 10 x faster" in text
     assert "| numba cold compile | 12 s | < 10 s | **no** |" in text
     assert "500 x" in text                      # lambdify / numba
     assert "100 x" in text                      # tree vs CSE operations
