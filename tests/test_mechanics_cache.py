@@ -81,7 +81,8 @@ def test_a_damaged_entry_is_derived_again_not_used(warm, tmp_path, damage, why):
     entry.write_bytes(damage(good))
     report = derive_model("toy", tmp_path / "out", parallel=False, cache=MechanicsCache(cache))
     assert report.mechanics.startswith("corrupt") and why in report.mechanics
-    assert entry.read_bytes() == good                      # stored again
+    # stored again (equal content; a pickle's bytes depend on which equal objects are shared)
+    assert entry.read_bytes() != damage(good) and MechanicsCache(cache).load(entry.stem)[1] == "hit"
     for name in FILES:
         assert (tmp_path / "out" / "toy" / name).read_bytes() == (warm / "out" / "toy" / name).read_bytes()
     assert derive_model("toy", tmp_path / "out", cache=MechanicsCache(cache)).mechanics == "hit"
