@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, evaluation, simulation, steps, sweep
+from . import calibration, evaluation, hydraulics, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -20,7 +20,8 @@ DOC = ROOT / "docs" / "performance.md"
 IMG = ROOT / "docs" / "img" / "performance"
 
 
-PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "scaling")
+PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "hydraulics",
+         "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -53,6 +54,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["sweep"] = sweep.run(quick)
     if "calibration" in parts:
         res["calibration"] = calibration.run()
+    if "hydraulics" in parts:
+        res["hydraulics"] = hydraulics.run(quick)
     if not quick and "scaling" in parts:
         res["scaling"] = [in_fresh_process("chain", str(n)) for n in (2, 3, 4)]
     c_dir.cleanup()
@@ -86,6 +89,8 @@ TARGETS = [
      ">", 1.7, "x"),
     ("sweep per-run overhead over bare simulate (headland turn, 1 worker)",
      lambda r: 100 * r["sweep"]["tractor"]["overhead"], "<", 10.0, "%"),
+    ("realistic circuit, numba + IDA: real-time factor of its slowest scenario",
+     lambda r: hydraulics.slowest_numba(r["hydraulics"]), ">=", 5.0, "x"),
 ]
 
 
@@ -205,6 +210,8 @@ def render(r: dict) -> str:
         L += sweep.render(r["sweep"])
     if "calibration" in r:
         L += calibration.render(r["calibration"])
+    if "hydraulics" in r:
+        L += hydraulics.render(r["hydraulics"])
     return "\n".join(L) + "\n"
 
 

@@ -87,6 +87,7 @@ class Assembly:
         self.terrain = None                    # None: flat ground z = 0; else a terrain.HeightField
         self.definitions: list[tuple[sm.Symbol, sm.Expr]] = []
         self.cylinder_pins: dict[str, tuple[str, str]] = {}   # cylinder -> (barrel, rod) point keys
+        self.plots: dict[str, dict] = {}       # figure name -> {"title", "unit", "channels"} (manifest)
         # Static settling: these states are solved for so that the dynamic
         # equations of these speeds hold at rest (see runtime.initial).
         self.settle: dict[str, list[str]] = {"unknowns": [], "speeds": []}

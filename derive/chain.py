@@ -10,7 +10,7 @@ from . import tyres
 from .assembly import Assembly
 from .bodies import rigid_body
 from .cylinders import hydraulic_cylinder
-from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .hydraulics import DataCircuit
 from .joints import free_joint, pin
 
 
@@ -29,7 +29,7 @@ def build_chain(options: dict | None = None) -> Assembly:
     asm.system.add_coordinates(*fj.coordinates)
     asm.system.add_speeds(*fj.speeds)
     asm.system.add_kdes(*fj.kdes)
-    systems = []
+    blocks = {}
     for k in range(2, units + 1):
         prev = frames[-1]
         frame = asm.add_body(rigid_body(P, f"U{k}", f"unit {k}"))
@@ -40,13 +40,14 @@ def build_chain(options: dict | None = None) -> Assembly:
             hydraulic_cylinder(asm, name, prev, P.point(f"{name}_barrel", f"{side} cylinder barrel pin"),
                                frame, P.point(f"{name}_rod", f"{side} cylinder rod pin"),
                                f"the {side} cylinder of articulation {k}")
-        systems.append(SteeringSystem(f"art{k}", (Port(right, "cap"), Port(left, "rod")),
-                                      (Port(right, "rod"), Port(left, "cap")), f"articulation {k}"))
+        blocks[f"art{k}"] = {"type": "switch_valve_block", "line_a": [f"{right}.cap", f"{left}.rod"],
+                             "line_b": [f"{right}.rod", f"{left}.cap"], "doc": f"articulation {k}"}
         frames.append(frame)
     for k, frame in enumerate(frames, start=1):
         for side in ("L", "R"):
             tyres.wheel(asm, f"{k}{side}", f"W{k}{side}", frame, f"wheel {side} of unit {k}", tyre, pac)
-    asm.cylinder_forces = SimpleCircuit(tuple(systems)).connect(asm, asm.cylinders)
+    circuit = DataCircuit({"name": "simple", "blocks": blocks}, f"chain of {units} units")
+    asm.cylinder_forces = circuit.connect(asm, asm.cylinders)
     asm.gravity = g
     asm.system.apply_uniform_gravity(-g * N.z)
     asm.settle = {"unknowns": ["U1_z", "U1_pitch", "U1_roll"], "speeds": ["U1_vz", "U1_wx", "U1_wy"]}

@@ -78,6 +78,7 @@ class DAE:
     constraints: list[sm.Expr]
     speed_order: list[str]           # order of the columns of M and G
     output_expressions: Callable[[], dict] = field(repr=False, default=dict)
+    plots: dict = field(default_factory=dict)   # figures the model asks for (circuit data), by name
     timings: dict = field(default_factory=dict)
 
     @cached_property
@@ -221,7 +222,8 @@ def formulate(asm: Assembly) -> DAE:
         input_docs=dict(asm.input_docs), checks=list(asm.checks), definitions=definitions,
         cylinder_pins=dict(asm.cylinder_pins), settle=dict(asm.settle),
         mass_matrix=M, forcing=f, constraint_jacobian=G, constraints=list(g),
-        speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings)
+        speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings,
+        plots=dict(asm.plots))
     timings["formulate"] = time.perf_counter() - tic
     return dae
 

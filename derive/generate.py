@@ -25,9 +25,10 @@ MARKER = "# dualsteer-generated"
 
 
 def source_hash(model: str) -> str:
-    """Hash of the derive sources, the model's options and the sympy version."""
+    """Hash of the derive sources (code and circuit data), the model's options and
+    the sympy version."""
     h = hashlib.sha256()
-    for path in sorted(DERIVE_DIR.rglob("*.py")):
+    for path in sorted([*DERIVE_DIR.rglob("*.py"), *DERIVE_DIR.rglob("circuits/**/*.toml")]):
         h.update(path.relative_to(DERIVE_DIR).as_posix().encode())
         h.update(path.read_bytes())
     builder, options = MODELS[model]
@@ -97,6 +98,7 @@ def manifest(dae: DAE, digest: str, pattern: list[list[int]], counts: dict) -> d
                    for c in dae.checks],
         "cylinder_pins": dae.cylinder_pins,
         "settle": dae.settle,
+        "plots": dae.plots,
         "jacobian_pattern": pattern,
         "counts": counts,
     }

@@ -12,11 +12,8 @@ import sympy.physics.mechanics as me
 from .assembly import Assembly
 from .bodies import rigid_body
 from .cylinders import hydraulic_cylinder
-from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .hydraulics import build_circuit
 from .joints import pin
-
-BOOM = SteeringSystem("boom", (Port("P1", "cap"),), (Port("P1", "rod"),), "boom cylinder circuit")
-
 
 def build_toy(options: dict | None = None) -> Assembly:
     asm = Assembly("toy")
@@ -30,7 +27,7 @@ def build_toy(options: dict | None = None) -> Assembly:
     asm.add_body(asm.ground)
     asm.add_joint(pin("theta", asm.ground, arm, pivot, "y"))
     hydraulic_cylinder(asm, "P1", asm.ground, barrel_mount, arm, rod_mount, "the cylinder P1", axis="y")
-    asm.cylinder_forces = SimpleCircuit((BOOM,)).connect(asm, asm.cylinders)
+    asm.cylinder_forces = build_circuit("toy", asm.options.get("circuit", "simple")).connect(asm, asm.cylinders)
     asm.gravity = g
     asm.system.apply_uniform_gravity(-g * asm.N.z)
     # at rest the cap-side pressure holds the arm against gravity

@@ -21,7 +21,8 @@ from . import loops, smooth, terrain, tyres
 from .assembly import Assembly
 from .bodies import massless_link, rigid_body
 from .cylinders import hydraulic_cylinder
-from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .hydraulics import build_circuit
+from .hydraulics.circuit_data import available as available_circuits
 from .joints import free_joint, pin
 
 # key, letter in the seed's drawings / Table 2, description
@@ -43,22 +44,12 @@ POINTS = (
 
 DEFAULT_OPTIONS = {"oscillation": False, "tyre": "pacejka87", "circuit": "simple"}
 
-# Positive valve signals turn the tractor left (gamma > 0, delta > 0): extending
-# P1 (right) yaws V1 left relative to V2, extending P4 (left) steers the hubs left.
-STEERING_SYSTEMS = (
-    SteeringSystem("central", (Port("P1", "cap"), Port("P2", "rod")),
-                   (Port("P1", "rod"), Port("P2", "cap")), "central (articulation) steering"),
-    SteeringSystem("front", (Port("P4", "cap"), Port("P3", "rod")),
-                   (Port("P4", "rod"), Port("P3", "cap")), "front-wheel steering"),
-)
-
-
 def build_tractor(options: dict | None = None) -> Assembly:
     opts = {**DEFAULT_OPTIONS, **(options or {})}
     if opts["tyre"] not in tyres.TYRE_MODELS:
         raise ValueError(f"tyre model {opts['tyre']!r}: allowed {tyres.TYRE_MODELS}")
-    if opts["circuit"] != "simple":
-        raise ValueError(f"circuit {opts['circuit']!r}: allowed ('simple',)")
+    if opts["circuit"] not in available_circuits("tractor"):
+        raise ValueError(f"circuit {opts['circuit']!r}: allowed {available_circuits('tractor')}")
     if opts.get("terrain", "flat") not in terrain.TERRAINS:
         raise ValueError(f"terrain {opts['terrain']!r}: allowed {terrain.TERRAINS}")
     asm = Assembly("tractor")
@@ -119,7 +110,6 @@ def build_tractor(options: dict | None = None) -> Assembly:
                        "the right front cylinder P3")
     hydraulic_cylinder(asm, "P4", V1, pts["P4_barrel"], VAL, pts["P4_rod"],
                        "the left front cylinder P4")
-    asm.cylinder_forces = SimpleCircuit(STEERING_SYSTEMS).connect(asm, asm.cylinders)
 
     asm.gravity = g
     asm.system.apply_uniform_gravity(-g * N.z)
@@ -135,6 +125,8 @@ def build_tractor(options: dict | None = None) -> Assembly:
         asm.add_output("oscillation", q["oscillation"], "rad")
     asm.add_output("speed", V1.masscenter.vel(N).dot(V1.frame.x), "m/s")
     _imu(asm, V1, g)
+    # the circuit last: its figures (plots) may name any channel of the mechanism
+    asm.cylinder_forces = build_circuit("tractor", opts["circuit"]).connect(asm, asm.cylinders)
     return asm
 
 

@@ -289,6 +289,54 @@ def channels(runs, names: Sequence[str]):
     return _finish(fig, axes, ", ".join(names))
 
 
+# how the figures a model declares (its circuit data, manifest "plots") show SI channels
+PLOT_SCALE = {"bar": 1e-5, "L/min": 6e4, "mm": 1e3, "deg": DEG, "1": 1.0}
+
+
+def _declared_plots(run) -> dict:
+    model = getattr(run, "model", None)
+    if model is None:                      # a run read from its folder
+        from .model import Model, ModelError
+        try:
+            model = Model.load(run.model_name)
+        except ModelError:
+            return {}
+    return model.manifest.get("plots", {})
+
+
+def declared(runs, spec: dict):
+    """A figure a model declares: its channels in the figure's unit, on one axes
+    (layout "overlay") or one axes each ("rows"), runs overlaid."""
+    runs = _runs(runs)
+    names = _present(runs, spec["channels"])
+    if not names:
+        return None
+    scale, unit = PLOT_SCALE[spec["unit"]], spec["unit"]
+    rows = names if spec.get("layout") == "rows" else [None]
+    fig, axes = _subplots(len(rows), 1, figsize=(9, 2.4 * len(rows) + 1.6 if len(rows) > 1 else 4.5),
+                          sharex=True, squeeze=False)
+    axes = axes.ravel()
+    many = len(runs) > 1
+    for ax, row in zip(axes, rows):
+        for k, run in enumerate(runs):
+            for name in [row] if row else names:
+                if run.has(name):
+                    ax.plot(run.t, run.channel(name) * scale, _style(k), label=_label(run, name, many))
+        ax.set_ylabel(f"{row} [{unit}]" if row else f"[{unit}]")
+    axes[-1].set_xlabel("t [s]")
+    return _finish(fig, axes, spec["title"])
+
+
+def declared_figures(runs) -> dict:
+    """The figures the runs' models declare, by name (the first run's spec of a name)."""
+    runs = _runs(runs)
+    specs = {}
+    for run in runs:
+        for name, spec in _declared_plots(run).items():
+            specs.setdefault(name, spec)
+    return {name: fig for name, spec in specs.items() if (fig := declared(runs, spec)) is not None}
+
+
 STANDARD = {"trajectory": trajectory, "body_positions": body_positions, "angles": angles,
             "cylinders": cylinders, "pressures": pressures, "tyre_forces": tyre_forces,
             "energy": energy}
@@ -327,6 +375,7 @@ def figures(runs, names: Sequence[str] | None = None) -> Figures:
         fig = make(runs)
         if fig is not None:
             made[name] = fig
+    made.update(declared_figures(runs))
     return made
 
 
@@ -372,6 +421,7 @@ def standard_plots(runs, out_dir: Path) -> list[Path]:
     send.close()
     mine = Figures({n: f for n, make in STANDARD.items()
                     if n not in _SECOND_PROCESS and (f := make(runs)) is not None})
+    mine.update(declared_figures(runs))
     paths = {Path(p).stem: Path(p) for p in mine.save(out_dir)}
     try:
         paths.update({Path(p).stem: Path(p) for p in receive.recv()})

@@ -220,6 +220,8 @@ def _time_to_90(run, ctx):
 
 
 def _energy_used(run, ctx):
+    if not _pumps(run.model):             # a circuit of pump elements (tractor_orbitrol): their power
+        return float(np.trapezoid(run.channel("P_pumps"), run.t))
     return sum(pump_energy(run.t, run.channel(f"p_{c}_pump"), run.param(f"circuit.{c}.pump_flow"))
                for c in _pumps(run.model))
 
@@ -254,7 +256,7 @@ METRICS = {m.name: m for m in (
            "articulation has made 90 % of the change it makes before the valve closes or reverses",
            _needs_articulation, _time_to_90),
     Metric("energy_used", "J", "hydraulic energy the pumps delivered (integral of pump pressure x pump "
-           "flow, relief losses included)", _needs_nonempty(_pumps, "pumps"), _energy_used),
+           "flow, relief losses included)", _needs_nonempty(lambda m: _pumps(m) or "P_pumps" in m.output_names, "pumps"), _energy_used),
     Metric("lateral_deviation", "m", "largest distance of the front axle centre from the reference path "
            "(the nominal run's, or a CSV file of x, y)", _needs(*PATH_CHANNELS), _lateral_deviation),
     Metric("wheel_lift_margin", "1", "smallest wheel load Fz over its static value (1: unchanged, 0: a "

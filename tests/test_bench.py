@@ -60,6 +60,12 @@ def test_report_has_every_target_and_baseline(tmp_path):
         "sensitivities": {"scenario": "headland_turn, first 6 s", "directions": 10, "sensitivity_wall": 3.0,
                           "sensitivity_cpu": 3.0, "sensitivity_steps": 100, "forward_differences_wall": 10.0,
                           "forward_differences_cpu": 10.0, "ratio": 0.3}}
+    timing = {"simulated": 8.0, "integration": 0.8, "real_time_factor": 10.0, "steps": 12000,
+              "residual_evaluations": 20000, "jacobian_evaluations": 900}
+    sample["hydraulics"] = {"scenarios": {n: {"numba": dict(timing), "casadi": dict(timing, real_time_factor=4.0)}
+                                          for n in ("headland_turn_orbitrol", "step_steer", "circle")},
+                            "figure8_simple": dict(timing, simulated=25.0, real_time_factor=200.0)}
+    sample["hydraulics"]["scenarios"]["circle"]["numba"]["real_time_factor"] = 6.5
     text = run.render(json.loads(json.dumps(sample)))
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert text.count("| yes |") + text.count("| **no** |") == len(run.TARGETS)
@@ -77,6 +83,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert "| no carcass damping | 7,800 | 300 | 0.50 | 0.36 |" in text
     assert "| sweep throughput, 2 workers vs 1 (headland turn) | 1.92 x | > 1.7 x | yes |" in text
     assert "| sweep per-run overhead over bare simulate (headland turn, 1 worker) | 3.1 % | < 10 % | yes |" in text
+    assert "| realistic circuit, numba + IDA: real-time factor of its slowest scenario | 6.5 x | >= 5 x | yes |" in text
+    assert "| step_steer | casadi | 8 | 0.80 | 4.0 x | 12,000 | 20,000 | 900 |" in text
     assert "| headland turn, 4 s (tractor) | 16 x 2 | 1.000 | 1.031 | +3.1 % | +2.0 % | 0.537 | 1.92 x | 13.5 |" in text
 
 

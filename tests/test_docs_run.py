@@ -1,4 +1,6 @@
-"""Every command and Python block of docs/terrain.md and docs/stability.md runs as written."""
+"""Every command and Python block of docs/terrain.md, docs/stability.md and
+docs/hydraulics.md runs as written; the circuit diagrams in docs/hydraulics.md
+are the ones the circuit data draws today."""
 import os
 import re
 import shlex
@@ -9,7 +11,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-DOCS = {name: (ROOT / "docs" / name).read_text() for name in ("terrain.md", "stability.md")}
+DOCS = {name: (ROOT / "docs" / name).read_text() for name in ("terrain.md", "stability.md", "hydraulics.md")}
 
 
 def commands(text):
@@ -24,6 +26,14 @@ BLOCKS = [(doc, b) for doc, text in DOCS.items() for b in re.findall(r"```python
 def test_the_docs_show_their_commands():
     assert {c.split()[1] for c in commands(DOCS["terrain.md"])} == {"simulate", "tipover"}
     assert {c.split()[1] for c in commands(DOCS["stability.md"])} == {"stability"}
+    assert {c.split()[1] for c in commands(DOCS["hydraulics.md"])} == {"simulate", "-m"}
+
+
+def test_the_circuit_diagrams_in_the_docs_are_current():
+    from dualsteer.derive.hydraulics import diagram
+    text = DOCS["hydraulics.md"]
+    assert diagram.update(text) == text, "run: python -m dualsteer.derive.hydraulics.diagram --write docs/hydraulics.md"
+    assert text.count("```mermaid") == len(diagram.SHIPPED)
 
 
 @pytest.mark.slow

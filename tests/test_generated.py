@@ -219,3 +219,17 @@ def test_derive_check_passes_and_detects_stale(tmp_path):
                          cwd=ROOT, capture_output=True, text=True)
     assert bad.returncode == 1
     assert "toy" in bad.stderr and "stale" in bad.stderr
+
+
+def test_the_source_hash_covers_the_circuit_data(monkeypatch, tmp_path):
+    """A circuit is data (derive/circuits/): changing its file changes the hash of
+    the models built on it, so `dualsteer derive --check` calls them stale."""
+    from dualsteer.derive import generate
+    before = {m: generate.source_hash(m) for m in ("tractor", "tractor_orbitrol")}
+    copy = tmp_path / "derive"
+    shutil.copytree(generate.DERIVE_DIR, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    circuit = copy / "circuits" / "tractor" / "orbitrol.toml"
+    circuit.write_text(circuit.read_text().replace('centre = "tandem"', 'centre = "closed"'))
+    monkeypatch.setattr(generate, "DERIVE_DIR", copy)
+    after = {m: generate.source_hash(m) for m in before}
+    assert after["tractor_orbitrol"] != before["tractor_orbitrol"]

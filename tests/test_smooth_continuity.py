@@ -14,6 +14,7 @@ import sympy as sm
 from dualsteer.derive import pacejka, smooth, tyres
 from dualsteer.derive.cylinders import end_stop_force
 from dualsteer.derive.hydraulics import components as hc
+from dualsteer.derive.hydraulics.elements.controller import saturation
 from dualsteer.derive.tractor import oscillation_stop_torque
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,6 +85,8 @@ def laws():
     g_open = hc.orifice_conductance(central["valve_area"] * smooth.saturated_opening(X, wv),
                                     central["valve_discharge"], P["fluid"]["density"])
     fy = {key: P["pacejka"]["Fy"][key] for key in pacejka.COEFFICIENTS["Fy"]}
+    orb, valve, ctl = P["circuit"]["orbitrol"], P["circuit"]["articulation_valve"], P["circuit"]["controller"]
+    o0, o1, closing, ws_ = orb["open_start"], orb["open_full"], valve["centre_closing"], ctl["saturation_width"]
     return [
         ("ramp", smooth.ramp(X, w), (0, w), w, 1.0),
         ("fade", smooth.fade(X, w), (0, w), w, 1.0 / w),
@@ -108,6 +111,9 @@ def laws():
         ("seal friction vs speed", hc.seal_friction(X, cyl["P1"]["friction"], cyl["P1"]["viscous"],
                                                     cyl["friction_speed"]), (0,),
          cyl["friction_speed"], cyl["P1"]["friction"] / cyl["friction_speed"]),
+        ("orbitrol metering edge vs spool-sleeve deflection", hc.metering_opening(X, o0, o1), (o0, o1), o1 - o0, 1 / (o1 - o0)),
+        ("tandem centre opening vs signal", hc.centre_opening(X, closing), (-closing, closing), closing, 1 / closing),
+        ("controller signal saturation", saturation(X, ws_), (-1, -1 + ws_, 1, 1 + ws_), ws_, 1.0),
         ("Pacejka Fy vs load (lifted wheel)", pacejka.lateral(2, X, R(0.5), fy, R(1e-6)), (0,), R(1e-3), 1000),
     ]
 

@@ -9,7 +9,6 @@ derivation.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass
 
 import sympy as sm
 
@@ -23,18 +22,6 @@ class Circuit(ABC):
     @abstractmethod
     def connect(self, asm: Assembly, cylinders: dict[str, Cylinder]) -> dict[str, sm.Expr]:
         """Add the circuit to ``asm``; return the axial force [N] of each cylinder."""
-
-
-@dataclass(frozen=True)
-class Port:
-    """One chamber of one cylinder: ``cap`` (full bore) or ``rod`` (annulus)."""
-
-    cylinder: str
-    chamber: str    # "cap" or "rod"
-
-    @property
-    def label(self) -> str:
-        return f"{self.cylinder}_{'A' if self.chamber == 'cap' else 'B'}"
 
 
 class HydraulicCylinder:

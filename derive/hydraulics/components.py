@@ -64,3 +64,16 @@ def annulus_area(bore, rod):
 
 def piston_area(bore):
     return sm.pi * bore**2 / 4
+
+
+def metering_opening(deflection, start, full):
+    """Opening 0..1 of a metering edge that starts to open at ``start`` and is
+    fully open at ``full`` (the quintic smootherstep in between: monotone, C2)."""
+    return smooth.fade(deflection - start, full - start)
+
+
+def centre_opening(signal, closing):
+    """Opening 0..1 of an open (tandem) centre: 1 at signal 0, shut for
+    |signal| >= ``closing`` (the smootherstep of closing^2 - signal^2: C2, even
+    in the signal)."""
+    return smooth.fade(closing**2 - signal**2, closing**2)

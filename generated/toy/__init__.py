@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=8cd79615a1bb818f07f7 sympy=1.14.0
+# dualsteer-generated model=toy source-hash=a1febf7adc6180f444e3 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=8cd79615a1bb818f07f7 sympy=1.14.0
+# dualsteer-generated model=toy source-hash=a1febf7adc6180f444e3 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -324,7 +324,7 @@ _out2 = nb.types.Array(nb.float64, 2, 'C')
 N_STATES = 13
 N_PARAMETERS = 59
 N_INPUTS = 1
-N_OUTPUTS = 29
+N_OUTPUTS = 33
 
 
 def _Fade(x, w):
@@ -556,34 +556,34 @@ def _residual(t, y, yp, p, u, out):
     w120 = (1.0/p_42)
     w119 = -y_10
     w122 = -y_11 - w119
-    w123 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
+    w123 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
     w127 = math.sqrt(2.0)
     w124 = (1.0/p_43)
     w128 = math.sqrt(w124)
-    w129 = p_52*p_53*w127*w128
+    w129 = p_53*p_54*w127*w128
     w132 = 2.0*w129
-    w130 = p_55*w129
+    w130 = p_56*w129
     w131 = w123*w130
-    w125 = 2.0*w124*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
+    w125 = 2.0*w124*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
     w126 = w125*(w123*w123)
     w121 = (p_45*p_45)
     w133 = w122*w123*w132/(w131 + math.sqrt(w126 + 4.0*math.sqrt(w121 + (w122*w122))))
     w134 = -y_12 - w119
-    w135 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
+    w135 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
     w138 = w132*w135
     w137 = w130*w135
     w136 = w125*(w135*w135)
     w139 = w134*w138/(w137 + math.sqrt(w136 + 4.0*math.sqrt(w121 + (w134*w134))))
-    out[10] = -p_47 + p_48*yp_10*w120 + p_50*_Ramp(-p_49 - p_44 - w119, p_51) + w133 + w139
+    out[10] = -p_49 + p_47*yp_10*w120 + p_51*_Ramp(-p_50 - p_44 - w119, p_52) + w133 + w139
     w143 = w106*w107
     w142 = p_57 - p_44
-    w144 = p_56 + p_35
+    w144 = p_48 + p_35
     w145 = -p_44 + y_11
     w140 = -y_12
     w141 = p_38*(y_11 + w140)
-    out[11] = y_5*w143 - p_58*_Ramp(-y_11 - w142, p_51) + yp_11*w120*(w103*w143 + w144) - w133 + w138*w145/(w137 + math.sqrt(w136 + 4.0*math.sqrt(w121 + (w145*w145)))) + w141
+    out[11] = y_5*w143 - p_58*_Ramp(-y_11 - w142, p_52) + yp_11*w120*(w103*w143 + w144) - w133 + w138*w145/(w137 + math.sqrt(w136 + 4.0*math.sqrt(w121 + (w145*w145)))) + w141
     w146 = -p_44 - w140
-    out[12] = -y_5*w108 - p_58*_Ramp(-y_12 - w142, p_51) + 2.0*p_52*p_53*w123*w127*w128*w146/(w131 + math.sqrt(w126 + 4.0*math.sqrt(w121 + (w146*w146)))) + yp_12*w120*(-w108*w109 + w144) - w139 - w141
+    out[12] = -y_5*w108 - p_58*_Ramp(-y_12 - w142, p_52) + 2.0*p_53*p_54*w123*w127*w128*w146/(w131 + math.sqrt(w126 + 4.0*math.sqrt(w121 + (w146*w146)))) + yp_12*w120*(-w108*w109 + w144) - w139 - w141
 
 
 @_intrinsic
@@ -660,16 +660,16 @@ def residual(t, y, yp, p, u, out):
          44 circuit.tank_pressure [Pa]
          45 circuit.pressure_floor [Pa]
          46 cylinders.friction_speed [m/s]
-         47 circuit.boom.pump_flow [m^3/s]
-         48 circuit.boom.pump_volume [m^3]
-         49 circuit.boom.relief_pressure [Pa]
-         50 circuit.boom.relief_gain [m^3/(s Pa)]
-         51 circuit.boom.relief_width [Pa]
-         52 circuit.boom.valve_area [m^2]
-         53 circuit.boom.valve_discharge [1]
-         54 circuit.boom.valve_width [1]
-         55 circuit.boom.pipe_resistance [Pa s/m^3]
-         56 circuit.boom.line_volume [m^3]
+         47 circuit.boom.pump_volume [m^3]
+         48 circuit.boom.line_volume [m^3]
+         49 circuit.boom.pump_flow [m^3/s]
+         50 circuit.boom.relief_pressure [Pa]
+         51 circuit.boom.relief_gain [m^3/(s Pa)]
+         52 circuit.boom.relief_width [Pa]
+         53 circuit.boom.valve_area [m^2]
+         54 circuit.boom.valve_discharge [1]
+         55 circuit.boom.valve_width [1]
+         56 circuit.boom.pipe_resistance [Pa s/m^3]
          57 circuit.boom.makeup_cracking [Pa]
          58 circuit.boom.makeup_gain [m^3/(s Pa)]
 
@@ -733,6 +733,7 @@ def _outputs(t, y, yp, p, u, out):
     p_44 = p[44]
     p_45 = p[45]
     p_46 = p[46]
+    p_47 = p[47]
     p_48 = p[48]
     p_49 = p[49]
     p_50 = p[50]
@@ -742,6 +743,8 @@ def _outputs(t, y, yp, p, u, out):
     p_54 = p[54]
     p_55 = p[55]
     p_56 = p[56]
+    p_57 = p[57]
+    p_58 = p[58]
     u_0 = u[0]
     w0 = p_14 - p_1
     w1 = math.cos(y_0)
@@ -827,64 +830,70 @@ def _outputs(t, y, yp, p, u, out):
     w62 = y_5*p_40
     w63 = -w60
     out[19] = -_Ramp(p_39*_Ramp(w61, p_41) + w62*_Fade(w61, p_41), 1.0) + _Ramp(p_39*_Ramp(w63, p_41) - w62*_Fade(w63, p_41), 1.0)
-    out[20] = y_10
+    out[20] = p_49
+    out[21] = y_10
     w64 = -y_10
-    out[21] = p_50*_Ramp(-p_49 - p_44 - w64, p_51)
-    w65 = math.sqrt(2.0)
-    w66 = (1.0/p_43)
-    w67 = math.sqrt(w66)
-    w69 = -y_11 - w64
-    w70 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
-    w73 = p_52*p_53*w65*w67
-    w74 = p_55*w73
-    w75 = w70*w74
-    w71 = 2.0*w66*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
-    w72 = w71*(w70*w70)
-    w68 = (p_45*p_45)
-    w76 = -p_44 + y_11
-    w77 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
-    w80 = 2.0*w73
-    w79 = w74*w77
-    w78 = w71*(w77*w77)
-    out[22] = 2.0*p_52*p_53*w65*w67*w69*w70/(w75 + math.sqrt(w72 + 4.0*math.sqrt(w68 + (w69*w69)))) - w76*w77*w80/(w79 + math.sqrt(w78 + 4.0*math.sqrt(w68 + (w76*w76))))
-    w81 = -y_12 - w64
-    w82 = -p_44 + y_12
-    out[23] = 2.0*p_52*p_53*w65*w67*w77*w81/(w79 + math.sqrt(w78 + 4.0*math.sqrt(w68 + (w81*w81)))) - w70*w80*w82/(w75 + math.sqrt(w72 + 4.0*math.sqrt(w68 + (w82*w82))))
-    out[24] = y_11
-    out[25] = y_12
-    w83 = (y_5*y_5)
-    w84 = (p_33*p_33)
-    w85 = 3.141592653589793/4.0
-    w86 = w85*(-(p_34*p_34) + w84)
-    out[26] = -y_5*p_36*(1.0/math.sqrt((p_46*p_46) + w83)) - y_5*p_37 + 3.141592653589793*y_11*w84/4.0 - y_12*w86
-    out[27] = y_0
-    w87 = (y_4*y_4)
-    w90 = y_4*w24
-    w91 = -y_4*w47*w48 + w43*w90
-    w96 = w54*w91
-    w88 = 0.0
-    w94 = w14*w22
-    w89 = 0.0
-    w95 = w18*w22
-    w92 = y_4*w41*w47 - w53*w90
-    w93 = -y_4*w41*w43 + y_4*w48*w53
-    w97 = y_2*y_4
-    w98 = w18*w97/w20**(3.0/2.0)
-    w99 = w17*w36*w98
-    w100 = y_5*w94 + w37*w98 + w99
-    w101 = w94*w97
-    w102 = y_5*w18*w22 - w101*w33
-    w103 = w87*(y_2*y_2)
-    w104 = w101*w31
-    w105 = w31*w93
-    w106 = w31*w91
-    w107 = (y_3*y_3)
-    w108 = (1.0/p_42)
-    w109 = y_10*w108
-    w111 = p_56 + p_35
-    w112 = y_12*w108
-    w110 = y_11*w108
-    out[28] = y_4*(y_4*p_25*(w47*w47) + y_4*p_26*(w53*w53) + y_4*p_27*(w43*w43))/2.0 + p_19*w87/2.0 + p_17*p_0*w12 + p_17*(w87*(w10*w10) + w87*(w7*w7))/2.0 + p_24*p_0*w58 + p_24*(y_5*w96 + y_5*(w88*w94 + w89*w95) + y_5*(w92*w95 + w93*w94 + w96) + w100*w88 + w100*w93 + w102*w89 + w102*w92 + w103*w51 + w103*w52 - w104*(-w27*w31*w88 + w32*w89) - w104*(-w105*w27 - w106*w42 + w32*w92) - w31*w42*w97*(-w105*w54 + w106*w94) + w83 + (w88*w88) + w88*w99 + w88*(w34*w92 + w39*w93 + w47*w91) + (w89*w89) + w89*(w34*w93 + w43*w91 + w49*w92) + (w91*w91) + w91*(w43*w89 + w47*w88) + (w92*w92) + w92*(w34*w88 + w49*w89) + (w93*w93) + w93*(w34*w89 + w39*w88))/2.0 + p_12*w107/2.0 + p_10*p_0*w4 + p_10*(w107*(w0*w0) + w107*(w2*w2))/2.0 + p_48*p_42*(-w109 + math.exp(w109) - 1.0) + p_39*_RampIntegral(w61, p_41) + p_39*_RampIntegral(w63, p_41) + p_42*(w111 - w61*w86)*(-w112 + math.exp(w112) - 1.0) + p_42*(w111 + w60*w84*w85)*(-w110 + math.exp(w110) - 1.0)
+    w65 = p_44 + w64
+    out[22] = p_51*_Ramp(-p_50 - w65, p_52)
+    w66 = math.sqrt(2.0)
+    w67 = (1.0/p_43)
+    w68 = math.sqrt(w67)
+    w70 = -y_11 - w64
+    w71 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
+    w74 = p_53*p_54*w66*w68
+    w75 = p_56*w74
+    w76 = w71*w75
+    w72 = 2.0*w67*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
+    w73 = w72*(w71*w71)
+    w69 = (p_45*p_45)
+    w77 = -p_44 + y_11
+    w78 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
+    w81 = 2.0*w74
+    w80 = w75*w78
+    w79 = w72*(w78*w78)
+    out[23] = 2.0*p_53*p_54*w66*w68*w70*w71/(w76 + math.sqrt(w73 + 4.0*math.sqrt(w69 + (w70*w70)))) - w77*w78*w81/(w80 + math.sqrt(w79 + 4.0*math.sqrt(w69 + (w77*w77))))
+    w82 = -y_12 - w64
+    w83 = -p_44 + y_12
+    out[24] = 2.0*p_53*p_54*w66*w68*w78*w82/(w80 + math.sqrt(w79 + 4.0*math.sqrt(w69 + (w82*w82)))) - w71*w81*w83/(w76 + math.sqrt(w73 + 4.0*math.sqrt(w69 + (w83*w83))))
+    w84 = p_57 - p_44
+    out[25] = p_58*_Ramp(-y_11 - w84, p_52)
+    out[26] = p_58*_Ramp(-y_12 - w84, p_52)
+    out[27] = -p_49*w65
+    out[28] = y_11
+    out[29] = y_12
+    w85 = (y_5*y_5)
+    w86 = (p_33*p_33)
+    w87 = 3.141592653589793/4.0
+    w88 = w87*(-(p_34*p_34) + w86)
+    out[30] = -y_5*p_36*(1.0/math.sqrt((p_46*p_46) + w85)) - y_5*p_37 + 3.141592653589793*y_11*w86/4.0 - y_12*w88
+    out[31] = y_0
+    w89 = (y_4*y_4)
+    w92 = y_4*w24
+    w93 = -y_4*w47*w48 + w43*w92
+    w98 = w54*w93
+    w90 = 0.0
+    w96 = w14*w22
+    w91 = 0.0
+    w97 = w18*w22
+    w94 = y_4*w41*w47 - w53*w92
+    w95 = -y_4*w41*w43 + y_4*w48*w53
+    w99 = y_2*y_4
+    w100 = w18*w99/w20**(3.0/2.0)
+    w101 = w100*w17*w36
+    w102 = y_5*w96 + w100*w37 + w101
+    w103 = w96*w99
+    w104 = y_5*w18*w22 - w103*w33
+    w105 = w89*(y_2*y_2)
+    w106 = w103*w31
+    w107 = w31*w95
+    w108 = w31*w93
+    w109 = (y_3*y_3)
+    w110 = (1.0/p_42)
+    w111 = y_10*w110
+    w113 = p_48 + p_35
+    w114 = y_12*w110
+    w112 = y_11*w110
+    out[32] = y_4*(y_4*p_25*(w47*w47) + y_4*p_26*(w53*w53) + y_4*p_27*(w43*w43))/2.0 + p_19*w89/2.0 + p_17*p_0*w12 + p_17*(w89*(w10*w10) + w89*(w7*w7))/2.0 + p_24*p_0*w58 + p_24*(y_5*w98 + y_5*(w90*w96 + w91*w97) + y_5*(w94*w97 + w95*w96 + w98) + w101*w90 + w102*w90 + w102*w95 + w104*w91 + w104*w94 + w105*w51 + w105*w52 - w106*(-w27*w31*w90 + w32*w91) - w106*(-w107*w27 - w108*w42 + w32*w94) - w31*w42*w99*(-w107*w54 + w108*w96) + w85 + (w90*w90) + w90*(w34*w94 + w39*w95 + w47*w93) + (w91*w91) + w91*(w34*w95 + w43*w93 + w49*w94) + (w93*w93) + w93*(w43*w91 + w47*w90) + (w94*w94) + w94*(w34*w90 + w49*w91) + (w95*w95) + w95*(w34*w91 + w39*w90))/2.0 + p_12*w109/2.0 + p_10*p_0*w4 + p_10*(w109*(w0*w0) + w109*(w2*w2))/2.0 + p_47*p_42*(-w111 + math.exp(w111) - 1.0) + p_39*_RampIntegral(w61, p_41) + p_39*_RampIntegral(w63, p_41) + p_42*(w113 - w61*w88)*(-w114 + math.exp(w114) - 1.0) + p_42*(w113 + w60*w86*w87)*(-w112 + math.exp(w112) - 1.0)
 
 
 @_intrinsic
@@ -895,7 +904,7 @@ def _outputs_lowered(typingctx, t, y, yp, p, u, out):
 @nb.njit(cache=True, error_model='numpy')
 def outputs(t, y, yp, p, u, out):
     """Named output channels (see OUTPUT_NAMES), written into ``out`` (orders as in ``residual``)."""
-    if y.shape[0] != 13 or yp.shape[0] != 13 or p.shape[0] != 59 or u.shape[0] != 1 or out.shape[0] != 29:
+    if y.shape[0] != 13 or yp.shape[0] != 13 or p.shape[0] != 59 or u.shape[0] != 1 or out.shape[0] != 33:
         raise ValueError('outputs: array sizes differ from the orders in its docstring')
     _outputs_lowered(t, y, yp, p, u, out)
 
@@ -959,8 +968,8 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     p_44 = p[44]
     p_45 = p[45]
     p_46 = p[46]
+    p_47 = p[47]
     p_48 = p[48]
-    p_49 = p[49]
     p_50 = p[50]
     p_51 = p[51]
     p_52 = p[52]
@@ -1268,18 +1277,18 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     d_w119__10 = -1.0
     w122 = -y_11 - w119
     c18 = (w122*w122)
-    w123 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
+    w123 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
     w127 = math.sqrt(2.0)
     w124 = (1.0/p_43)
     w128 = math.sqrt(w124)
-    w129 = p_52*p_53*w127*w128
+    w129 = p_53*p_54*w127*w128
     w132 = 2.0*w129
     w121 = (p_45*p_45)
     c19 = math.sqrt(c18 + w121)
-    w125 = 2.0*w124*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
+    w125 = 2.0*w124*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
     w126 = w125*(w123*w123)
     c20 = math.sqrt(4.0*c19 + w126)
-    w130 = p_55*w129
+    w130 = p_56*w129
     w131 = w123*w130
     c21 = c20 + w131
     k3 = -2.0*c18*w123*w132/(c19*c20*(c21*c21)) + w123*w132/c21
@@ -1287,7 +1296,7 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     d_w133__10 = k3*d_w122__10
     w134 = -y_12 - w119
     c22 = (w134*w134)
-    w135 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
+    w135 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
     w138 = w132*w135
     c26 = 2.0*w138
     c23 = math.sqrt(c22 + w121)
@@ -1298,7 +1307,7 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     k4 = -c22*c26/(c23*c24*(c25*c25)) + w138/c25
     d_w134__10 = -d_w119__10
     d_w139__10 = k4*d_w134__10
-    out[140] = p_48*w120*c - p_50*_Ramp_dx(-p_49 - p_44 - w119, p_51)*d_w119__10 + d_w133__10 + d_w139__10
+    out[140] = p_47*w120*c - p_51*_Ramp_dx(-p_50 - p_44 - w119, p_52)*d_w119__10 + d_w133__10 + d_w139__10
     d_w122__11 = -1.0
     d_w133__11 = k3*d_w122__11
     out[141] = d_w133__11
@@ -1310,14 +1319,14 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     out[148] = w143
     out[153] = -d_w133__10
     w142 = p_57 - p_44
-    w144 = p_56 + p_35
+    w144 = p_48 + p_35
     d_w141__11 = p_38
     w145 = -p_44 + y_11
     c41 = (w145*w145)
     c42 = math.sqrt(c41 + w121)
     c43 = math.sqrt(4.0*c42 + w136)
     c44 = c43 + w137
-    out[154] = p_58*_Ramp_dx(-y_11 - w142, p_51) + w120*(w103*w143 + w144)*c - d_w133__11 + d_w141__11 - (c26*c41/(c42*c43*(c44*c44)) - w138/c44)
+    out[154] = p_58*_Ramp_dx(-y_11 - w142, p_52) + w120*(w103*w143 + w144)*c - d_w133__11 + d_w141__11 - (c26*c41/(c42*c43*(c44*c44)) - w138/c44)
     d_w140__12 = -1.0
     d_w141__12 = p_38*d_w140__12
     out[155] = d_w141__12
@@ -1332,7 +1341,7 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     c47 = math.sqrt(4.0*c46 + w126)
     c48 = c47 + w131
     d_w146__12 = -d_w140__12
-    out[168] = p_58*_Ramp_dx(-y_12 - w142, p_51) + w120*(-w108*w109 + w144)*c - d_w139__12 - d_w141__12 - (4.0*c45*p_52*p_53*w123*w127*w128/(c46*c47*(c48*c48)) - 2.0*p_52*p_53*w123*w127*w128/c48)*d_w146__12
+    out[168] = p_58*_Ramp_dx(-y_12 - w142, p_52) + w120*(-w108*w109 + w144)*c - d_w139__12 - d_w141__12 - (4.0*c45*p_53*p_54*w123*w127*w128/(c46*c47*(c48*c48)) - 2.0*p_53*p_54*w123*w127*w128/c48)*d_w146__12
 
 
 @_intrinsic
@@ -1400,6 +1409,6 @@ def cached():
 
 
 STATE_NAMES = ('theta', 'P1_swing', 'P1_stroke', 'theta_dot', 'P1_swing_dot', 'P1_stroke_dot', 'P1_swing_dot_acc', 'P1_stroke_dot_acc', 'lambda_P1_x', 'lambda_P1_y', 'p_boom_pump', 'p_boom_A', 'p_boom_B')
-PARAMETER_NAMES = ('gravity', 'points.pivot.x', 'points.pivot.y', 'points.pivot.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.boom.pump_flow', 'circuit.boom.pump_volume', 'circuit.boom.relief_pressure', 'circuit.boom.relief_gain', 'circuit.boom.relief_width', 'circuit.boom.valve_area', 'circuit.boom.valve_discharge', 'circuit.boom.valve_width', 'circuit.boom.pipe_resistance', 'circuit.boom.line_volume', 'circuit.boom.makeup_cracking', 'circuit.boom.makeup_gain')
+PARAMETER_NAMES = ('gravity', 'points.pivot.x', 'points.pivot.y', 'points.pivot.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.boom.pump_volume', 'circuit.boom.line_volume', 'circuit.boom.pump_flow', 'circuit.boom.relief_pressure', 'circuit.boom.relief_gain', 'circuit.boom.relief_width', 'circuit.boom.valve_area', 'circuit.boom.valve_discharge', 'circuit.boom.valve_width', 'circuit.boom.pipe_resistance', 'circuit.boom.makeup_cracking', 'circuit.boom.makeup_gain')
 INPUT_NAMES = ('valve_boom',)
-OUTPUT_NAMES = ('V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'cyl_P1', 'stop_P1', 'p_boom_pump', 'Q_boom_relief', 'Q_boom_A', 'Q_boom_B', 'p_P1_A', 'p_P1_B', 'F_P1', 'theta', 'E')
+OUTPUT_NAMES = ('V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'cyl_P1', 'stop_P1', 'Q_boom_pump', 'p_boom_pump', 'Q_boom_relief', 'Q_boom_A', 'Q_boom_B', 'Q_boom_makeup_A', 'Q_boom_makeup_B', 'P_pumps', 'p_P1_A', 'p_P1_B', 'F_P1', 'theta', 'E')

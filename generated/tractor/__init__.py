@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor source-hash=96d910ba0893cfaad4a0 sympy=1.14.0
+# dualsteer-generated model=tractor source-hash=466492a2ee9436064119 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (the seed's 17-body tractor, full Pacejka '87 tyres, simple circuit (default)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_oscillation source-hash=cc590e8ed5a2e0b29202 sympy=1.14.0
+# dualsteer-generated model=tractor_oscillation source-hash=74d2ae24eb1cc6a51c0c sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with an oscillation (roll) joint at the articulation).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

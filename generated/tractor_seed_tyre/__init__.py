@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_seed_tyre source-hash=566ab8aa4cbfe27e38af sympy=1.14.0
+# dualsteer-generated model=tractor_seed_tyre source-hash=e4ec505bc9a0df7f2099 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with the seed's tyre: Pacejka Fx and a lateral damper).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
