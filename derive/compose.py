@@ -51,6 +51,7 @@ class Layout:
     cylinder_pins: dict
     settle: dict
     speed_order: list[str]
+    plots: dict
 
 
 def layout(mech: MechanicsPart, circuit: CircuitPart) -> Layout:
@@ -62,7 +63,7 @@ def layout(mech: MechanicsPart, circuit: CircuitPart) -> Layout:
         output_units={**mech.output_units, **circuit.output_units, "E": "J"},
         parameter_infos=shell.params.infos(), input_docs=dict(shell.input_docs),
         checks=mech.checks + list(shell.checks), cylinder_pins=dict(mech.cylinder_pins),
-        settle=dict(shell.settle), speed_order=list(mech.speed_order))
+        settle=dict(shell.settle), speed_order=list(mech.speed_order), plots=dict(shell.plots))
 
 
 def in_order(assignments: list[tuple[str, str]]) -> list[tuple[str, str]]:

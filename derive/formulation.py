@@ -78,6 +78,7 @@ class DAE:
     constraints: list[sm.Expr]
     speed_order: list[str]           # order of the columns of M and G
     output_expressions: Callable[[], dict] = field(repr=False, default=dict)
+    plots: dict = field(default_factory=dict)   # figures the model asks for (circuit data), by name
     timings: dict = field(default_factory=dict)
     # What turns further expressions of this assembly into plain symbols (the circuit
     # stage, derive/circuit_part.py): dynamicsymbols, q' and x' -> plain symbols (to_plain),
@@ -230,7 +231,7 @@ def formulate(asm: Assembly) -> DAE:
         cylinder_pins=dict(asm.cylinder_pins), settle=dict(asm.settle),
         mass_matrix=M, forcing=f, constraint_jacobian=G, constraints=list(g),
         speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings,
-        plain_map=to_plain_map, speed_rates=speed_rates)
+        plain_map=to_plain_map, speed_rates=speed_rates, plots=dict(asm.plots))
     timings["formulate"] = time.perf_counter() - tic
     return dae
 

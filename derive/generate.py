@@ -21,6 +21,7 @@ import sympy as sm
 from .builder import StagedBuilder
 from .circuit_part import derive_circuit
 from .compose import compose
+from .hydraulics.circuit_data import check_plots
 from .mechanics_cache import MechanicsCache, decode, mechanics_key
 from .mechanics_part import derive_mechanics
 from .models import DESCRIPTIONS, FAMILIES, MODELS
@@ -84,6 +85,7 @@ def manifest(dae, digest: str, pattern: list[list[int]], counts: dict) -> dict:
                    for c in dae.checks],
         "cylinder_pins": dae.cylinder_pins,
         "settle": dae.settle,
+        "plots": check_plots(dae.plots, set(dae.output_units) | {s.name for s in dae.states}, dae.name),
         "jacobian_pattern": pattern,
         "counts": counts,
     }

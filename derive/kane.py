@@ -108,7 +108,6 @@ def kane_tree(N: me.ReferenceFrame, bodies, loads, q: list, u: list, qdot_map: d
     (chain rule through q' = q'(u)).  ``plain`` maps q(t), u(t) to plain
     symbols; M and f are returned in plain symbols.
     """
-    t = me.dynamicsymbols._t
     o = len(u)
     us = [plain[ui] for ui in u]
     qdot = {plain[qd.args[0]]: v.xreplace(plain) for qd, v in qdot_map.items()}

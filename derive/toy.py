@@ -13,11 +13,8 @@ from .assembly import Assembly
 from .bodies import rigid_body
 from .builder import StagedBuilder
 from .cylinders import hydraulic_cylinder
-from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .hydraulics import build_circuit
 from .joints import pin
-
-BOOM = SteeringSystem("boom", (Port("P1", "cap"),), (Port("P1", "rod"),), "boom cylinder circuit")
-
 
 def toy_mechanics(options: dict | None = None) -> Assembly:
     """The toy without its circuit (the first stage of build_toy)."""
@@ -41,8 +38,9 @@ def toy_mechanics(options: dict | None = None) -> Assembly:
 
 
 def connect_circuit(asm: Assembly) -> None:
-    """The circuit stage of build_toy: the simple circuit with one valve on P1."""
-    asm.cylinder_forces = SimpleCircuit((BOOM,)).connect(asm, asm.cylinders)
+    """The circuit stage of build_toy: the simple circuit with one valve on P1
+    (derive/circuits/toy/simple.toml)."""
+    asm.cylinder_forces = build_circuit("toy", asm.options.get("circuit", "simple")).connect(asm, asm.cylinders)
 
 
 build_toy = StagedBuilder(toy_mechanics, connect_circuit)

@@ -14,7 +14,6 @@ the tyre model, ``circuit`` the hydraulic circuit, ``terrain`` the ground
 """
 from __future__ import annotations
 
-import sympy as sm
 import sympy.physics.mechanics as me
 
 from . import loops, smooth, terrain, tyres
@@ -22,7 +21,8 @@ from .assembly import Assembly
 from .bodies import massless_link, rigid_body
 from .builder import StagedBuilder
 from .cylinders import hydraulic_cylinder
-from .hydraulics import Port, SimpleCircuit, SteeringSystem
+from .hydraulics import build_circuit
+from .hydraulics.circuit_data import available as available_circuits
 from .joints import free_joint, pin
 
 # key, letter in the seed's drawings / Table 2, description
@@ -43,15 +43,6 @@ POINTS = (
 )
 
 DEFAULT_OPTIONS = {"oscillation": False, "tyre": "pacejka87", "circuit": "simple"}
-
-# Positive valve signals turn the tractor left (gamma > 0, delta > 0): extending
-# P1 (right) yaws V1 left relative to V2, extending P4 (left) steers the hubs left.
-STEERING_SYSTEMS = (
-    SteeringSystem("central", (Port("P1", "cap"), Port("P2", "rod")),
-                   (Port("P1", "rod"), Port("P2", "cap")), "central (articulation) steering"),
-    SteeringSystem("front", (Port("P4", "cap"), Port("P3", "rod")),
-                   (Port("P4", "rod"), Port("P3", "cap")), "front-wheel steering"),
-)
 
 
 def tractor_mechanics(options: dict | None = None) -> Assembly:
@@ -141,9 +132,9 @@ def connect_circuit(asm: Assembly) -> None:
     """The circuit stage of build_tractor: the hydraulic circuit ``asm.options["circuit"]``
     on the four cylinders (adds parameters, inputs, states, outputs and energy only)."""
     opts = asm.options
-    if opts["circuit"] != "simple":
-        raise ValueError(f"circuit {opts['circuit']!r}: allowed ('simple',)")
-    asm.cylinder_forces = SimpleCircuit(STEERING_SYSTEMS).connect(asm, asm.cylinders)
+    if opts["circuit"] not in available_circuits("tractor"):
+        raise ValueError(f"circuit {opts['circuit']!r}: allowed {available_circuits('tractor')}")
+    asm.cylinder_forces = build_circuit("tractor", opts["circuit"]).connect(asm, asm.cylinders)
 
 
 build_tractor = StagedBuilder(tractor_mechanics, connect_circuit)

@@ -219,3 +219,4 @@ def test_derive_check_passes_and_detects_stale(tmp_path):
                          cwd=ROOT, capture_output=True, text=True)
     assert bad.returncode == 1
     assert "toy" in bad.stderr and "stale" in bad.stderr
+

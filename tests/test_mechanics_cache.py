@@ -47,10 +47,11 @@ def test_the_key_ignores_the_circuits_and_sees_the_mechanics(tmp_path, monkeypat
     copy = _copy_of_derive(tmp_path, monkeypatch)
     key = mechanics_key(build_toy, {"circuit": "simple"})
     assert mechanics_key(build_toy, {"circuit": "orbitrol"}) == key
-    with (copy / "hydraulics" / "simple.py").open("a") as f:
+    with (copy / "hydraulics" / "network.py").open("a") as f:
         f.write("\n# a circuit-only change\n")
-    (copy / "circuits").mkdir()
-    (copy / "circuits" / "another.toml").write_text("[pump]\n")
+    with (copy / "circuits" / "toy" / "simple.toml").open("a") as f:
+        f.write("\n# a change of the circuit data\n")
+    (copy / "circuits" / "toy" / "another.toml").write_text("[nodes.pump]\n")
     assert mechanics_key(build_toy, {"circuit": "simple"}) == key
     assert mechanics_key(build_toy, {"circuit": "simple", "terrain": "height_field"}) != key
     with (copy / "kane.py").open("a") as f:
@@ -112,10 +113,10 @@ def test_the_generated_files_hash_still_covers_the_circuits(tmp_path, monkeypatc
     copy = _copy_of_derive(tmp_path, monkeypatch)
     monkeypatch.setattr(generate, "DERIVE_DIR", copy)
     digest = generate.source_hash("toy")
-    (copy / "circuits").mkdir()
-    (copy / "circuits" / "another.toml").write_text("[pump]\n")
+    circuit = copy / "circuits" / "toy" / "simple.toml"
+    circuit.write_text(circuit.read_text().replace('line_b = ["P1.rod"]', 'line_b = ["P1.rod"]  # the rod side'))
     assert generate.source_hash("toy") != digest
     digest = generate.source_hash("toy")
-    with (copy / "hydraulics" / "simple.py").open("a") as f:
+    with (copy / "hydraulics" / "network.py").open("a") as f:
         f.write("\n# a circuit-only change\n")
     assert generate.source_hash("toy") != digest

@@ -169,7 +169,7 @@ def _jacobian_functions(dae, body: _Body, order: list[int], first_size: int) -> 
 def _jitted(name: str, params: str, doc: str, checks: list[str], body: list[str]) -> list[str]:
     """A jitted function of the module: size checks, then ``body``."""
     return ["", "",
-            f"@nb.njit(cache=True, error_model='numpy')",
+            "@nb.njit(cache=True, error_model='numpy')",
             f"def {name}({params}):",
             doc,
             f"    if {' or '.join(checks)}:",

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sympy as sm
 from sympy.printing.pycode import PythonCodePrinter
 
-from ..smooth import FloorMax, SmoothFunction, Step
+from ..smooth import SmoothFunction
 
 
 def smooth_helpers_used(exprs) -> list[type]:

@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=cc46fab139a3ab87d5c1 sympy=1.14.0
+# dualsteer-generated model=toy source-hash=bb501d8ed1fc45cf7f39 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -324,7 +324,7 @@ _out2 = nb.types.Array(nb.float64, 2, 'C')
 N_STATES = 13
 N_PARAMETERS = 59
 N_INPUTS = 1
-N_OUTPUTS = 29
+N_OUTPUTS = 33
 
 
 def _Fade(x, w):
@@ -559,33 +559,33 @@ def _residual(t, y, yp, p, u, out):
     h11 = math.sqrt(2.0)
     h8 = (1.0/p_43)
     h12 = math.sqrt(h8)
-    h13 = p_52*p_53*h11*h12
+    h13 = p_53*p_54*h11*h12
     h16 = 2.0*h13
     h6 = -h3 - y_11
-    h7 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
-    h14 = p_55*h13
+    h7 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
+    h14 = p_56*h13
     h15 = h14*h7
-    h9 = 2.0*h8*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
+    h9 = 2.0*h8*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
     h10 = h9*(h7*h7)
     h5 = (p_45*p_45)
     h17 = h16*h6*h7/(h15 + math.sqrt(h10 + 4.0*math.sqrt(h5 + (h6*h6))))
     h18 = -h3 - y_12
-    h19 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
+    h19 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
     h22 = h16*h19
     h21 = h14*h19
     h20 = h9*(h19*h19)
     h23 = h18*h22/(h21 + math.sqrt(h20 + 4.0*math.sqrt((h18*h18) + h5)))
-    out[10] = -p_47 + p_48*h4*yp_10 + p_50*_Ramp(-p_49 - p_44 - h3, p_51) + h17 + h23
+    out[10] = -p_49 + p_47*h4*yp_10 + p_51*_Ramp(-p_50 - p_44 - h3, p_52) + h17 + h23
     h28 = h0*h1
     h26 = p_57 - p_44
     h30 = -p_44 + y_11
     h24 = -y_12
     h25 = p_38*(h24 + y_11)
     h27 = y_2 - p_31 + math.sqrt(((-p_4 + p_7)*(-p_4 + p_7)) + ((-p_5 + p_8)*(-p_5 + p_8)) + ((-p_6 + p_9)*(-p_6 + p_9)))
-    h29 = p_56 + p_35
-    out[11] = y_5*h28 - p_58*_Ramp(-h26 - y_11, p_51) - h17 + h22*h30/(h21 + math.sqrt(h20 + 4.0*math.sqrt((h30*h30) + h5))) + h25 + h4*yp_11*(h27*h28 + h29)
+    h29 = p_48 + p_35
+    out[11] = y_5*h28 - p_58*_Ramp(-h26 - y_11, p_52) - h17 + h22*h30/(h21 + math.sqrt(h20 + 4.0*math.sqrt((h30*h30) + h5))) + h25 + h4*yp_11*(h27*h28 + h29)
     h31 = -p_44 - h24
-    out[12] = -y_5*h2 - p_58*_Ramp(-h26 - y_12, p_51) + 2.0*p_52*p_53*h11*h12*h31*h7/(h15 + math.sqrt(h10 + 4.0*math.sqrt((h31*h31) + h5))) - h23 - h25 + h4*yp_12*(h2*(p_32 - h27) + h29)
+    out[12] = -y_5*h2 - p_58*_Ramp(-h26 - y_12, p_52) + 2.0*p_53*p_54*h11*h12*h31*h7/(h15 + math.sqrt(h10 + 4.0*math.sqrt((h31*h31) + h5))) - h23 - h25 + h4*yp_12*(h2*(p_32 - h27) + h29)
 
 
 @_intrinsic
@@ -662,16 +662,16 @@ def residual(t, y, yp, p, u, out):
          44 circuit.tank_pressure [Pa]
          45 circuit.pressure_floor [Pa]
          46 cylinders.friction_speed [m/s]
-         47 circuit.boom.pump_flow [m^3/s]
-         48 circuit.boom.pump_volume [m^3]
-         49 circuit.boom.relief_pressure [Pa]
-         50 circuit.boom.relief_gain [m^3/(s Pa)]
-         51 circuit.boom.relief_width [Pa]
-         52 circuit.boom.valve_area [m^2]
-         53 circuit.boom.valve_discharge [1]
-         54 circuit.boom.valve_width [1]
-         55 circuit.boom.pipe_resistance [Pa s/m^3]
-         56 circuit.boom.line_volume [m^3]
+         47 circuit.boom.pump_volume [m^3]
+         48 circuit.boom.line_volume [m^3]
+         49 circuit.boom.pump_flow [m^3/s]
+         50 circuit.boom.relief_pressure [Pa]
+         51 circuit.boom.relief_gain [m^3/(s Pa)]
+         52 circuit.boom.relief_width [Pa]
+         53 circuit.boom.valve_area [m^2]
+         54 circuit.boom.valve_discharge [1]
+         55 circuit.boom.valve_width [1]
+         56 circuit.boom.pipe_resistance [Pa s/m^3]
          57 circuit.boom.makeup_cracking [Pa]
          58 circuit.boom.makeup_gain [m^3/(s Pa)]
 
@@ -735,6 +735,7 @@ def _outputs(t, y, yp, p, u, out):
     p_44 = p[44]
     p_45 = p[45]
     p_46 = p[46]
+    p_47 = p[47]
     p_48 = p[48]
     p_49 = p[49]
     p_50 = p[50]
@@ -744,6 +745,8 @@ def _outputs(t, y, yp, p, u, out):
     p_54 = p[54]
     p_55 = p[55]
     p_56 = p[56]
+    p_57 = p[57]
+    p_58 = p[58]
     u_0 = u[0]
     w65 = p_14 - p_1
     w76 = math.cos(y_0)
@@ -830,36 +833,42 @@ def _outputs(t, y, yp, p, u, out):
     w11 = -p_32 + w9
     out[19] = _Ramp(p_39*_Ramp(w10, p_41) - w82*_Fade(w10, p_41), 1.0) - _Ramp(p_39*_Ramp(w11, p_41) + w82*_Fade(w11, p_41), 1.0)
     out[20] = y_0
-    out[21] = y_10
+    out[21] = p_49
+    out[22] = y_10
     h4 = -y_10
-    out[22] = p_50*_Ramp(-p_49 - p_44 - h4, p_51)
-    h10 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
-    h5 = math.sqrt(2.0)
-    h6 = (1.0/p_43)
-    h7 = math.sqrt(h6)
-    h9 = -h4 - y_11
-    h13 = p_52*p_53*h5*h7
-    h14 = p_55*h13
-    h15 = h10*h14
-    h11 = 2.0*h6*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
-    h12 = h11*(h10*h10)
-    h8 = (p_45*p_45)
-    h16 = -p_44 + y_11
-    h17 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
-    h20 = 2.0*h13
-    h19 = h14*h17
-    h18 = h11*(h17*h17)
-    out[23] = 2.0*p_52*p_53*h10*h5*h7*h9/(h15 + math.sqrt(h12 + 4.0*math.sqrt(h8 + (h9*h9)))) - h16*h17*h20/(h19 + math.sqrt(h18 + 4.0*math.sqrt((h16*h16) + h8)))
-    h21 = -h4 - y_12
-    h22 = -p_44 + y_12
-    out[24] = 2.0*p_52*p_53*h17*h21*h5*h7/(h19 + math.sqrt(h18 + 4.0*math.sqrt((h21*h21) + h8))) - h10*h20*h22/(h15 + math.sqrt(h12 + 4.0*math.sqrt((h22*h22) + h8)))
-    out[25] = y_11
-    out[26] = y_12
+    h5 = p_44 + h4
+    out[23] = p_51*_Ramp(-p_50 - h5, p_52)
+    h10 = -h4 - y_11
+    h11 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
+    h6 = math.sqrt(2.0)
+    h7 = (1.0/p_43)
+    h8 = math.sqrt(h7)
+    h14 = p_53*p_54*h6*h8
+    h15 = p_56*h14
+    h16 = h11*h15
+    h12 = 2.0*h7*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
+    h13 = h12*(h11*h11)
+    h9 = (p_45*p_45)
+    h17 = -p_44 + y_11
+    h18 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
+    h21 = 2.0*h14
+    h20 = h15*h18
+    h19 = h12*(h18*h18)
+    out[24] = 2.0*p_53*p_54*h10*h11*h6*h8/(h16 + math.sqrt(h13 + 4.0*math.sqrt((h10*h10) + h9))) - h17*h18*h21/(h20 + math.sqrt(h19 + 4.0*math.sqrt((h17*h17) + h9)))
+    h22 = -h4 - y_12
+    h23 = -p_44 + y_12
+    out[25] = 2.0*p_53*p_54*h18*h22*h6*h8/(h20 + math.sqrt(h19 + 4.0*math.sqrt((h22*h22) + h9))) - h11*h21*h23/(h16 + math.sqrt(h13 + 4.0*math.sqrt((h23*h23) + h9)))
+    h24 = p_57 - p_44
+    out[26] = p_58*_Ramp(-h24 - y_11, p_52)
+    out[27] = p_58*_Ramp(-h24 - y_12, p_52)
+    out[28] = -p_49*h5
+    out[29] = y_11
+    out[30] = y_12
     h0 = (p_33*p_33)
     h1 = 3.141592653589793/4.0
     h2 = h1*(-(p_34*p_34) + h0)
     h3 = -y_5*p_36*(1.0/math.sqrt((y_5*y_5) + (p_46*p_46))) - y_5*p_37 + 3.141592653589793*h0*y_11/4.0 - h2*y_12
-    out[27] = h3
+    out[31] = h3
     w31 = (y_4*y_4)
     w39 = y_4*w38
     w41 = -y_4*w21*w40 + w30*w39
@@ -880,13 +889,13 @@ def _outputs(t, y, yp, p, u, out):
     w61 = w27*w58
     w64 = (y_3*y_3)
     E_mech = y_4*(y_4*p_25*(w21*w21) + y_4*p_26*(w25*w25) + y_4*p_27*(w30*w30))/2.0 + p_19*w31/2.0 + p_17*p_0*w69 + p_17*(w31*(w33*w33) + w31*(w35*w35))/2.0 + p_24*p_0*w75 + p_24*((y_5*y_5) + y_5*w49 + y_5*(w36*w46 + w37*w47) + y_5*(w43*w47 + w44*w46 + w49) + w22*w60 + w24*w60 - w26*w27*w53*(w46*w63 - w48*w62) + (w36*w36) + w36*w55 + w36*w56 + w36*(w21*w41 + w43*w51 + w44*w52) + (w37*w37) + w37*w59 + w37*(w30*w41 + w43*w57 + w44*w51) + (w41*w41) + w41*(w21*w36 + w30*w37) + (w43*w43) + w43*w59 + w43*(w36*w51 + w37*w57) + (w44*w44) + w44*w56 + w44*(w36*w52 + w37*w51) - w61*(-w27*w36*w50 + w28*w37) - w61*(-w26*w63 + w28*w43 - w50*w62))/2.0 + p_12*w64/2.0 + p_10*p_0*w78 + p_10*(w64*(w65*w65) + w64*(w66*w66))/2.0 + p_39*_RampIntegral(w10, p_41) + p_39*_RampIntegral(w11, p_41)
-    h23 = (1.0/p_42)
-    h24 = h23*y_10
-    h26 = y_2 - p_31 + math.sqrt(((-p_4 + p_7)*(-p_4 + p_7)) + ((-p_5 + p_8)*(-p_5 + p_8)) + ((-p_6 + p_9)*(-p_6 + p_9)))
-    h27 = p_56 + p_35
-    h28 = h23*y_12
-    h25 = h23*y_11
-    out[28] = E_mech + p_48*p_42*(-h24 + math.exp(h24) - 1.0) + p_42*(h2*(p_32 - h26) + h27)*(-h28 + math.exp(h28) - 1.0) + p_42*(h0*h1*h26 + h27)*(-h25 + math.exp(h25) - 1.0)
+    h25 = (1.0/p_42)
+    h26 = h25*y_10
+    h28 = y_2 - p_31 + math.sqrt(((-p_4 + p_7)*(-p_4 + p_7)) + ((-p_5 + p_8)*(-p_5 + p_8)) + ((-p_6 + p_9)*(-p_6 + p_9)))
+    h29 = p_48 + p_35
+    h30 = h25*y_12
+    h27 = h25*y_11
+    out[32] = E_mech + p_47*p_42*(-h26 + math.exp(h26) - 1.0) + p_42*(h2*(p_32 - h28) + h29)*(-h30 + math.exp(h30) - 1.0) + p_42*(h0*h1*h28 + h29)*(-h27 + math.exp(h27) - 1.0)
 
 
 @_intrinsic
@@ -897,7 +906,7 @@ def _outputs_lowered(typingctx, t, y, yp, p, u, out):
 @nb.njit(cache=True, error_model='numpy')
 def outputs(t, y, yp, p, u, out):
     """Named output channels (see OUTPUT_NAMES), written into ``out`` (orders as in ``residual``)."""
-    if y.shape[0] != 13 or yp.shape[0] != 13 or p.shape[0] != 59 or u.shape[0] != 1 or out.shape[0] != 29:
+    if y.shape[0] != 13 or yp.shape[0] != 13 or p.shape[0] != 59 or u.shape[0] != 1 or out.shape[0] != 33:
         raise ValueError('outputs: array sizes differ from the orders in its docstring')
     _outputs_lowered(t, y, yp, p, u, out)
 
@@ -961,8 +970,8 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     p_44 = p[44]
     p_45 = p[45]
     p_46 = p[46]
+    p_47 = p[47]
     p_48 = p[48]
-    p_49 = p[49]
     p_50 = p[50]
     p_51 = p[51]
     p_52 = p[52]
@@ -1272,25 +1281,25 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     h11 = math.sqrt(2.0)
     h8 = (1.0/p_43)
     h12 = math.sqrt(h8)
-    h13 = p_52*p_53*h11*h12
+    h13 = p_53*p_54*h11*h12
     h16 = 2.0*h13
-    h7 = _Ramp(u_0, p_54) - _Ramp(u_0 - 1.0, p_54)
+    h7 = _Ramp(u_0, p_55) - _Ramp(u_0 - 1.0, p_55)
     h3 = -y_10
     h6 = -h3 - y_11
     hc0 = (h6*h6)
     h5 = (p_45*p_45)
     hc1 = math.sqrt(h5 + hc0)
-    h9 = 2.0*h8*(p_55*p_55)*(p_52*p_52)*(p_53*p_53)
+    h9 = 2.0*h8*(p_56*p_56)*(p_53*p_53)*(p_54*p_54)
     h10 = h9*(h7*h7)
     hc2 = math.sqrt(h10 + 4.0*hc1)
-    h14 = p_55*h13
+    h14 = p_56*h13
     h15 = h14*h7
     hc3 = h15 + hc2
     hk0 = -2.0*h16*h7*hc0/(hc1*hc2*(hc3*hc3)) + h16*h7/hc3
     d_h3__10 = -1.0
     d_h6__10 = -d_h3__10
     d_h17__10 = hk0*d_h6__10
-    h19 = _Ramp(-u_0, p_54) - _Ramp(-u_0 - 1.0, p_54)
+    h19 = _Ramp(-u_0, p_55) - _Ramp(-u_0 - 1.0, p_55)
     h22 = h16*h19
     h21 = h14*h19
     h20 = h9*(h19*h19)
@@ -1304,7 +1313,7 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     d_h18__10 = -d_h3__10
     d_h23__10 = hk1*d_h18__10
     h4 = (1.0/p_42)
-    out[140] = d_h17__10 + d_h23__10 - p_50*_Ramp_dx(-p_49 - p_44 - h3, p_51)*d_h3__10 + p_48*h4*c
+    out[140] = d_h17__10 + d_h23__10 - p_51*_Ramp_dx(-p_50 - p_44 - h3, p_52)*d_h3__10 + p_47*h4*c
     d_h6__11 = -1.0
     d_h17__11 = hk0*d_h6__11
     out[141] = d_h17__11
@@ -1323,8 +1332,8 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     hc15 = h21 + hc14
     h26 = p_57 - p_44
     h27 = y_2 - p_31 + math.sqrt(((-p_4 + p_7)*(-p_4 + p_7)) + ((-p_5 + p_8)*(-p_5 + p_8)) + ((-p_6 + p_9)*(-p_6 + p_9)))
-    h29 = p_56 + p_35
-    out[154] = -d_h17__11 + d_h25__11 + (h22/hc15 - hc12*hc8/(hc13*hc14*(hc15*hc15))) + p_58*_Ramp_dx(-h26 - y_11, p_51) + h4*(h27*h28 + h29)*c
+    h29 = p_48 + p_35
+    out[154] = -d_h17__11 + d_h25__11 + (h22/hc15 - hc12*hc8/(hc13*hc14*(hc15*hc15))) + p_58*_Ramp_dx(-h26 - y_11, p_52) + h4*(h27*h28 + h29)*c
     d_h24__12 = -1.0
     d_h25__12 = p_38*d_h24__12
     out[155] = d_h25__12
@@ -1339,7 +1348,7 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     hc18 = math.sqrt(h10 + 4.0*hc17)
     hc19 = h15 + hc18
     d_h31__12 = -d_h24__12
-    out[168] = -d_h23__12 - d_h25__12 - (4.0*p_52*p_53*h11*h12*h7*hc16/(hc17*hc18*(hc19*hc19)) - 2.0*p_52*p_53*h11*h12*h7/hc19)*d_h31__12 + p_58*_Ramp_dx(-h26 - y_12, p_51) + h4*(h2*(p_32 - h27) + h29)*c
+    out[168] = -d_h23__12 - d_h25__12 - (4.0*p_53*p_54*h11*h12*h7*hc16/(hc17*hc18*(hc19*hc19)) - 2.0*p_53*p_54*h11*h12*h7/hc19)*d_h31__12 + p_58*_Ramp_dx(-h26 - y_12, p_52) + h4*(h2*(p_32 - h27) + h29)*c
 
 
 @_intrinsic
@@ -1407,6 +1416,6 @@ def cached():
 
 
 STATE_NAMES = ('theta', 'P1_swing', 'P1_stroke', 'theta_dot', 'P1_swing_dot', 'P1_stroke_dot', 'P1_swing_dot_acc', 'P1_stroke_dot_acc', 'lambda_P1_x', 'lambda_P1_y', 'p_boom_pump', 'p_boom_A', 'p_boom_B')
-PARAMETER_NAMES = ('gravity', 'points.pivot.x', 'points.pivot.y', 'points.pivot.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.boom.pump_flow', 'circuit.boom.pump_volume', 'circuit.boom.relief_pressure', 'circuit.boom.relief_gain', 'circuit.boom.relief_width', 'circuit.boom.valve_area', 'circuit.boom.valve_discharge', 'circuit.boom.valve_width', 'circuit.boom.pipe_resistance', 'circuit.boom.line_volume', 'circuit.boom.makeup_cracking', 'circuit.boom.makeup_gain')
+PARAMETER_NAMES = ('gravity', 'points.pivot.x', 'points.pivot.y', 'points.pivot.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.boom.pump_volume', 'circuit.boom.line_volume', 'circuit.boom.pump_flow', 'circuit.boom.relief_pressure', 'circuit.boom.relief_gain', 'circuit.boom.relief_width', 'circuit.boom.valve_area', 'circuit.boom.valve_discharge', 'circuit.boom.valve_width', 'circuit.boom.pipe_resistance', 'circuit.boom.makeup_cracking', 'circuit.boom.makeup_gain')
 INPUT_NAMES = ('valve_boom',)
-OUTPUT_NAMES = ('V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'cyl_P1', 'stop_P1', 'theta', 'p_boom_pump', 'Q_boom_relief', 'Q_boom_A', 'Q_boom_B', 'p_P1_A', 'p_P1_B', 'F_P1', 'E')
+OUTPUT_NAMES = ('V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'cyl_P1', 'stop_P1', 'theta', 'Q_boom_pump', 'p_boom_pump', 'Q_boom_relief', 'Q_boom_A', 'Q_boom_B', 'Q_boom_makeup_A', 'Q_boom_makeup_B', 'P_pumps', 'p_P1_A', 'p_P1_B', 'F_P1', 'E')

@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_terrain source-hash=33451a80486ca214100b sympy=1.14.0
+# dualsteer-generated model=tractor_terrain source-hash=e67bec78ce1a0f2f00c8 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, on a height field: a plane of any slope and heading plus smooth bumps).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -324,7 +324,7 @@ _out2 = nb.types.Array(nb.float64, 2, 'C')
 N_STATES = 78
 N_PARAMETERS = 282
 N_INPUTS = 6
-N_OUTPUTS = 181
+N_OUTPUTS = 188
 
 
 def _Cube(x, w):
@@ -3818,73 +3818,73 @@ def _residual(t, y, yp, p, u, out):
     h11 = (1.0/p_253)
     h10 = -y_72
     h13 = -h10 - y_73
-    h14 = _Ramp(u_4, p_265) - _Ramp(u_4 - 1.0, p_265)
+    h14 = _Ramp(u_4, p_268) - _Ramp(u_4 - 1.0, p_268)
     h19 = math.sqrt(2.0)
     h15 = (1.0/p_254)
     h20 = math.sqrt(h15)
     h21 = h19*h20
-    h22 = p_263*p_264*h21
+    h22 = p_266*p_267*h21
     h25 = 2.0*h22
-    h23 = p_266*h22
+    h23 = p_269*h22
     h24 = h14*h23
     h16 = 2.0*h15
-    h17 = h16*(p_266*p_266)*(p_263*p_263)*(p_264*p_264)
+    h17 = h16*(p_269*p_269)*(p_266*p_266)*(p_267*p_267)
     h18 = h17*(h14*h14)
     h12 = (p_256*p_256)
     h26 = h13*h14*h25/(h24 + math.sqrt(h18 + 4.0*math.sqrt(h12 + (h13*h13))))
     h27 = -h10 - y_74
-    h28 = _Ramp(-u_4, p_265) - _Ramp(-u_4 - 1.0, p_265)
+    h28 = _Ramp(-u_4, p_268) - _Ramp(-u_4 - 1.0, p_268)
     h31 = h25*h28
     h30 = h23*h28
     h29 = h17*(h28*h28)
     h32 = h27*h31/(h30 + math.sqrt(h29 + 4.0*math.sqrt(h12 + (h27*h27))))
-    out[72] = -p_258 + p_259*h11*yp_72 + p_261*_Ramp(-p_260 - p_255 - h10, p_262) + h26 + h32
+    out[72] = -p_262 + p_258*h11*yp_72 + p_264*_Ramp(-p_263 - p_255 - h10, p_265) + h26 + h32
     h36 = h1*h3
     h38 = h3*h5
     h33 = -p_255
-    h34 = p_268 + h33
+    h34 = p_270 + h33
     h35 = y_15 - p_173 + math.sqrt(((-p_16 + p_19)*(-p_16 + p_19)) + ((-p_17 + p_20)*(-p_17 + p_20)) + ((-p_18 + p_21)*(-p_18 + p_21)))
     h37 = y_17 - p_198 + math.sqrt(((-p_22 + p_25)*(-p_22 + p_25)) + ((-p_23 + p_26)*(-p_23 + p_26)) + ((-p_24 + p_27)*(-p_24 + p_27)))
-    h39 = p_267 + p_177 + p_202
+    h39 = p_259 + p_177 + p_202
     h40 = -p_255 + y_73
     h41 = -y_74
     h42 = h41 + y_73
     h43 = p_180*h42 + p_205*h42
-    out[73] = y_37*h36 - y_39*h38 - p_269*_Ramp(-h34 - y_73, p_262) + h11*yp_73*(h35*h36 + h38*(p_199 - h37) + h39) - h26 + h31*h40/(h30 + math.sqrt(h29 + 4.0*math.sqrt(h12 + (h40*h40)))) + h43
+    out[73] = y_37*h36 - y_39*h38 - p_271*_Ramp(-h34 - y_73, p_265) + h11*yp_73*(h35*h36 + h38*(p_199 - h37) + h39) - h26 + h31*h40/(h30 + math.sqrt(h29 + 4.0*math.sqrt(h12 + (h40*h40)))) + h43
     h44 = h2*h3
     h45 = -p_255 - h41
-    out[74] = -y_37*h44 + 3.141592653589793*y_39*h4/4.0 - p_269*_Ramp(-h34 - y_74, p_262) + 2.0*p_263*p_264*h14*h19*h20*h45/(h24 + math.sqrt(h18 + 4.0*math.sqrt(h12 + (h45*h45)))) + h11*yp_74*(h3*h37*h4 + h39 + h44*(p_174 - h35)) - h32 - h43
+    out[74] = -y_37*h44 + 3.141592653589793*y_39*h4/4.0 - p_271*_Ramp(-h34 - y_74, p_265) + 2.0*p_266*p_267*h14*h19*h20*h45/(h24 + math.sqrt(h18 + 4.0*math.sqrt(h12 + (h45*h45)))) + h11*yp_74*(h3*h37*h4 + h39 + h44*(p_174 - h35)) - h32 - h43
     h46 = -y_75
     h47 = -h46 - y_76
-    h48 = _Ramp(u_5, p_277) - _Ramp(u_5 - 1.0, p_277)
-    h51 = p_275*p_276*h21
+    h48 = _Ramp(u_5, p_278) - _Ramp(u_5 - 1.0, p_278)
+    h51 = p_276*p_277*h21
     h54 = 2.0*h51
     h55 = h48*h54
-    h52 = p_278*h51
+    h52 = p_279*h51
     h53 = h48*h52
-    h49 = h16*(p_278*p_278)*(p_275*p_275)*(p_276*p_276)
+    h49 = h16*(p_279*p_279)*(p_276*p_276)*(p_277*p_277)
     h50 = h49*(h48*h48)
     h56 = h47*h55/(h53 + math.sqrt(h50 + 4.0*math.sqrt(h12 + (h47*h47))))
     h57 = -h46 - y_77
-    h58 = _Ramp(-u_5, p_277) - _Ramp(-u_5 - 1.0, p_277)
+    h58 = _Ramp(-u_5, p_278) - _Ramp(-u_5 - 1.0, p_278)
     h60 = h52*h58
     h59 = h49*(h58*h58)
     h61 = h54*h57*h58/(h60 + math.sqrt(h59 + 4.0*math.sqrt(h12 + (h57*h57))))
-    out[75] = -p_270 + p_271*h11*yp_75 + p_273*_Ramp(-p_272 - p_255 - h46, p_274) + h56 + h61
+    out[75] = -p_272 + p_260*h11*yp_75 + p_274*_Ramp(-p_273 - p_255 - h46, p_275) + h56 + h61
     h65 = h3*h7
     h62 = p_280 + h33
     h67 = -p_255 + y_76
     h63 = y_21 - p_242 + math.sqrt(((-p_34 + p_37)*(-p_34 + p_37)) + ((-p_35 + p_38)*(-p_35 + p_38)) + ((-p_36 + p_39)*(-p_36 + p_39)))
     h64 = y_19 - p_220 + math.sqrt(((-p_28 + p_31)*(-p_28 + p_31)) + ((-p_29 + p_32)*(-p_29 + p_32)) + ((-p_30 + p_33)*(-p_30 + p_33)))
-    h66 = p_279 + p_224 + p_246
+    h66 = p_261 + p_224 + p_246
     h68 = -y_77
     h69 = h68 + y_76
     h70 = -p_227*h69 - p_249*h69
-    out[76] = -y_41*h65 + 3.141592653589793*y_43*h8/4.0 - p_281*_Ramp(-h62 - y_76, p_274) + 2.0*p_275*p_276*h19*h20*h58*h67/(h60 + math.sqrt(h59 + 4.0*math.sqrt(h12 + (h67*h67)))) + h11*yp_76*(h3*h63*h8 + h65*(p_221 - h64) + h66) - h56 - h70
+    out[76] = -y_41*h65 + 3.141592653589793*y_43*h8/4.0 - p_281*_Ramp(-h62 - y_76, p_275) + 2.0*p_276*p_277*h19*h20*h58*h67/(h60 + math.sqrt(h59 + 4.0*math.sqrt(h12 + (h67*h67)))) + h11*yp_76*(h3*h63*h8 + h65*(p_221 - h64) + h66) - h56 - h70
     h71 = h3*h6
     h72 = h3*h9
     h73 = -p_255 - h68
-    out[77] = y_41*h71 - y_43*h72 - p_281*_Ramp(-h62 - y_77, p_274) + h11*yp_77*(h64*h71 + h66 + h72*(p_243 - h63)) + h55*h73/(h53 + math.sqrt(h50 + 4.0*math.sqrt(h12 + (h73*h73)))) - h61 + h70
+    out[77] = y_41*h71 - y_43*h72 - p_281*_Ramp(-h62 - y_77, p_275) + h11*yp_77*(h64*h71 + h66 + h72*(p_243 - h63)) + h55*h73/(h53 + math.sqrt(h50 + 4.0*math.sqrt(h12 + (h73*h73)))) - h61 + h70
 
 
 @_intrinsic
@@ -4237,28 +4237,28 @@ def residual(t, y, yp, p, u, out):
         255 circuit.tank_pressure [Pa]
         256 circuit.pressure_floor [Pa]
         257 cylinders.friction_speed [m/s]
-        258 circuit.central.pump_flow [m^3/s]
-        259 circuit.central.pump_volume [m^3]
-        260 circuit.central.relief_pressure [Pa]
-        261 circuit.central.relief_gain [m^3/(s Pa)]
-        262 circuit.central.relief_width [Pa]
-        263 circuit.central.valve_area [m^2]
-        264 circuit.central.valve_discharge [1]
-        265 circuit.central.valve_width [1]
-        266 circuit.central.pipe_resistance [Pa s/m^3]
-        267 circuit.central.line_volume [m^3]
-        268 circuit.central.makeup_cracking [Pa]
-        269 circuit.central.makeup_gain [m^3/(s Pa)]
-        270 circuit.front.pump_flow [m^3/s]
-        271 circuit.front.pump_volume [m^3]
-        272 circuit.front.relief_pressure [Pa]
-        273 circuit.front.relief_gain [m^3/(s Pa)]
-        274 circuit.front.relief_width [Pa]
-        275 circuit.front.valve_area [m^2]
-        276 circuit.front.valve_discharge [1]
-        277 circuit.front.valve_width [1]
-        278 circuit.front.pipe_resistance [Pa s/m^3]
-        279 circuit.front.line_volume [m^3]
+        258 circuit.central.pump_volume [m^3]
+        259 circuit.central.line_volume [m^3]
+        260 circuit.front.pump_volume [m^3]
+        261 circuit.front.line_volume [m^3]
+        262 circuit.central.pump_flow [m^3/s]
+        263 circuit.central.relief_pressure [Pa]
+        264 circuit.central.relief_gain [m^3/(s Pa)]
+        265 circuit.central.relief_width [Pa]
+        266 circuit.central.valve_area [m^2]
+        267 circuit.central.valve_discharge [1]
+        268 circuit.central.valve_width [1]
+        269 circuit.central.pipe_resistance [Pa s/m^3]
+        270 circuit.central.makeup_cracking [Pa]
+        271 circuit.central.makeup_gain [m^3/(s Pa)]
+        272 circuit.front.pump_flow [m^3/s]
+        273 circuit.front.relief_pressure [Pa]
+        274 circuit.front.relief_gain [m^3/(s Pa)]
+        275 circuit.front.relief_width [Pa]
+        276 circuit.front.valve_area [m^2]
+        277 circuit.front.valve_discharge [1]
+        278 circuit.front.valve_width [1]
+        279 circuit.front.pipe_resistance [Pa s/m^3]
         280 circuit.front.makeup_cracking [Pa]
         281 circuit.front.makeup_gain [m^3/(s Pa)]
 
@@ -4592,6 +4592,7 @@ def _outputs(t, y, yp, p, u, out):
     p_255 = p[255]
     p_256 = p[256]
     p_257 = p[257]
+    p_258 = p[258]
     p_259 = p[259]
     p_260 = p[260]
     p_261 = p[261]
@@ -4601,6 +4602,9 @@ def _outputs(t, y, yp, p, u, out):
     p_265 = p[265]
     p_266 = p[266]
     p_267 = p[267]
+    p_268 = p[268]
+    p_269 = p[269]
+    p_270 = p[270]
     p_271 = p[271]
     p_272 = p[272]
     p_273 = p[273]
@@ -4610,6 +4614,8 @@ def _outputs(t, y, yp, p, u, out):
     p_277 = p[277]
     p_278 = p[278]
     p_279 = p[279]
+    p_280 = p[280]
+    p_281 = p[281]
     u_4 = u[4]
     u_5 = u[5]
     w13 = math.cos(y_4)
@@ -6283,76 +6289,88 @@ def _outputs(t, y, yp, p, u, out):
     w1718 = y_26*w1716 - y_27*w1713
     out[158] = yp_23 - y_25*w1715 - y_25*w64 - yp_25*p_46 - yp_25*w1716 + y_27*w1718 + y_27*w69 + yp_27*p_44 + yp_27*w1714 + p_0*w39
     out[159] = yp_24 + y_25*w1717 + y_25*w67 + yp_25*p_45 + yp_25*w1713 - y_26*w1718 - y_26*w69 - yp_26*p_44 - yp_26*w1714 + p_0*w41
-    out[160] = y_72
+    out[160] = p_262
+    out[161] = y_72
     h14 = -y_72
-    out[161] = p_261*_Ramp(-p_260 - p_255 - h14, p_262)
-    h15 = math.sqrt(2.0)
-    h16 = (1.0/p_254)
-    h17 = math.sqrt(h16)
-    h19 = -h14 - y_73
-    h20 = _Ramp(u_4, p_265) - _Ramp(u_4 - 1.0, p_265)
-    h24 = h15*h17
-    h25 = p_263*p_264*h24
-    h26 = p_266*h25
-    h27 = h20*h26
-    h21 = 2.0*h16
-    h22 = h21*(p_266*p_266)*(p_263*p_263)*(p_264*p_264)
-    h23 = h22*(h20*h20)
-    h18 = (p_256*p_256)
-    h28 = -p_255 + y_73
-    h29 = _Ramp(-u_4, p_265) - _Ramp(-u_4 - 1.0, p_265)
-    h32 = 2.0*h25
-    h31 = h26*h29
-    h30 = h22*(h29*h29)
-    out[162] = 2.0*p_263*p_264*h15*h17*h19*h20/(h27 + math.sqrt(h23 + 4.0*math.sqrt(h18 + (h19*h19)))) - h28*h29*h32/(h31 + math.sqrt(h30 + 4.0*math.sqrt(h18 + (h28*h28))))
-    h33 = -h14 - y_74
-    h34 = -p_255 + y_74
-    out[163] = 2.0*p_263*p_264*h15*h17*h29*h33/(h31 + math.sqrt(h30 + 4.0*math.sqrt(h18 + (h33*h33)))) - h20*h32*h34/(h27 + math.sqrt(h23 + 4.0*math.sqrt(h18 + (h34*h34))))
-    out[164] = y_75
-    h35 = -y_75
-    out[165] = p_273*_Ramp(-p_272 - p_255 - h35, p_274)
-    h36 = -h35 - y_76
-    h37 = _Ramp(u_5, p_277) - _Ramp(u_5 - 1.0, p_277)
-    h40 = p_275*p_276*h24
-    h41 = p_278*h40
-    h42 = h37*h41
-    h38 = h21*(p_278*p_278)*(p_275*p_275)*(p_276*p_276)
-    h39 = h38*(h37*h37)
-    h43 = -p_255 + y_76
-    h44 = _Ramp(-u_5, p_277) - _Ramp(-u_5 - 1.0, p_277)
-    h47 = 2.0*h40
-    h46 = h41*h44
-    h45 = h38*(h44*h44)
-    out[166] = 2.0*p_275*p_276*h15*h17*h36*h37/(h42 + math.sqrt(h39 + 4.0*math.sqrt(h18 + (h36*h36)))) - h43*h44*h47/(h46 + math.sqrt(h45 + 4.0*math.sqrt(h18 + (h43*h43))))
-    h48 = -h35 - y_77
-    h49 = -p_255 + y_77
-    out[167] = 2.0*p_275*p_276*h15*h17*h44*h48/(h46 + math.sqrt(h45 + 4.0*math.sqrt(h18 + (h48*h48)))) - h37*h47*h49/(h42 + math.sqrt(h39 + 4.0*math.sqrt(h18 + (h49*h49))))
-    out[168] = y_73
-    out[169] = y_74
+    h15 = p_255 + h14
+    out[162] = p_264*_Ramp(-p_263 - h15, p_265)
+    h16 = math.sqrt(2.0)
+    h17 = (1.0/p_254)
+    h18 = math.sqrt(h17)
+    h20 = -h14 - y_73
+    h21 = _Ramp(u_4, p_268) - _Ramp(u_4 - 1.0, p_268)
+    h25 = h16*h18
+    h26 = p_266*p_267*h25
+    h27 = p_269*h26
+    h28 = h21*h27
+    h22 = 2.0*h17
+    h23 = h22*(p_269*p_269)*(p_266*p_266)*(p_267*p_267)
+    h24 = h23*(h21*h21)
+    h19 = (p_256*p_256)
+    h29 = -p_255 + y_73
+    h30 = _Ramp(-u_4, p_268) - _Ramp(-u_4 - 1.0, p_268)
+    h33 = 2.0*h26
+    h32 = h27*h30
+    h31 = h23*(h30*h30)
+    out[163] = 2.0*p_266*p_267*h16*h18*h20*h21/(h28 + math.sqrt(h24 + 4.0*math.sqrt(h19 + (h20*h20)))) - h29*h30*h33/(h32 + math.sqrt(h31 + 4.0*math.sqrt(h19 + (h29*h29))))
+    h34 = -h14 - y_74
+    h35 = -p_255 + y_74
+    out[164] = 2.0*p_266*p_267*h16*h18*h30*h34/(h32 + math.sqrt(h31 + 4.0*math.sqrt(h19 + (h34*h34)))) - h21*h33*h35/(h28 + math.sqrt(h24 + 4.0*math.sqrt(h19 + (h35*h35))))
+    h36 = -p_255
+    h37 = p_270 + h36
+    out[165] = p_271*_Ramp(-h37 - y_73, p_265)
+    out[166] = p_271*_Ramp(-h37 - y_74, p_265)
+    out[167] = p_272
+    out[168] = y_75
+    h38 = -y_75
+    h39 = p_255 + h38
+    out[169] = p_274*_Ramp(-p_273 - h39, p_275)
+    h40 = -h38 - y_76
+    h41 = _Ramp(u_5, p_278) - _Ramp(u_5 - 1.0, p_278)
+    h44 = p_276*p_277*h25
+    h45 = p_279*h44
+    h46 = h41*h45
+    h42 = h22*(p_279*p_279)*(p_276*p_276)*(p_277*p_277)
+    h43 = h42*(h41*h41)
+    h47 = -p_255 + y_76
+    h48 = _Ramp(-u_5, p_278) - _Ramp(-u_5 - 1.0, p_278)
+    h51 = 2.0*h44
+    h50 = h45*h48
+    h49 = h42*(h48*h48)
+    out[170] = 2.0*p_276*p_277*h16*h18*h40*h41/(h46 + math.sqrt(h43 + 4.0*math.sqrt(h19 + (h40*h40)))) - h47*h48*h51/(h50 + math.sqrt(h49 + 4.0*math.sqrt(h19 + (h47*h47))))
+    h52 = -h38 - y_77
+    h53 = -p_255 + y_77
+    out[171] = 2.0*p_276*p_277*h16*h18*h48*h52/(h50 + math.sqrt(h49 + 4.0*math.sqrt(h19 + (h52*h52)))) - h41*h51*h53/(h46 + math.sqrt(h43 + 4.0*math.sqrt(h19 + (h53*h53))))
+    h54 = p_280 + h36
+    out[172] = p_281*_Ramp(-h54 - y_76, p_275)
+    out[173] = p_281*_Ramp(-h54 - y_77, p_275)
+    out[174] = -p_262*h15 - p_272*h39
+    out[175] = y_73
+    out[176] = y_74
     h0 = (p_257*p_257)
     h1 = (p_175*p_175)
     h2 = -(p_176*p_176) + h1
     h3 = 3.141592653589793/4.0
     h4 = -y_37*p_178*(1.0/math.sqrt((y_37*y_37) + h0)) - y_37*p_179 + 3.141592653589793*h1*y_73/4.0 - h2*h3*y_74
-    out[170] = h4
-    out[171] = y_74
-    out[172] = y_73
+    out[177] = h4
+    out[178] = y_74
+    out[179] = y_73
     h5 = (p_200*p_200)
     h6 = -(p_201*p_201) + h5
     h7 = -y_39*p_203*(1.0/math.sqrt((y_39*y_39) + h0)) - y_39*p_204 - h3*h6*y_73 + 3.141592653589793*h5*y_74/4.0
-    out[173] = h7
-    out[174] = y_77
-    out[175] = y_76
+    out[180] = h7
+    out[181] = y_77
+    out[182] = y_76
     h8 = (p_222*p_222)
     h9 = -(p_223*p_223) + h8
     h10 = -y_41*p_225*(1.0/math.sqrt((y_41*y_41) + h0)) - y_41*p_226 - h3*h9*y_76 + 3.141592653589793*h8*y_77/4.0
-    out[176] = h10
-    out[177] = y_76
-    out[178] = y_77
+    out[183] = h10
+    out[184] = y_76
+    out[185] = y_77
     h11 = (p_244*p_244)
     h12 = -(p_245*p_245) + h11
     h13 = -y_43*p_247*(1.0/math.sqrt((y_43*y_43) + h0)) - y_43*p_248 + 3.141592653589793*h11*y_76/4.0 - h12*h3*y_77
-    out[179] = h13
+    out[186] = h13
     w1112 = -w10*w1110 + w1111*w12
     w1113 = w10*w1111 + w1110*w12
     w1114 = y_25*w1112 + y_26*w1113
@@ -6710,20 +6728,20 @@ def _outputs(t, y, yp, p, u, out):
     w1591 = w44/2.0
     w1592 = w603/2.0
     E_mech = p_41*(y_25*y_25)/2.0 + p_42*(y_26*y_26)/2.0 + p_43*(y_27*y_27)/2.0 + p_152*p_0*w1598 + p_152*((w1317*w1317) + w1317*(-w1110*w1327 + w1111*w1324) + w1317*(w1112*w68 + w1116*w70) + (w1320*w1320) + (w1321*w1321) + w1321*(w1110*w1324 + w1111*w1327) + w1321*(w1112*w70 + w1113*w68) + (w1324*w1324) + w1324*w1329 + w1324*(w1110*w1321 + w1111*w1317) + (w1326*w1326) + w1326*w1330 + w1326*w1331 + (w1327*w1327) + w1327*w1328 + w1327*(-w1110*w1317 + w1111*w1321) + w1330*w65 + w1332 + w68*(w10*w1327 + w12*w1324) + w68*(w1112*w1317 + w1113*w1321) + w70*(-w10*w1324 + w12*w1327) + w70*(w1112*w1321 + w1116*w1317))/2.0 + p_162*(w1162*w1162)/2.0 + p_159*p_0*w1602 + p_159*((w1337*w1337) + w1337*w1349 + (w1341*w1341) + w1341*w1352 + (w1343*w1343) + w1343*w1350 + w1346*(w1120*w1343 - w1121*w1337) + w1348*(w1120*w1337 + w1121*w1343) + w1353)/2.0 + p_166*p_0*w1609 + p_166*((y_37*y_37) + y_37*(w1346*w1371 + w1348*w1374 + w1351*w1375) + y_37*(w1356*w1369 + w1358*w1375 + w1359*w1367) + y_37*(w1362*w1369 + w1364*w1375 + w1365*w1367) + w1346*(w1120*w1365 - w1121*w1362) + w1346*(y_37*w1371 + w1377*w1384 - w1381*w1386) + w1346*(w1160*w1359 + w1171*w1356 + w1177*w1358) + w1348*(w1120*w1362 + w1121*w1365) + w1348*(y_37*w1374 + w1378*w1384 - w1382*w1386) + w1348*(w1161*w1359 + w1172*w1356 + w1178*w1358) + w1349*w1362 + w1350*w1365 + w1351*w1389 + w1351*w1393 + w1352*w1364 + w1353 + (w1356*w1356) + w1356*w1388 + w1356*(w1158*w1365 + w1170*w1362 + w1174*w1364) + w1356*(w1171*w1346 + w1172*w1348 + w1174*w1351) + (w1358*w1358) + w1358*w1389 + w1358*(w1167*w1365 + w1174*w1362 + w1179*w1364) + w1358*(w1177*w1346 + w1178*w1348 + w1179*w1351) + (w1359*w1359) + w1359*w1392 + w1359*(w1155*w1365 + w1158*w1362 + w1167*w1364) + w1359*(w1160*w1346 + w1161*w1348 + w1167*w1351) + (w1362*w1362) + w1362*w1388 + w1362*(w1158*w1359 + w1170*w1356 + w1174*w1358) + (w1364*w1364) + w1364*w1389 + w1364*w1393 + (w1365*w1365) + w1365*w1392 + w1365*(w1155*w1359 + w1158*w1356 + w1167*w1358) + w1376*(w1379*w1379) + w1376*(w1383*w1383) + w1384*(w1346*w1377 + w1348*w1378) + w1384*(w1356*w1385 - w1359*w1390) + w1384*(w1362*w1385 - w1365*w1390) - w1386*(w1165*w1351 + w1346*w1381 + w1348*w1382) - w1386*(w1165*w1358 - w1356*w1387 - w1359*w1391) - w1386*(w1165*w1364 - w1362*w1387 - w1365*w1391))/2.0 + p_187*(w1195*w1195)/2.0 + p_184*p_0*w1613 + p_184*((w1398*w1398) + w1398*w1410 + (w1402*w1402) + w1402*w1413 + (w1404*w1404) + w1404*w1411 + w1407*(w1126*w1404 - w1127*w1398) + w1409*(w1126*w1398 + w1127*w1404) + w1414)/2.0 + p_191*p_0*w1620 + p_191*((y_39*y_39) + y_39*(w1407*w1432 + w1409*w1435 + w1412*w1436) + y_39*(w1417*w1430 + w1419*w1436 + w1420*w1428) + y_39*(w1423*w1430 + w1425*w1436 + w1426*w1428) + w1407*(w1126*w1426 - w1127*w1423) + w1407*(y_39*w1432 + w1438*w1445 - w1442*w1447) + w1407*(w1193*w1420 + w1204*w1417 + w1210*w1419) + w1409*(w1126*w1423 + w1127*w1426) + w1409*(y_39*w1435 + w1439*w1445 - w1443*w1447) + w1409*(w1194*w1420 + w1205*w1417 + w1211*w1419) + w1410*w1423 + w1411*w1426 + w1412*w1450 + w1412*w1454 + w1413*w1425 + w1414 + (w1417*w1417) + w1417*w1449 + w1417*(w1191*w1426 + w1203*w1423 + w1207*w1425) + w1417*(w1204*w1407 + w1205*w1409 + w1207*w1412) + (w1419*w1419) + w1419*w1450 + w1419*(w1200*w1426 + w1207*w1423 + w1212*w1425) + w1419*(w1210*w1407 + w1211*w1409 + w1212*w1412) + (w1420*w1420) + w1420*w1453 + w1420*(w1188*w1426 + w1191*w1423 + w1200*w1425) + w1420*(w1193*w1407 + w1194*w1409 + w1200*w1412) + (w1423*w1423) + w1423*w1449 + w1423*(w1191*w1420 + w1203*w1417 + w1207*w1419) + (w1425*w1425) + w1425*w1450 + w1425*w1454 + (w1426*w1426) + w1426*w1453 + w1426*(w1188*w1420 + w1191*w1417 + w1200*w1419) + w1437*(w1440*w1440) + w1437*(w1444*w1444) + w1445*(w1407*w1438 + w1409*w1439) + w1445*(w1417*w1446 - w1420*w1451) + w1445*(w1423*w1446 - w1426*w1451) - w1447*(w1198*w1412 + w1407*w1442 + w1409*w1443) - w1447*(w1198*w1419 - w1417*w1448 - w1420*w1452) - w1447*(w1198*w1425 - w1423*w1448 - w1426*w1452))/2.0 + p_209*(w1228*w1228)/2.0 + p_206*p_0*w1624 + p_206*((w1459*w1459) + w1459*w1471 + (w1463*w1463) + w1463*w1474 + (w1465*w1465) + w1465*w1472 + w1468*(w1132*w1465 - w1133*w1459) + w1470*(w1132*w1459 + w1133*w1465) + w1475)/2.0 + p_213*p_0*w1631 + p_213*((y_41*y_41) + y_41*(w1468*w1493 + w1470*w1496 + w1473*w1497) + y_41*(w1478*w1491 + w1480*w1497 + w1481*w1489) + y_41*(w1484*w1491 + w1486*w1497 + w1487*w1489) + w1468*(w1132*w1487 - w1133*w1484) + w1468*(y_41*w1493 + w1499*w1506 - w1503*w1508) + w1468*(w1226*w1481 + w1237*w1478 + w1243*w1480) + w1470*(w1132*w1484 + w1133*w1487) + w1470*(y_41*w1496 + w1500*w1506 - w1504*w1508) + w1470*(w1227*w1481 + w1238*w1478 + w1244*w1480) + w1471*w1484 + w1472*w1487 + w1473*w1511 + w1473*w1515 + w1474*w1486 + w1475 + (w1478*w1478) + w1478*w1510 + w1478*(w1224*w1487 + w1236*w1484 + w1240*w1486) + w1478*(w1237*w1468 + w1238*w1470 + w1240*w1473) + (w1480*w1480) + w1480*w1511 + w1480*(w1233*w1487 + w1240*w1484 + w1245*w1486) + w1480*(w1243*w1468 + w1244*w1470 + w1245*w1473) + (w1481*w1481) + w1481*w1514 + w1481*(w1221*w1487 + w1224*w1484 + w1233*w1486) + w1481*(w1226*w1468 + w1227*w1470 + w1233*w1473) + (w1484*w1484) + w1484*w1510 + w1484*(w1224*w1481 + w1236*w1478 + w1240*w1480) + (w1486*w1486) + w1486*w1511 + w1486*w1515 + (w1487*w1487) + w1487*w1514 + w1487*(w1221*w1481 + w1224*w1478 + w1233*w1480) + w1498*(w1501*w1501) + w1498*(w1505*w1505) + w1506*(w1468*w1499 + w1470*w1500) + w1506*(w1478*w1507 - w1481*w1512) + w1506*(w1484*w1507 - w1487*w1512) - w1508*(w1231*w1473 + w1468*w1503 + w1470*w1504) - w1508*(w1231*w1480 - w1478*w1509 - w1481*w1513) - w1508*(w1231*w1486 - w1484*w1509 - w1487*w1513))/2.0 + p_231*(w1261*w1261)/2.0 + p_228*p_0*w1635 + p_228*((w1520*w1520) + w1520*w1532 + (w1524*w1524) + w1524*w1535 + (w1526*w1526) + w1526*w1533 + w1529*(w1138*w1526 - w1139*w1520) + w1531*(w1138*w1520 + w1139*w1526) + w1536)/2.0 + p_235*p_0*w1642 + p_235*((y_43*y_43) + y_43*(w1529*w1554 + w1531*w1557 + w1534*w1558) + y_43*(w1539*w1552 + w1541*w1558 + w1542*w1550) + y_43*(w1545*w1552 + w1547*w1558 + w1548*w1550) + w1529*(w1138*w1548 - w1139*w1545) + w1529*(y_43*w1554 + w1560*w1567 - w1564*w1569) + w1529*(w1259*w1542 + w1270*w1539 + w1276*w1541) + w1531*(w1138*w1545 + w1139*w1548) + w1531*(y_43*w1557 + w1561*w1567 - w1565*w1569) + w1531*(w1260*w1542 + w1271*w1539 + w1277*w1541) + w1532*w1545 + w1533*w1548 + w1534*w1572 + w1534*w1576 + w1535*w1547 + w1536 + (w1539*w1539) + w1539*w1571 + w1539*(w1257*w1548 + w1269*w1545 + w1273*w1547) + w1539*(w1270*w1529 + w1271*w1531 + w1273*w1534) + (w1541*w1541) + w1541*w1572 + w1541*(w1266*w1548 + w1273*w1545 + w1278*w1547) + w1541*(w1276*w1529 + w1277*w1531 + w1278*w1534) + (w1542*w1542) + w1542*w1575 + w1542*(w1254*w1548 + w1257*w1545 + w1266*w1547) + w1542*(w1259*w1529 + w1260*w1531 + w1266*w1534) + (w1545*w1545) + w1545*w1571 + w1545*(w1257*w1542 + w1269*w1539 + w1273*w1541) + (w1547*w1547) + w1547*w1572 + w1547*w1576 + (w1548*w1548) + w1548*w1575 + w1548*(w1254*w1542 + w1257*w1539 + w1266*w1541) + w1559*(w1562*w1562) + w1559*(w1566*w1566) + w1567*(w1529*w1560 + w1531*w1561) + w1567*(w1539*w1568 - w1542*w1573) + w1567*(w1545*w1568 - w1548*w1573) - w1569*(w1264*w1534 + w1529*w1564 + w1531*w1565) - w1569*(w1264*w1541 - w1539*w1570 - w1542*w1574) - w1569*(w1264*w1547 - w1545*w1570 - w1548*w1574))/2.0 + p_40*p_0*w1643 + p_40*((w64*w64) + (w67*w67) + (w69*w69))/2.0 + p_50*(w603*w603)/2.0 + p_47*p_0*w1644 + p_47*((w1577*w1577) + w1577*w1581 + (w1578*w1578) + w1578*w1580 + w1579*w611 + w1582 + (w611*w611) + w624*(-w1578*w580 + w582*w611) + w625*(w1578*w582 + w580*w611))/2.0 + p_57*(w44*w44)/2.0 + p_54*p_0*w1645 + p_54*(w1328*w1584 + w1329*w52 + w1331*w1583 + w1332 + (w1583*w1583) + (w1584*w1584) + (w52*w52) + w68*(w10*w1584 + w12*w52) + w70*(-w10*w52 + w12*w1584))/2.0 + p_64*(w346*w346)/2.0 + p_61*p_0*w1646 + p_61*((w1585*w1585) + w1585*w1589 + (w1586*w1586) + w1586*w1588 + w1587*w354 + w1590 + (w354*w354) + w368*(w1586*w322 + w324*w354) + w369*(w1586*w324 - w322*w354))/2.0 + p_138*p_0*w602 + p_138*(w1579*w612 + w1580*w619 + w1581*w617 + w1582 + (w612*w612) + (w617*w617) + (w619*w619) + w624*(-w580*w619 + w582*w612) + w625*(w580*w612 + w582*w619))/2.0 + p_145*p_0*w848 + p_145*(w1579*w851 + w1580*w854 + w1581*w853 + w1582 + w624*(-w580*w854 + w582*w851) + w625*(w580*w851 + w582*w854) + (w851*w851) + (w853*w853) + (w854*w854))/2.0 + p_124*p_0*w43 + p_124*(w1328*w59 + w1329*w53 + w1331*w61 + w1332 + (w53*w53) + (w59*w59) + (w61*w61) + w68*(w10*w59 + w12*w53) + w70*(-w10*w53 + w12*w59))/2.0 + p_131*p_0*w345 + p_131*(w1587*w355 + w1588*w361 + w1589*w363 + w1590 + (w355*w355) + (w361*w361) + (w363*w363) + w368*(w322*w361 + w324*w355) + w369*(-w322*w355 + w324*w361))/2.0 + p_181*_RampIntegral(w1072, p_183) + p_181*_RampIntegral(w1083, p_183) + p_181*_RampIntegral(w1094, p_183) + p_181*_RampIntegral(w1105, p_183) + p_181*_RampIntegral(w1106, p_183) + p_181*_RampIntegral(w1107, p_183) + p_181*_RampIntegral(w1108, p_183) + p_181*_RampIntegral(w1109, p_183) + y_32*w1282/2.0 + y_33*w1290/2.0 + y_30*w1297/2.0 + y_31*w1304/2.0 + y_35*w1647/2.0 + p_83*_RampIntegral(def_BL_penetration, p_85) + p_83*_RampIntegral(def_BR_penetration, p_85) + p_83*_RampIntegral(def_FL_penetration, p_85) + p_83*_RampIntegral(def_FR_penetration, p_85) + w1119*(-w10*w1146 + w1145*w12) + w1119*(w1112*w1115 + w1116*w1118) + w1119*(w1120*w1123 - w1121*w1125) + w1119*(w1126*w1129 - w1127*w1131) + w1119*(w1132*w1135 - w1133*w1137) + w1119*(w1138*w1141 - w1139*w1143) + w1119*(w1147*w324 - w1148*w322) + w1119*(p_49*w580*w613 + w1144*w582) + w1119*(-w10*w1297 + w12*w1301 + w12*w1303) + w1119*(w1160*w1169 + w1171*w1176 + w1177*w1181) + w1119*(w1193*w1202 + w1204*w1209 + w1210*w1214) + w1119*(w1226*w1235 + w1237*w1242 + w1243*w1247) + w1119*(w1259*w1268 + w1270*w1275 + w1276*w1280) + w1119*(w1282*w580 + w1286*w582 + w1288*w582) + w1119*(w1290*w580 + w1294*w582 + w1296*w582) + w1119*(-w1304*w322 + w1308*w324 + w1310*w324) + w1162*(w1167*w1169 + w1174*w1176 + w1179*w1181)/2.0 + w1195*(w1200*w1202 + w1207*w1209 + w1212*w1214)/2.0 + w1228*(w1233*w1235 + w1240*w1242 + w1245*w1247)/2.0 + w1261*(w1266*w1268 + w1273*w1275 + w1278*w1280)/2.0 + w1311*(w10*w1145 + w1146*w12) + w1311*(w1112*w1118 + w1113*w1115) + w1311*(w1120*w1125 + w1121*w1123) + w1311*(w1126*w1131 + w1127*w1129) + w1311*(w1132*w1137 + w1133*w1135) + w1311*(w1138*w1143 + w1139*w1141) + w1311*(w1147*w322 + w1148*w324) + w1311*(p_49*w582*w613 - w1144*w580) + w1311*(w10*w1301 + w10*w1303 + w12*w1297) + w1311*(w1161*w1169 + w1172*w1176 + w1178*w1181) + w1311*(w1194*w1202 + w1205*w1209 + w1211*w1214) + w1311*(w1227*w1235 + w1238*w1242 + w1244*w1247) + w1311*(w1260*w1268 + w1271*w1275 + w1277*w1280) + w1311*(w1304*w324 + w1308*w322 + w1310*w322) + w1311*(p_140*w1281*w582 - w1286*w580 - w1288*w580) + w1311*(p_147*w1289*w582 - w1294*w580 - w1296*w580) + w1591*w1647 + w1591*(p_127*w1298*w1302 - w1299*w1300) + w1592*(p_141*w1283*w1287 - w1284*w1285) + w1592*(p_148*w1291*w1295 - w1292*w1293) + w346*(p_134*w1305*w1309 - w1306*w1307)/2.0
-    h50 = (1.0/p_253)
-    h51 = h50*y_72
-    h52 = h50*y_75
-    h53 = h50*y_73
-    h54 = y_15 - p_173 + math.sqrt(((-p_16 + p_19)*(-p_16 + p_19)) + ((-p_17 + p_20)*(-p_17 + p_20)) + ((-p_18 + p_21)*(-p_18 + p_21)))
-    h55 = y_17 - p_198 + math.sqrt(((-p_22 + p_25)*(-p_22 + p_25)) + ((-p_23 + p_26)*(-p_23 + p_26)) + ((-p_24 + p_27)*(-p_24 + p_27)))
-    h56 = p_267 + p_177 + p_202
-    h57 = h50*y_74
-    h58 = h50*y_76
-    h59 = y_21 - p_242 + math.sqrt(((-p_34 + p_37)*(-p_34 + p_37)) + ((-p_35 + p_38)*(-p_35 + p_38)) + ((-p_36 + p_39)*(-p_36 + p_39)))
-    h60 = y_19 - p_220 + math.sqrt(((-p_28 + p_31)*(-p_28 + p_31)) + ((-p_29 + p_32)*(-p_29 + p_32)) + ((-p_30 + p_33)*(-p_30 + p_33)))
-    h61 = p_279 + p_224 + p_246
-    h62 = h50*y_77
-    out[180] = E_mech + p_259*p_253*(-h51 + math.exp(h51) - 1.0) + p_271*p_253*(-h52 + math.exp(h52) - 1.0) + p_253*(-h53 + math.exp(h53) - 1.0)*(h1*h3*h54 + h3*h6*(p_199 - h55) + h56) + p_253*(-h57 + math.exp(h57) - 1.0)*(h2*h3*(p_174 - h54) + h3*h5*h55 + h56) + p_253*(-h58 + math.exp(h58) - 1.0)*(h11*h3*h59 + h3*h9*(p_221 - h60) + h61) + p_253*(-h62 + math.exp(h62) - 1.0)*(h12*h3*(p_243 - h59) + h3*h60*h8 + h61)
+    h55 = (1.0/p_253)
+    h56 = h55*y_72
+    h57 = h55*y_75
+    h58 = h55*y_73
+    h59 = y_15 - p_173 + math.sqrt(((-p_16 + p_19)*(-p_16 + p_19)) + ((-p_17 + p_20)*(-p_17 + p_20)) + ((-p_18 + p_21)*(-p_18 + p_21)))
+    h60 = y_17 - p_198 + math.sqrt(((-p_22 + p_25)*(-p_22 + p_25)) + ((-p_23 + p_26)*(-p_23 + p_26)) + ((-p_24 + p_27)*(-p_24 + p_27)))
+    h61 = p_259 + p_177 + p_202
+    h62 = h55*y_74
+    h63 = h55*y_76
+    h64 = y_21 - p_242 + math.sqrt(((-p_34 + p_37)*(-p_34 + p_37)) + ((-p_35 + p_38)*(-p_35 + p_38)) + ((-p_36 + p_39)*(-p_36 + p_39)))
+    h65 = y_19 - p_220 + math.sqrt(((-p_28 + p_31)*(-p_28 + p_31)) + ((-p_29 + p_32)*(-p_29 + p_32)) + ((-p_30 + p_33)*(-p_30 + p_33)))
+    h66 = p_261 + p_224 + p_246
+    h67 = h55*y_77
+    out[187] = E_mech + p_258*p_253*(-h56 + math.exp(h56) - 1.0) + p_260*p_253*(-h57 + math.exp(h57) - 1.0) + p_253*(-h58 + math.exp(h58) - 1.0)*(h1*h3*h59 + h3*h6*(p_199 - h60) + h61) + p_253*(-h62 + math.exp(h62) - 1.0)*(h2*h3*(p_174 - h59) + h3*h5*h60 + h61) + p_253*(-h63 + math.exp(h63) - 1.0)*(h11*h3*h64 + h3*h9*(p_221 - h65) + h66) + p_253*(-h67 + math.exp(h67) - 1.0)*(h12*h3*(p_243 - h64) + h3*h65*h8 + h66)
 
 
 @_intrinsic
@@ -6734,7 +6752,7 @@ def _outputs_lowered(typingctx, t, y, yp, p, u, out):
 @nb.njit(cache=True, error_model='numpy')
 def outputs(t, y, yp, p, u, out):
     """Named output channels (see OUTPUT_NAMES), written into ``out`` (orders as in ``residual``)."""
-    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 181:
+    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 188:
         raise ValueError('outputs: array sizes differ from the orders in its docstring')
     _outputs_lowered(t, y, yp, p, u, out)
 
@@ -19232,6 +19250,22 @@ def _iteration_matrix_1(t, y, yp, p, u, c, out, s):
     s[2183] = d_w1521__14
     d_w1523__14 = w1522*d_w1097__14
     s[2184] = d_w1523__14
+    d_w1524__14 = -d_w1521__14 - d_w1523__14
+    s[2185] = d_w1524__14
+    c520 = p_159*w1097
+    s[2186] = c520
+    c521 = -c520
+    s[2187] = c521
+    d_w1525__14 = p_18*d_w1085__14
+    s[2188] = d_w1525__14
+    d_w1527__14 = w1526*d_w1085__14 - d_w1525__14
+    s[2189] = d_w1527__14
+    c522 = p_166*w1232
+    s[2190] = c522
+    c464 = -p_18
+    s[2191] = c464
+    c462 = -w1213
+    s[2192] = c462
 
 
 def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
@@ -19482,10 +19516,10 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     p_254 = p[254]
     p_255 = p[255]
     p_256 = p[256]
+    p_258 = p[258]
     p_259 = p[259]
     p_260 = p[260]
     p_261 = p[261]
-    p_262 = p[262]
     p_263 = p[263]
     p_264 = p[264]
     p_265 = p[265]
@@ -19493,8 +19527,8 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     p_267 = p[267]
     p_268 = p[268]
     p_269 = p[269]
+    p_270 = p[270]
     p_271 = p[271]
-    p_272 = p[272]
     p_273 = p[273]
     p_274 = p[274]
     p_275 = p[275]
@@ -21691,14 +21725,14 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     c519 = s[2182]
     d_w1521__14 = s[2183]
     d_w1523__14 = s[2184]
-    d_w1524__14 = -d_w1521__14 - d_w1523__14
-    c520 = p_159*w1097
-    c521 = -c520
-    d_w1525__14 = p_18*d_w1085__14
-    d_w1527__14 = w1526*d_w1085__14 - d_w1525__14
-    c522 = p_166*w1232
-    c464 = -p_18
-    c462 = -w1213
+    d_w1524__14 = s[2185]
+    c520 = s[2186]
+    c521 = s[2187]
+    d_w1525__14 = s[2188]
+    d_w1527__14 = s[2189]
+    c522 = s[2190]
+    c464 = s[2191]
+    c462 = s[2192]
     d_w1529__14 = w1528*d_w1097__14
     d_w1530__14 = c462*d_w1085__14 + d_w1529__14
     d_w1531__14 = -d_w1215__14 - d_w1530__14
@@ -30357,28 +30391,28 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     out[5609] = -d_def_BR_uy_rate__71 + c
     h10 = -y_72
     d_h10__72 = -1.0
-    h14 = _Ramp(u_4, p_265) - _Ramp(u_4 - 1.0, p_265)
+    h14 = _Ramp(u_4, p_268) - _Ramp(u_4 - 1.0, p_268)
     h19 = math.sqrt(2.0)
     h15 = (1.0/p_254)
     h20 = math.sqrt(h15)
     h21 = h19*h20
-    h22 = p_263*p_264*h21
+    h22 = p_266*p_267*h21
     h25 = 2.0*h22
     h13 = -h10 - y_73
     hc0 = (h13*h13)
     h12 = (p_256*p_256)
     hc1 = math.sqrt(h12 + hc0)
     h16 = 2.0*h15
-    h17 = h16*(p_266*p_266)*(p_263*p_263)*(p_264*p_264)
+    h17 = h16*(p_269*p_269)*(p_266*p_266)*(p_267*p_267)
     h18 = h17*(h14*h14)
     hc2 = math.sqrt(h18 + 4.0*hc1)
-    h23 = p_266*h22
+    h23 = p_269*h22
     h24 = h14*h23
     hc3 = h24 + hc2
     hk0 = -2.0*h14*h25*hc0/(hc1*hc2*(hc3*hc3)) + h14*h25/hc3
     d_h13__72 = -d_h10__72
     d_h26__72 = hk0*d_h13__72
-    h28 = _Ramp(-u_4, p_265) - _Ramp(-u_4 - 1.0, p_265)
+    h28 = _Ramp(-u_4, p_268) - _Ramp(-u_4 - 1.0, p_268)
     h31 = h25*h28
     h30 = h23*h28
     h29 = h17*(h28*h28)
@@ -30392,7 +30426,7 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     d_h27__72 = -d_h10__72
     d_h32__72 = hk1*d_h27__72
     h11 = (1.0/p_253)
-    out[5688] = -p_261*_Ramp_dx(-p_260 - p_255 - h10, p_262)*d_h10__72 + d_h26__72 + d_h32__72 + p_259*h11*c
+    out[5688] = -p_264*_Ramp_dx(-p_263 - p_255 - h10, p_265)*d_h10__72 + d_h26__72 + d_h32__72 + p_258*h11*c
     d_h13__73 = -1.0
     d_h26__73 = hk0*d_h13__73
     out[5689] = d_h26__73
@@ -30415,11 +30449,11 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     hk2 = p_180 + p_205
     d_h43__73 = hk2
     h33 = -p_255
-    h34 = p_268 + h33
+    h34 = p_270 + h33
     h35 = y_15 - p_173 + math.sqrt(((-p_16 + p_19)*(-p_16 + p_19)) + ((-p_17 + p_20)*(-p_17 + p_20)) + ((-p_18 + p_21)*(-p_18 + p_21)))
     h37 = y_17 - p_198 + math.sqrt(((-p_22 + p_25)*(-p_22 + p_25)) + ((-p_23 + p_26)*(-p_23 + p_26)) + ((-p_24 + p_27)*(-p_24 + p_27)))
-    h39 = p_267 + p_177 + p_202
-    out[5767] = -d_h26__73 + (h31/hc33 - hc30*hc8/(hc31*hc32*(hc33*hc33))) + d_h43__73 + p_269*_Ramp_dx(-h34 - y_73, p_262) + h11*(h35*h36 + h38*(p_199 - h37) + h39)*c
+    h39 = p_259 + p_177 + p_202
+    out[5767] = -d_h26__73 + (h31/hc33 - hc30*hc8/(hc31*hc32*(hc33*hc33))) + d_h43__73 + p_271*_Ramp_dx(-h34 - y_73, p_265) + h11*(h35*h36 + h38*(p_199 - h37) + h39)*c
     d_h41__74 = -1.0
     d_h43__74 = hk2*d_h41__74
     out[5768] = d_h43__74
@@ -30440,16 +30474,16 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     hc39 = h24 + hc38
     hc40 = 4.0*h19*h20
     d_h45__74 = -d_h41__74
-    out[5846] = -d_h32__74 - d_h43__74 + (2.0*p_263*p_264*h14*h19*h20/hc39 - p_263*p_264*h14*hc36*hc40/(hc37*hc38*(hc39*hc39)))*d_h45__74 + p_269*_Ramp_dx(-h34 - y_74, p_262) + h11*(h37*hc35 + h39 + h44*(p_174 - h35))*c
+    out[5846] = -d_h32__74 - d_h43__74 + (2.0*p_266*p_267*h14*h19*h20/hc39 - p_266*p_267*h14*hc36*hc40/(hc37*hc38*(hc39*hc39)))*d_h45__74 + p_271*_Ramp_dx(-h34 - y_74, p_265) + h11*(h37*hc35 + h39 + h44*(p_174 - h35))*c
     h46 = -y_75
     d_h46__75 = -1.0
-    h48 = _Ramp(u_5, p_277) - _Ramp(u_5 - 1.0, p_277)
-    h51 = p_275*p_276*h21
+    h48 = _Ramp(u_5, p_278) - _Ramp(u_5 - 1.0, p_278)
+    h51 = p_276*p_277*h21
     h54 = 2.0*h51
     h55 = h48*h54
-    h52 = p_278*h51
+    h52 = p_279*h51
     h53 = h48*h52
-    h49 = h16*(p_278*p_278)*(p_275*p_275)*(p_276*p_276)
+    h49 = h16*(p_279*p_279)*(p_276*p_276)*(p_277*p_277)
     h50 = h49*(h48*h48)
     h47 = -h46 - y_76
     hc9 = (h47*h47)
@@ -30460,7 +30494,7 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     hk3 = h55/hc12 - hc13*hc9/(hc10*hc11*(hc12*hc12))
     d_h47__75 = -d_h46__75
     d_h56__75 = hk3*d_h47__75
-    h58 = _Ramp(-u_5, p_277) - _Ramp(-u_5 - 1.0, p_277)
+    h58 = _Ramp(-u_5, p_278) - _Ramp(-u_5 - 1.0, p_278)
     h57 = -h46 - y_77
     hc14 = (h57*h57)
     hc15 = math.sqrt(h12 + hc14)
@@ -30471,7 +30505,7 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     hk4 = -2.0*h54*h58*hc14/(hc15*hc16*(hc17*hc17)) + h54*h58/hc17
     d_h57__75 = -d_h46__75
     d_h61__75 = hk4*d_h57__75
-    out[5925] = -p_273*_Ramp_dx(-p_272 - p_255 - h46, p_274)*d_h46__75 + d_h56__75 + d_h61__75 + p_271*h11*c
+    out[5925] = -p_274*_Ramp_dx(-p_273 - p_255 - h46, p_275)*d_h46__75 + d_h56__75 + d_h61__75 + p_260*h11*c
     d_h47__76 = -1.0
     d_h56__76 = hk3*d_h47__76
     out[5926] = d_h56__76
@@ -30496,8 +30530,8 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     h62 = p_280 + h33
     h63 = y_21 - p_242 + math.sqrt(((-p_34 + p_37)*(-p_34 + p_37)) + ((-p_35 + p_38)*(-p_35 + p_38)) + ((-p_36 + p_39)*(-p_36 + p_39)))
     h64 = y_19 - p_220 + math.sqrt(((-p_28 + p_31)*(-p_28 + p_31)) + ((-p_29 + p_32)*(-p_29 + p_32)) + ((-p_30 + p_33)*(-p_30 + p_33)))
-    h66 = p_279 + p_224 + p_246
-    out[6004] = -d_h56__76 + (2.0*p_275*p_276*h19*h20*h58/hc46 - p_275*p_276*h58*hc40*hc43/(hc44*hc45*(hc46*hc46))) - d_h70__76 + p_281*_Ramp_dx(-h62 - y_76, p_274) + h11*(h63*hc42 + h65*(p_221 - h64) + h66)*c
+    h66 = p_261 + p_224 + p_246
+    out[6004] = -d_h56__76 + (2.0*p_276*p_277*h19*h20*h58/hc46 - p_276*p_277*h58*hc40*hc43/(hc44*hc45*(hc46*hc46))) - d_h70__76 + p_281*_Ramp_dx(-h62 - y_76, p_275) + h11*(h63*hc42 + h65*(p_221 - h64) + h66)*c
     d_h68__77 = -1.0
     d_h70__77 = hk5*d_h68__77
     out[6005] = -d_h70__77
@@ -30517,7 +30551,7 @@ def _iteration_matrix_2(t, y, yp, p, u, c, out, s):
     hc50 = math.sqrt(h50 + 4.0*hc49)
     hc51 = h53 + hc50
     d_h73__77 = -d_h68__77
-    out[6083] = -d_h61__77 + d_h70__77 + (h55/hc51 - hc13*hc48/(hc49*hc50*(hc51*hc51)))*d_h73__77 + p_281*_Ramp_dx(-h62 - y_77, p_274) + h11*(h64*h71 + h66 + h72*(p_243 - h63))*c
+    out[6083] = -d_h61__77 + d_h70__77 + (h55/hc51 - hc13*hc48/(hc49*hc50*(hc51*hc51)))*d_h73__77 + p_281*_Ramp_dx(-h62 - y_77, p_275) + h11*(h64*h71 + h66 + h72*(p_243 - h63))*c
 
 
 @_intrinsic
@@ -30529,7 +30563,7 @@ def _iteration_matrix_1_lowered(typingctx, t, y, yp, p, u, c, out, s):
 def iteration_matrix_1(t, y, yp, p, u, c, out, s):
     """Part 1 of ``iteration_matrix``: zero-fills ``out``, then writes its entries (arguments as there;
     ``s``: scratch array of N_SLOTS values passed from part 1 to part 2)."""
-    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 78 or out.shape[1] != 78 or s.shape[0] != 2185:
+    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 78 or out.shape[1] != 78 or s.shape[0] != 2193:
         raise ValueError('iteration_matrix_1: array sizes differ from the orders in its docstring')
     flat = out.reshape(-1)
     flat[:] = 0.0
@@ -30545,13 +30579,13 @@ def _iteration_matrix_2_lowered(typingctx, t, y, yp, p, u, c, out, s):
 def iteration_matrix_2(t, y, yp, p, u, c, out, s):
     """Part 2 of ``iteration_matrix``: writes its entries (arguments as there;
     ``s``: scratch array of N_SLOTS values passed from part 1 to part 2)."""
-    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 78 or out.shape[1] != 78 or s.shape[0] != 2185:
+    if y.shape[0] != 78 or yp.shape[0] != 78 or p.shape[0] != 282 or u.shape[0] != 6 or out.shape[0] != 78 or out.shape[1] != 78 or s.shape[0] != 2193:
         raise ValueError('iteration_matrix_2: array sizes differ from the orders in its docstring')
     flat = out.reshape(-1)
     _iteration_matrix_2_lowered(t, y, yp, p, u, c, flat, s)
 
 
-N_SLOTS = 2185
+N_SLOTS = 2193
 
 
 def iteration_matrix(t, y, yp, p, u, c, out):
@@ -30602,6 +30636,6 @@ def cached():
 
 
 STATE_NAMES = ('V1_x', 'V1_y', 'V1_z', 'V1_yaw', 'V1_pitch', 'V1_roll', 'gamma', 'delta_FL', 'spin_FL', 'spin_FR', 'spin_BL', 'spin_BR', 'delta_FR', 'tiebar', 'P1_swing', 'P1_stroke', 'P2_swing', 'P2_stroke', 'P3_swing', 'P3_stroke', 'P4_swing', 'P4_stroke', 'V1_vx', 'V1_vy', 'V1_vz', 'V1_wx', 'V1_wy', 'V1_wz', 'gamma_dot', 'delta_FL_dot', 'spin_FL_dot', 'spin_FR_dot', 'spin_BL_dot', 'spin_BR_dot', 'delta_FR_dot', 'tiebar_dot', 'P1_swing_dot', 'P1_stroke_dot', 'P2_swing_dot', 'P2_stroke_dot', 'P3_swing_dot', 'P3_stroke_dot', 'P4_swing_dot', 'P4_stroke_dot', 'delta_FR_dot_acc', 'tiebar_dot_acc', 'P1_swing_dot_acc', 'P1_stroke_dot_acc', 'P2_swing_dot_acc', 'P2_stroke_dot_acc', 'P3_swing_dot_acc', 'P3_stroke_dot_acc', 'P4_swing_dot_acc', 'P4_stroke_dot_acc', 'lambda_tiebar_x', 'lambda_tiebar_y', 'lambda_P1_x', 'lambda_P1_y', 'lambda_P2_x', 'lambda_P2_y', 'lambda_P3_x', 'lambda_P3_y', 'lambda_P4_x', 'lambda_P4_y', 'tyre_FL_ux', 'tyre_FL_uy', 'tyre_FR_ux', 'tyre_FR_uy', 'tyre_BL_ux', 'tyre_BL_uy', 'tyre_BR_ux', 'tyre_BR_uy', 'p_central_pump', 'p_central_A', 'p_central_B', 'p_front_pump', 'p_front_A', 'p_front_B')
-PARAMETER_NAMES = ('gravity', 'points.articulation.x', 'points.articulation.y', 'points.articulation.z', 'points.kingpin_FL.x', 'points.kingpin_FL.y', 'points.kingpin_FL.z', 'points.kingpin_FR.x', 'points.kingpin_FR.y', 'points.kingpin_FR.z', 'points.tiebar_FL.x', 'points.tiebar_FL.y', 'points.tiebar_FL.z', 'points.tiebar_FR.x', 'points.tiebar_FR.y', 'points.tiebar_FR.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'points.P2_barrel.x', 'points.P2_barrel.y', 'points.P2_barrel.z', 'points.P2_rod.x', 'points.P2_rod.y', 'points.P2_rod.z', 'points.P3_barrel.x', 'points.P3_barrel.y', 'points.P3_barrel.z', 'points.P3_rod.x', 'points.P3_rod.y', 'points.P3_rod.z', 'points.P4_barrel.x', 'points.P4_barrel.y', 'points.P4_barrel.z', 'points.P4_rod.x', 'points.P4_rod.y', 'points.P4_rod.z', 'bodies.V1.mass', 'bodies.V1.inertia.xx', 'bodies.V1.inertia.yy', 'bodies.V1.inertia.zz', 'bodies.V1.cm.x', 'bodies.V1.cm.y', 'bodies.V1.cm.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.VAL.mass', 'bodies.VAL.inertia.xx', 'bodies.VAL.inertia.yy', 'bodies.VAL.inertia.zz', 'bodies.VAL.cm.x', 'bodies.VAL.cm.y', 'bodies.VAL.cm.z', 'bodies.VAR.mass', 'bodies.VAR.inertia.xx', 'bodies.VAR.inertia.yy', 'bodies.VAR.inertia.zz', 'bodies.VAR.cm.x', 'bodies.VAR.cm.y', 'bodies.VAR.cm.z', 'terrain.slope', 'terrain.slope_heading', 'terrain.bump1.height', 'terrain.bump1.centre.x', 'terrain.bump1.centre.y', 'terrain.bump1.radius', 'terrain.bump2.height', 'terrain.bump2.centre.x', 'terrain.bump2.centre.y', 'terrain.bump2.radius', 'terrain.bump3.height', 'terrain.bump3.centre.x', 'terrain.bump3.centre.y', 'terrain.bump3.radius', 'tyre.radius', 'tyre.vertical_stiffness', 'tyre.vertical_damping', 'tyre.contact_width', 'tyre.carcass_damping_x', 'tyre.relaxation_length_x', 'tyre.speed_floor', 'tyre.relaxation_length_y', 'tyre.carcass_damping_y', 'pacejka.Fx.C', 'pacejka.Fx.a1', 'pacejka.Fx.a2', 'pacejka.Fx.a3', 'pacejka.Fx.a4', 'pacejka.Fx.a5', 'pacejka.Fx.a6', 'pacejka.Fx.a7', 'pacejka.Fx.a8', 'pacejka.Fy.C', 'pacejka.Fy.a1', 'pacejka.Fy.a2', 'pacejka.Fy.a3', 'pacejka.Fy.a4', 'pacejka.Fy.a5', 'pacejka.Fy.a6', 'pacejka.Fy.a7', 'pacejka.Fy.a8', 'pacejka.Fy.a9', 'pacejka.Fy.a10', 'pacejka.Fy.a11', 'pacejka.Mz.C', 'pacejka.Mz.a1', 'pacejka.Mz.a2', 'pacejka.Mz.a3', 'pacejka.Mz.a4', 'pacejka.Mz.a5', 'pacejka.Mz.a6', 'pacejka.Mz.a7', 'pacejka.Mz.a8', 'pacejka.Mz.a9', 'pacejka.Mz.a10', 'pacejka.Mz.a11', 'bodies.VFL.mass', 'bodies.VFL.inertia.xx', 'bodies.VFL.inertia.yy', 'bodies.VFL.inertia.zz', 'bodies.VFL.cm.x', 'bodies.VFL.cm.y', 'bodies.VFL.cm.z', 'bodies.VFR.mass', 'bodies.VFR.inertia.xx', 'bodies.VFR.inertia.yy', 'bodies.VFR.inertia.zz', 'bodies.VFR.cm.x', 'bodies.VFR.cm.y', 'bodies.VFR.cm.z', 'bodies.VBL.mass', 'bodies.VBL.inertia.xx', 'bodies.VBL.inertia.yy', 'bodies.VBL.inertia.zz', 'bodies.VBL.cm.x', 'bodies.VBL.cm.y', 'bodies.VBL.cm.z', 'bodies.VBR.mass', 'bodies.VBR.inertia.xx', 'bodies.VBR.inertia.yy', 'bodies.VBR.inertia.zz', 'bodies.VBR.cm.x', 'bodies.VBR.cm.y', 'bodies.VBR.cm.z', 'bodies.BD.mass', 'bodies.BD.inertia.xx', 'bodies.BD.inertia.yy', 'bodies.BD.inertia.zz', 'bodies.BD.cm.x', 'bodies.BD.cm.y', 'bodies.BD.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'bodies.P2A.mass', 'bodies.P2A.inertia.xx', 'bodies.P2A.inertia.yy', 'bodies.P2A.inertia.zz', 'bodies.P2A.cm.x', 'bodies.P2A.cm.y', 'bodies.P2A.cm.z', 'bodies.P2B.mass', 'bodies.P2B.inertia.xx', 'bodies.P2B.inertia.yy', 'bodies.P2B.inertia.zz', 'bodies.P2B.cm.x', 'bodies.P2B.cm.y', 'bodies.P2B.cm.z', 'cylinders.P2.closed_length', 'cylinders.P2.stroke', 'cylinders.P2.bore', 'cylinders.P2.rod_diameter', 'cylinders.P2.dead_volume', 'cylinders.P2.friction', 'cylinders.P2.viscous', 'cylinders.P2.leakage', 'bodies.P3A.mass', 'bodies.P3A.inertia.xx', 'bodies.P3A.inertia.yy', 'bodies.P3A.inertia.zz', 'bodies.P3A.cm.x', 'bodies.P3A.cm.y', 'bodies.P3A.cm.z', 'bodies.P3B.mass', 'bodies.P3B.inertia.xx', 'bodies.P3B.inertia.yy', 'bodies.P3B.inertia.zz', 'bodies.P3B.cm.x', 'bodies.P3B.cm.y', 'bodies.P3B.cm.z', 'cylinders.P3.closed_length', 'cylinders.P3.stroke', 'cylinders.P3.bore', 'cylinders.P3.rod_diameter', 'cylinders.P3.dead_volume', 'cylinders.P3.friction', 'cylinders.P3.viscous', 'cylinders.P3.leakage', 'bodies.P4A.mass', 'bodies.P4A.inertia.xx', 'bodies.P4A.inertia.yy', 'bodies.P4A.inertia.zz', 'bodies.P4A.cm.x', 'bodies.P4A.cm.y', 'bodies.P4A.cm.z', 'bodies.P4B.mass', 'bodies.P4B.inertia.xx', 'bodies.P4B.inertia.yy', 'bodies.P4B.inertia.zz', 'bodies.P4B.cm.x', 'bodies.P4B.cm.y', 'bodies.P4B.cm.z', 'cylinders.P4.closed_length', 'cylinders.P4.stroke', 'cylinders.P4.bore', 'cylinders.P4.rod_diameter', 'cylinders.P4.dead_volume', 'cylinders.P4.friction', 'cylinders.P4.viscous', 'cylinders.P4.leakage', 'points.imu.x', 'points.imu.y', 'points.imu.z', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.central.pump_flow', 'circuit.central.pump_volume', 'circuit.central.relief_pressure', 'circuit.central.relief_gain', 'circuit.central.relief_width', 'circuit.central.valve_area', 'circuit.central.valve_discharge', 'circuit.central.valve_width', 'circuit.central.pipe_resistance', 'circuit.central.line_volume', 'circuit.central.makeup_cracking', 'circuit.central.makeup_gain', 'circuit.front.pump_flow', 'circuit.front.pump_volume', 'circuit.front.relief_pressure', 'circuit.front.relief_gain', 'circuit.front.relief_width', 'circuit.front.valve_area', 'circuit.front.valve_discharge', 'circuit.front.valve_width', 'circuit.front.pipe_resistance', 'circuit.front.line_volume', 'circuit.front.makeup_cracking', 'circuit.front.makeup_gain')
+PARAMETER_NAMES = ('gravity', 'points.articulation.x', 'points.articulation.y', 'points.articulation.z', 'points.kingpin_FL.x', 'points.kingpin_FL.y', 'points.kingpin_FL.z', 'points.kingpin_FR.x', 'points.kingpin_FR.y', 'points.kingpin_FR.z', 'points.tiebar_FL.x', 'points.tiebar_FL.y', 'points.tiebar_FL.z', 'points.tiebar_FR.x', 'points.tiebar_FR.y', 'points.tiebar_FR.z', 'points.P1_barrel.x', 'points.P1_barrel.y', 'points.P1_barrel.z', 'points.P1_rod.x', 'points.P1_rod.y', 'points.P1_rod.z', 'points.P2_barrel.x', 'points.P2_barrel.y', 'points.P2_barrel.z', 'points.P2_rod.x', 'points.P2_rod.y', 'points.P2_rod.z', 'points.P3_barrel.x', 'points.P3_barrel.y', 'points.P3_barrel.z', 'points.P3_rod.x', 'points.P3_rod.y', 'points.P3_rod.z', 'points.P4_barrel.x', 'points.P4_barrel.y', 'points.P4_barrel.z', 'points.P4_rod.x', 'points.P4_rod.y', 'points.P4_rod.z', 'bodies.V1.mass', 'bodies.V1.inertia.xx', 'bodies.V1.inertia.yy', 'bodies.V1.inertia.zz', 'bodies.V1.cm.x', 'bodies.V1.cm.y', 'bodies.V1.cm.z', 'bodies.V2.mass', 'bodies.V2.inertia.xx', 'bodies.V2.inertia.yy', 'bodies.V2.inertia.zz', 'bodies.V2.cm.x', 'bodies.V2.cm.y', 'bodies.V2.cm.z', 'bodies.VAL.mass', 'bodies.VAL.inertia.xx', 'bodies.VAL.inertia.yy', 'bodies.VAL.inertia.zz', 'bodies.VAL.cm.x', 'bodies.VAL.cm.y', 'bodies.VAL.cm.z', 'bodies.VAR.mass', 'bodies.VAR.inertia.xx', 'bodies.VAR.inertia.yy', 'bodies.VAR.inertia.zz', 'bodies.VAR.cm.x', 'bodies.VAR.cm.y', 'bodies.VAR.cm.z', 'terrain.slope', 'terrain.slope_heading', 'terrain.bump1.height', 'terrain.bump1.centre.x', 'terrain.bump1.centre.y', 'terrain.bump1.radius', 'terrain.bump2.height', 'terrain.bump2.centre.x', 'terrain.bump2.centre.y', 'terrain.bump2.radius', 'terrain.bump3.height', 'terrain.bump3.centre.x', 'terrain.bump3.centre.y', 'terrain.bump3.radius', 'tyre.radius', 'tyre.vertical_stiffness', 'tyre.vertical_damping', 'tyre.contact_width', 'tyre.carcass_damping_x', 'tyre.relaxation_length_x', 'tyre.speed_floor', 'tyre.relaxation_length_y', 'tyre.carcass_damping_y', 'pacejka.Fx.C', 'pacejka.Fx.a1', 'pacejka.Fx.a2', 'pacejka.Fx.a3', 'pacejka.Fx.a4', 'pacejka.Fx.a5', 'pacejka.Fx.a6', 'pacejka.Fx.a7', 'pacejka.Fx.a8', 'pacejka.Fy.C', 'pacejka.Fy.a1', 'pacejka.Fy.a2', 'pacejka.Fy.a3', 'pacejka.Fy.a4', 'pacejka.Fy.a5', 'pacejka.Fy.a6', 'pacejka.Fy.a7', 'pacejka.Fy.a8', 'pacejka.Fy.a9', 'pacejka.Fy.a10', 'pacejka.Fy.a11', 'pacejka.Mz.C', 'pacejka.Mz.a1', 'pacejka.Mz.a2', 'pacejka.Mz.a3', 'pacejka.Mz.a4', 'pacejka.Mz.a5', 'pacejka.Mz.a6', 'pacejka.Mz.a7', 'pacejka.Mz.a8', 'pacejka.Mz.a9', 'pacejka.Mz.a10', 'pacejka.Mz.a11', 'bodies.VFL.mass', 'bodies.VFL.inertia.xx', 'bodies.VFL.inertia.yy', 'bodies.VFL.inertia.zz', 'bodies.VFL.cm.x', 'bodies.VFL.cm.y', 'bodies.VFL.cm.z', 'bodies.VFR.mass', 'bodies.VFR.inertia.xx', 'bodies.VFR.inertia.yy', 'bodies.VFR.inertia.zz', 'bodies.VFR.cm.x', 'bodies.VFR.cm.y', 'bodies.VFR.cm.z', 'bodies.VBL.mass', 'bodies.VBL.inertia.xx', 'bodies.VBL.inertia.yy', 'bodies.VBL.inertia.zz', 'bodies.VBL.cm.x', 'bodies.VBL.cm.y', 'bodies.VBL.cm.z', 'bodies.VBR.mass', 'bodies.VBR.inertia.xx', 'bodies.VBR.inertia.yy', 'bodies.VBR.inertia.zz', 'bodies.VBR.cm.x', 'bodies.VBR.cm.y', 'bodies.VBR.cm.z', 'bodies.BD.mass', 'bodies.BD.inertia.xx', 'bodies.BD.inertia.yy', 'bodies.BD.inertia.zz', 'bodies.BD.cm.x', 'bodies.BD.cm.y', 'bodies.BD.cm.z', 'bodies.P1A.mass', 'bodies.P1A.inertia.xx', 'bodies.P1A.inertia.yy', 'bodies.P1A.inertia.zz', 'bodies.P1A.cm.x', 'bodies.P1A.cm.y', 'bodies.P1A.cm.z', 'bodies.P1B.mass', 'bodies.P1B.inertia.xx', 'bodies.P1B.inertia.yy', 'bodies.P1B.inertia.zz', 'bodies.P1B.cm.x', 'bodies.P1B.cm.y', 'bodies.P1B.cm.z', 'cylinders.P1.closed_length', 'cylinders.P1.stroke', 'cylinders.P1.bore', 'cylinders.P1.rod_diameter', 'cylinders.P1.dead_volume', 'cylinders.P1.friction', 'cylinders.P1.viscous', 'cylinders.P1.leakage', 'cylinders.stop_stiffness', 'cylinders.stop_damping', 'cylinders.stop_width', 'bodies.P2A.mass', 'bodies.P2A.inertia.xx', 'bodies.P2A.inertia.yy', 'bodies.P2A.inertia.zz', 'bodies.P2A.cm.x', 'bodies.P2A.cm.y', 'bodies.P2A.cm.z', 'bodies.P2B.mass', 'bodies.P2B.inertia.xx', 'bodies.P2B.inertia.yy', 'bodies.P2B.inertia.zz', 'bodies.P2B.cm.x', 'bodies.P2B.cm.y', 'bodies.P2B.cm.z', 'cylinders.P2.closed_length', 'cylinders.P2.stroke', 'cylinders.P2.bore', 'cylinders.P2.rod_diameter', 'cylinders.P2.dead_volume', 'cylinders.P2.friction', 'cylinders.P2.viscous', 'cylinders.P2.leakage', 'bodies.P3A.mass', 'bodies.P3A.inertia.xx', 'bodies.P3A.inertia.yy', 'bodies.P3A.inertia.zz', 'bodies.P3A.cm.x', 'bodies.P3A.cm.y', 'bodies.P3A.cm.z', 'bodies.P3B.mass', 'bodies.P3B.inertia.xx', 'bodies.P3B.inertia.yy', 'bodies.P3B.inertia.zz', 'bodies.P3B.cm.x', 'bodies.P3B.cm.y', 'bodies.P3B.cm.z', 'cylinders.P3.closed_length', 'cylinders.P3.stroke', 'cylinders.P3.bore', 'cylinders.P3.rod_diameter', 'cylinders.P3.dead_volume', 'cylinders.P3.friction', 'cylinders.P3.viscous', 'cylinders.P3.leakage', 'bodies.P4A.mass', 'bodies.P4A.inertia.xx', 'bodies.P4A.inertia.yy', 'bodies.P4A.inertia.zz', 'bodies.P4A.cm.x', 'bodies.P4A.cm.y', 'bodies.P4A.cm.z', 'bodies.P4B.mass', 'bodies.P4B.inertia.xx', 'bodies.P4B.inertia.yy', 'bodies.P4B.inertia.zz', 'bodies.P4B.cm.x', 'bodies.P4B.cm.y', 'bodies.P4B.cm.z', 'cylinders.P4.closed_length', 'cylinders.P4.stroke', 'cylinders.P4.bore', 'cylinders.P4.rod_diameter', 'cylinders.P4.dead_volume', 'cylinders.P4.friction', 'cylinders.P4.viscous', 'cylinders.P4.leakage', 'points.imu.x', 'points.imu.y', 'points.imu.z', 'fluid.bulk_modulus', 'fluid.density', 'circuit.tank_pressure', 'circuit.pressure_floor', 'cylinders.friction_speed', 'circuit.central.pump_volume', 'circuit.central.line_volume', 'circuit.front.pump_volume', 'circuit.front.line_volume', 'circuit.central.pump_flow', 'circuit.central.relief_pressure', 'circuit.central.relief_gain', 'circuit.central.relief_width', 'circuit.central.valve_area', 'circuit.central.valve_discharge', 'circuit.central.valve_width', 'circuit.central.pipe_resistance', 'circuit.central.makeup_cracking', 'circuit.central.makeup_gain', 'circuit.front.pump_flow', 'circuit.front.relief_pressure', 'circuit.front.relief_gain', 'circuit.front.relief_width', 'circuit.front.valve_area', 'circuit.front.valve_discharge', 'circuit.front.valve_width', 'circuit.front.pipe_resistance', 'circuit.front.makeup_cracking', 'circuit.front.makeup_gain')
 INPUT_NAMES = ('T_FL', 'T_FR', 'T_BL', 'T_BR', 'valve_central', 'valve_front')
-OUTPUT_NAMES = ('V1.x', 'V1.y', 'V1.z', 'V1.yaw', 'V1.pitch', 'V1.roll', 'V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'VAL.x', 'VAL.y', 'VAL.z', 'VAL.yaw', 'VAL.pitch', 'VAL.roll', 'VAR.x', 'VAR.y', 'VAR.z', 'VAR.yaw', 'VAR.pitch', 'VAR.roll', 'VFL.x', 'VFL.y', 'VFL.z', 'VFL.yaw', 'VFL.pitch', 'VFL.roll', 'VFR.x', 'VFR.y', 'VFR.z', 'VFR.yaw', 'VFR.pitch', 'VFR.roll', 'VBL.x', 'VBL.y', 'VBL.z', 'VBL.yaw', 'VBL.pitch', 'VBL.roll', 'VBR.x', 'VBR.y', 'VBR.z', 'VBR.yaw', 'VBR.pitch', 'VBR.roll', 'BD.x', 'BD.y', 'BD.z', 'BD.yaw', 'BD.pitch', 'BD.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'P2A.x', 'P2A.y', 'P2A.z', 'P2A.yaw', 'P2A.pitch', 'P2A.roll', 'P2B.x', 'P2B.y', 'P2B.z', 'P2B.yaw', 'P2B.pitch', 'P2B.roll', 'P3A.x', 'P3A.y', 'P3A.z', 'P3A.yaw', 'P3A.pitch', 'P3A.roll', 'P3B.x', 'P3B.y', 'P3B.z', 'P3B.yaw', 'P3B.pitch', 'P3B.roll', 'P4A.x', 'P4A.y', 'P4A.z', 'P4A.yaw', 'P4A.pitch', 'P4A.roll', 'P4B.x', 'P4B.y', 'P4B.z', 'P4B.yaw', 'P4B.pitch', 'P4B.roll', 'FL.alpha', 'FL.Fx', 'FL.Fy', 'FL.Fz', 'FL.Mz', 'FL.kappa', 'FL.v_cx', 'FL.v_sx', 'FL.v_sy', 'FL.penetration', 'FR.alpha', 'FR.Fx', 'FR.Fy', 'FR.Fz', 'FR.Mz', 'FR.kappa', 'FR.v_cx', 'FR.v_sx', 'FR.v_sy', 'FR.penetration', 'BL.alpha', 'BL.Fx', 'BL.Fy', 'BL.Fz', 'BL.Mz', 'BL.kappa', 'BL.v_cx', 'BL.v_sx', 'BL.v_sy', 'BL.penetration', 'BR.alpha', 'BR.Fx', 'BR.Fy', 'BR.Fz', 'BR.Mz', 'BR.kappa', 'BR.v_cx', 'BR.v_sx', 'BR.v_sy', 'BR.penetration', 'cyl_P1', 'stop_P1', 'cyl_P2', 'stop_P2', 'cyl_P3', 'stop_P3', 'cyl_P4', 'stop_P4', 'gamma', 'delta_FL', 'delta_FR', 'speed', 'imu.roll_rate', 'imu.pitch_rate', 'imu.yaw_rate', 'imu.ax', 'imu.ay', 'imu.az', 'p_central_pump', 'Q_central_relief', 'Q_central_A', 'Q_central_B', 'p_front_pump', 'Q_front_relief', 'Q_front_A', 'Q_front_B', 'p_P1_A', 'p_P1_B', 'F_P1', 'p_P2_A', 'p_P2_B', 'F_P2', 'p_P3_A', 'p_P3_B', 'F_P3', 'p_P4_A', 'p_P4_B', 'F_P4', 'E')
+OUTPUT_NAMES = ('V1.x', 'V1.y', 'V1.z', 'V1.yaw', 'V1.pitch', 'V1.roll', 'V2.x', 'V2.y', 'V2.z', 'V2.yaw', 'V2.pitch', 'V2.roll', 'VAL.x', 'VAL.y', 'VAL.z', 'VAL.yaw', 'VAL.pitch', 'VAL.roll', 'VAR.x', 'VAR.y', 'VAR.z', 'VAR.yaw', 'VAR.pitch', 'VAR.roll', 'VFL.x', 'VFL.y', 'VFL.z', 'VFL.yaw', 'VFL.pitch', 'VFL.roll', 'VFR.x', 'VFR.y', 'VFR.z', 'VFR.yaw', 'VFR.pitch', 'VFR.roll', 'VBL.x', 'VBL.y', 'VBL.z', 'VBL.yaw', 'VBL.pitch', 'VBL.roll', 'VBR.x', 'VBR.y', 'VBR.z', 'VBR.yaw', 'VBR.pitch', 'VBR.roll', 'BD.x', 'BD.y', 'BD.z', 'BD.yaw', 'BD.pitch', 'BD.roll', 'P1A.x', 'P1A.y', 'P1A.z', 'P1A.yaw', 'P1A.pitch', 'P1A.roll', 'P1B.x', 'P1B.y', 'P1B.z', 'P1B.yaw', 'P1B.pitch', 'P1B.roll', 'P2A.x', 'P2A.y', 'P2A.z', 'P2A.yaw', 'P2A.pitch', 'P2A.roll', 'P2B.x', 'P2B.y', 'P2B.z', 'P2B.yaw', 'P2B.pitch', 'P2B.roll', 'P3A.x', 'P3A.y', 'P3A.z', 'P3A.yaw', 'P3A.pitch', 'P3A.roll', 'P3B.x', 'P3B.y', 'P3B.z', 'P3B.yaw', 'P3B.pitch', 'P3B.roll', 'P4A.x', 'P4A.y', 'P4A.z', 'P4A.yaw', 'P4A.pitch', 'P4A.roll', 'P4B.x', 'P4B.y', 'P4B.z', 'P4B.yaw', 'P4B.pitch', 'P4B.roll', 'FL.alpha', 'FL.Fx', 'FL.Fy', 'FL.Fz', 'FL.Mz', 'FL.kappa', 'FL.v_cx', 'FL.v_sx', 'FL.v_sy', 'FL.penetration', 'FR.alpha', 'FR.Fx', 'FR.Fy', 'FR.Fz', 'FR.Mz', 'FR.kappa', 'FR.v_cx', 'FR.v_sx', 'FR.v_sy', 'FR.penetration', 'BL.alpha', 'BL.Fx', 'BL.Fy', 'BL.Fz', 'BL.Mz', 'BL.kappa', 'BL.v_cx', 'BL.v_sx', 'BL.v_sy', 'BL.penetration', 'BR.alpha', 'BR.Fx', 'BR.Fy', 'BR.Fz', 'BR.Mz', 'BR.kappa', 'BR.v_cx', 'BR.v_sx', 'BR.v_sy', 'BR.penetration', 'cyl_P1', 'stop_P1', 'cyl_P2', 'stop_P2', 'cyl_P3', 'stop_P3', 'cyl_P4', 'stop_P4', 'gamma', 'delta_FL', 'delta_FR', 'speed', 'imu.roll_rate', 'imu.pitch_rate', 'imu.yaw_rate', 'imu.ax', 'imu.ay', 'imu.az', 'Q_central_pump', 'p_central_pump', 'Q_central_relief', 'Q_central_A', 'Q_central_B', 'Q_central_makeup_A', 'Q_central_makeup_B', 'Q_front_pump', 'p_front_pump', 'Q_front_relief', 'Q_front_A', 'Q_front_B', 'Q_front_makeup_A', 'Q_front_makeup_B', 'P_pumps', 'p_P1_A', 'p_P1_B', 'F_P1', 'p_P2_A', 'p_P2_B', 'F_P2', 'p_P3_A', 'p_P3_B', 'F_P3', 'p_P4_A', 'p_P4_B', 'F_P4', 'E')
