@@ -3,31 +3,38 @@ named parameters, through IDAS (CasADi's augmented forward-sensitivity system,
 the sensitivities in the error control).
 
 The initial state depends on the parameters too (static settling on the tyres,
-consistent initial conditions): its derivative is taken by central differences
-of :func:`dualsteer.runtime.initial.consistent` (a Newton solve converged to
-round-off, so the differences are accurate to about 1e-9), the derivatives of
-the algebraic states then follow from IDAS's consistent initialisation of the
-augmented system.  Output channels: the forward derivative of the model's
-output function along (dx, dz, dp) at every output time.
+consistent initial conditions): its derivatives follow from the implicit-function
+theorem on the same two Newton systems (:func:`dualsteer.runtime.initial.derivatives`,
+exact to round-off).  IDAS integrates the sensitivities with the model's
+compiled C, including the forward derivative that its sensitivity equations
+evaluate per direction (:mod:`dualsteer.runtime.casadi_fwd`: daeF's Jacobian,
+once per point, times the seeds; one small library per set of parameters,
+compiled on first use).  Output channels: the forward derivative of the model's
+output function along (dx, dz, dp) at every output time, in one compiled call.
 
 CasADi 3.8 integrates forward sensitivities as extra states of an augmented
 DAE (``Integrator::get_forward``), so they are always in the error test; its
 ``fsens_err_con`` option is declared but not read (casadi issue 2509 reported
-it making IDAS fail), and dualsteer does not pass it.  Many directions are
-computed in one run (casadi issue 4383 reported wrong joint Jacobians with
-three or more directions in cvodes): tests/test_sensitivities.py checks nine
-at once against central differences and against one direction at a time.
+it making IDAS fail), and dualsteer does not pass it.  Taking them out of the
+error test by tolerances (abstol 1e8 on their components) was measured: a third
+fewer steps, and ten times the error (headland_turn at its rtol 1e-5: median 1e-2,
+a tenth of the channels 1e-1 off, against 1e-3 and 5e-3 with them in), so they
+stay in.  Many directions are computed in one run (casadi issue 4383 reported
+wrong joint Jacobians with three or more directions in cvodes):
+tests/test_sensitivities.py checks nine at once against central differences and
+against one direction at a time.
 """
 from __future__ import annotations
 
 import dataclasses
 import json
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from dualsteer.runtime import idas
+from dualsteer.runtime import casadi_c, casadi_fwd, idas
 from dualsteer.runtime import initial as ic
 from dualsteer.runtime.backends import backend as make_backend
 from dualsteer.runtime.model import Model
@@ -50,36 +57,53 @@ def _parameters(scenario: Scenario, params, model: Model) -> ParameterSet:
     return load_parameters(params or scenario.params or default_parameters(model), model)
 
 
-def _initial_state(model, be, params: ParameterSet, scenario: Scenario, profiles, near=None):
-    """Consistent initial conditions; ``near``: a nearby solution whose settled and
-    algebraic states start the Newton iterations (the scenario fixes the others)."""
-    p = params.vector()
+def _initial_state(model, be, params: ParameterSet, scenario: Scenario, profiles):
+    """Consistent initial conditions (settled, if the scenario says so)."""
     u0 = PackedInputs.pack(profiles).evaluate(0.0, np.zeros(len(profiles)))
     guess = ic.initial_guess(model, params, scenario.initial)
-    if near is not None:
-        solved = [model.state_index[s] for s in model.manifest["settle"]["unknowns"]]
-        solved = np.concatenate([np.asarray(solved, dtype=int), np.flatnonzero(model.algebraic)])
-        guess[solved] = near.y[solved]
-    return ic.consistent(model, be, p, u0, 0.0, guess, settle=scenario.initial.settle)
+    return ic.consistent(model, be, params.vector(), u0, 0.0, guess, settle=scenario.initial.settle)
 
 
-def _initial_derivatives(model, be, params: ParameterSet, scenario, profiles, dirs, nominal):
-    """d y0 / d value and d y0' / d value (n x k) by central differences."""
-    n = model.n
-    dy, dyp = np.zeros((n, len(dirs))), np.zeros((n, len(dirs)))
+@lru_cache(maxsize=None)
+def _residual_along_p(name: str):
+    """(t, y, y', p, u, dp) -> dF/dp dp: the residual's forward derivative along a
+    parameter direction (CasADi SX, built once per model and process)."""
+    import casadi as ca
+
+    model = Model.load(name)
+    t, y, yp, p, u = model.casadi().symbols()
+    dp = ca.SX.sym("dp", p.numel())
+    res = model.casadi().residual_expr(t, y, yp, p, u)
+    return ca.Function("residual_along_p", [t, y, yp, p, u, dp], [ca.jtimes(res, p, dp)])
+
+
+def _initial_derivatives(model, be, params: ParameterSet, scenario, profiles, dirs, state):
+    """d y0 / d value and d y0' / d value (n x k): the implicit-function theorem on
+    the settling and consistency systems (:func:`dualsteer.runtime.initial.derivatives`);
+    the states the scenario fixes follow the initial guess (e.g. wheel spin =
+    speed / tyre radius), whose derivatives are central differences of that
+    closed-form guess."""
+    n, k = model.n, len(dirs)
+    p = params.vector()
+    u0 = PackedInputs.pack(profiles).evaluate(0.0, np.zeros(len(profiles)))
     names = model.parameter_names
-    for k, d in enumerate(dirs):
+    D = np.column_stack([d.seed(len(p)) for d in dirs])
+    d_guess = np.zeros((n, k))
+    for j, d in enumerate(dirs):
         h = 1e-6 * max(abs(d.value), 1.0)
-        states = []
+        guesses = []
         for sign in (1.0, -1.0):
             values = dict(params.values)
             for i in d.entries:
                 values[names[i]] = values[names[i]] + sign * h
-            shifted = dataclasses.replace(params, values=values)
-            states.append(_initial_state(model, be, shifted, scenario, profiles, near=nominal))
-        dy[:, k] = (states[0].y - states[1].y) / (2 * h)
-        dyp[:, k] = (states[0].yp - states[1].yp) / (2 * h)
-    return dy, dyp
+            guesses.append(ic.initial_guess(model, dataclasses.replace(params, values=values), scenario.initial))
+        d_guess[:, j] = (guesses[0] - guesses[1]) / (2 * h)
+    along = _residual_along_p(model.name)
+
+    def d_residual(y, yp):
+        return np.column_stack([np.asarray(along(0.0, y, yp, p, u0, D[:, j])).ravel() for j in range(k)])
+
+    return ic.derivatives(model, be, state, p, u0, 0.0, d_guess, d_residual, settle=scenario.initial.settle)
 
 
 @dataclass
@@ -215,37 +239,30 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     except RuntimeError as exc:
         lines = [ln for ln in str(exc).strip().splitlines() if ln.strip()]
         raise SimulationFailed(f"IDAS failed: {lines[-1] if lines else exc}") from None
-    pts = where[1:]
-    cols = pts - 1
-    npts = len(cols)
-    Y, YP = form.states_at(sol, p, profiles, pts)
-    P = np.tile(p.reshape(-1, 1), (1, npts))
-    T = sol.grid[pts].reshape(1, -1)
-    Uc = sol.U[:, cols]
-    outs = np.asarray(form.functions["outputs"].map(npts)(T, sol.X[:, cols], sol.Z[:, cols], P, Uc))
-    y = np.column_stack([state.y, Y]).T
-    yp = np.column_stack([state.yp, YP]).T
-    u_buf = np.zeros(len(profiles))
-    packed = PackedInputs.pack(profiles)
-    out0 = be.outputs(times[0], state.y, state.yp, p, packed.evaluate(times[0], u_buf))
-    outputs = np.vstack([out0, outs.T])
     k = len(dirs)
-    d_states = np.zeros((len(times), model.n, k))
-    d_outputs = np.zeros((len(times), len(model.output_names), k))
+    # every output time, t0 included: (x, z), and the input coefficients of the interval that starts there
+    cols = where[1:] - 1
+    npts = len(times)
+    X = np.column_stack([x0, sol.X[:, cols]])
+    Z = np.column_stack([z0, sol.Z[:, cols]])
+    T = np.concatenate([[grid[0]], sol.grid[where[1:]]])
+    Uc = np.column_stack([sol.U[:, :1], sol.U[:, cols]])
+    if k:      # seeds: column j k + d is time j, direction d
+        dX = np.concatenate([dx0[:, :, None], sol.dX[:, :, cols]], axis=2).transpose(0, 2, 1).reshape(form.nx, -1)
+        dZ = np.concatenate([dz0[:, :, None], sol.dZ[:, :, cols]], axis=2).transpose(0, 2, 1).reshape(form.nz, -1)
+    else:
+        dX = dZ = D = None
+    outs, douts, Y, YP = _at_points(form, dirs, p, compiled, T, X, Z, Uc, dX, dZ, D)
+    y = np.column_stack([state.y, Y[:, 1:]]).T
+    yp = np.column_stack([state.yp, YP[:, 1:]]).T
+    outputs = outs.T
+    d_states = np.zeros((npts, model.n, k))
+    d_outputs = np.zeros((npts, len(model.output_names), k))
     if k:
         d_states[0] = dy0
         for j, c in enumerate(cols):
             d_states[j + 1] = form.unpack(sol.dX[:, :, c], sol.dZ[:, :, c]) / pbar
-        fwd = form.functions["outputs"].forward(k)
-        fm = fwd.map(npts)
-        dXs = np.concatenate([sol.dX[:, :, c] for c in cols], axis=1)
-        dZs = np.concatenate([sol.dZ[:, :, c] for c in cols], axis=1)
-        seeds = fm(T, sol.X[:, cols], sol.Z[:, cols], P, Uc, outs,
-                   np.zeros((1, k * npts)), dXs, dZs, np.tile(D, (1, npts)), np.zeros((Uc.shape[0], k * npts)))
-        seeds = np.asarray(seeds).reshape(len(model.output_names), npts, k)
-        d_outputs[1:] = np.transpose(seeds, (1, 0, 2)) / pbar
-        d_outputs[0] = _output_derivative_at_start(form, model, be, state, dy0, dyp0, p, D / pbar, times[0],
-                                                   packed.evaluate(times[0], u_buf))
+        d_outputs[:] = np.transpose(douts.reshape(len(model.output_names), npts, k), (1, 0, 2)) / pbar
     stats = {"solver": "SUNDIALS IDAS (CasADi, " + ("compiled C" if sol.compiled else "virtual machine")
              + "), forward sensitivities", **sol.stats, "wall_time": sol.wall, "directions": k,
              "rtol": opts.rtol, "atol": opts.atol, "max_step": opts.max_step}
@@ -256,19 +273,30 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     return Sensitivity(result, list(dirs), d_states, d_outputs, stats)
 
 
-def _output_derivative_at_start(form, model, be, state, dy0, dyp0, p, D, t0, u0):
-    """d outputs / d direction at t0 from the outputs' Jacobians (numerically, by
-    the same central differences as the initial state)."""
-    k = D.shape[1]
-    out = np.zeros((len(model.output_names), k))
-    for j in range(k):
-        h = 1e-6
-        scale = max(np.max(np.abs(dy0[:, j])), np.max(np.abs(dyp0[:, j])), np.max(np.abs(D[:, j])), 1e-300)
-        e = h / scale
-        plus = be.outputs(t0, state.y + e * dy0[:, j], state.yp + e * dyp0[:, j], p + e * D[:, j], u0)
-        minus = be.outputs(t0, state.y - e * dy0[:, j], state.yp - e * dyp0[:, j], p - e * D[:, j], u0)
-        out[:, j] = (plus - minus) / (2 * e)
-    return out
+def _at_points(form, dirs, p, compiled, T, X, Z, U, dX, dZ, D):
+    """Output channels, y and y' at the columns of (T, X, Z, U) and, with seeds
+    dX, dZ (column j k + d: point j, direction d) and D, the output
+    sensitivities: compiled (the library of this set of parameters, which IDAS
+    has just used) or on CasADi's virtual machine."""
+    k = len(dirs)
+    n = X.shape[1]
+    nout, ny = form.functions["outputs"].size1_out(0), form.functions["states"].size1_out(0)
+    selected = sorted({i for d in dirs for i in d.entries})
+    lib = casadi_c.sensitivity_functions(form.model, form.functions, selected, compiled) if k else None
+    if lib is not None:
+        return casadi_fwd.points(lib["path"], nout, ny, T, X, Z, p, U, dX, dZ, D, k=k)
+    f = form.functions
+    P = np.tile(np.reshape(p, (-1, 1)), (1, n))
+    args = (T.reshape(1, -1), X, Z, P, U)
+    outs = np.asarray(f["outputs"].map(n, "serial")(*args))
+    Y, YP = (np.asarray(v) for v in f["states"].map(n, "serial")(*args))
+    douts = None
+    if k:
+        rep = (lambda a: np.repeat(a, k, axis=1))
+        douts = np.asarray(f["fwd1_outputs"].map(n * k, "serial")(
+            *(rep(a) for a in args), rep(outs), np.zeros((1, n * k)), dX, dZ, np.tile(D, (1, n)),
+            np.zeros((U.shape[0], n * k))))
+    return outs, douts, Y, YP
 
 
 def sensitivity(scenario, wrt, params=None, compiled=None) -> Sensitivity:

@@ -112,7 +112,7 @@ class SemiExplicit:
         """y and y' (n x len(points)) at grid indices ``points`` (>= 1) of a solution."""
         cols = np.asarray(points, dtype=int) - 1
         U = sol.U[:, cols]
-        f = self.functions["states"].map(len(cols))
+        f = self.functions["states"].map(len(cols), "serial")
         t = sol.grid[cols + 1].reshape(1, -1)
         Y, YP = f(t, sol.X[:, cols], sol.Z[:, cols], np.tile(np.reshape(p, (-1, 1)), (1, len(cols))), U)
         return np.asarray(Y), np.asarray(YP)
@@ -202,7 +202,9 @@ def _semi_explicit(name: str) -> SemiExplicit:
     outs = module.outputs_expr(t, y_all, yp_all, pp, u)
 
     args, names = [t, x, z, pp, uc], ["t", "x", "z", "p", "u"]
-    daeF = ca.Function("daeF", args, [ode, alg], names, ["ode", "alg"])
+    # ad_weight 0: Jacobians by forward sweeps (for jacF 28 % fewer operations and 1.5 x
+    # faster compiled than CasADi's choice, reverse sweeps)
+    daeF = ca.Function("daeF", args, [ode, alg], names, ["ode", "alg"], {"ad_weight": 0.0})
     jacF = daeF.factory("jacF", names, ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"])
     fwd1 = daeF.forward(1)
     jtimes = daeF.factory("jtimesF", names + ["fwd:x", "fwd:z"], ["fwd:ode", "fwd:alg"])
@@ -212,9 +214,12 @@ def _semi_explicit(name: str) -> SemiExplicit:
                       ["ode", "alg", "quad", "zero"])
     dae_sx = ca.Function("dae", args, [ode, alg, ca.SX(0, 1), ca.SX(0, 1)], names,
                          ["ode", "alg", "quad", "zero"])
+    fwd_in = fwd1.sx_in()
+    fwd1_ad = ca.Function("fwd1_daeF_ad", fwd_in, fwd1.call(fwd_in), fwd1.name_in(), fwd1.name_out())
+    outputs = ca.Function("outputs", args, [outs], names, ["out"])
     functions = {"dae": dae, "dae_sx": dae_sx, "daeF": daeF, "jacF": jacF, "fwd1_daeF": fwd1,
-                 "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
-                 "outputs": ca.Function("outputs", args, [outs], names, ["out"]),
+                 "fwd1_daeF_ad": fwd1_ad, "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
+                 "outputs": outputs, "fwd1_outputs": outputs.forward(1),
                  "states": ca.Function("states", args, [y_all, yp_all], names, ["y", "yp"])}
     return SemiExplicit(model, functions, xi, zi, ui, scale)
 
@@ -299,15 +304,16 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
 
     from .casadi_c import dae_function
 
+    selected = None if directions is None else np.flatnonzero(np.any(np.asarray(directions) != 0, axis=1))
     oracle, is_compiled = dae_function(form.model, form.functions, compiled,
-                                       "plain" if directions is None else "sensitivity")
+                                       "plain" if directions is None else "sensitivity", selected)
     tic = time.perf_counter()
-    integ = ca.integrator("idas", "idas", oracle, float(grid[0]), [float(g) for g in grid[1:]],
-                          opts.casadi())
+    tout = [float(g) for g in grid[1:]]
     x0 = np.asarray(x0, dtype=float).reshape(-1, 1)
     z0 = np.asarray(z0, dtype=float).reshape(-1, 1)
     p = np.asarray(p, dtype=float).reshape(-1, 1)
     if directions is None:
+        integ = ca.integrator("idas", "idas", oracle, float(grid[0]), tout, opts.casadi())
         out = integ(x0=x0, z0=z0, p=p, u=U)
         st = integ.stats()
         sol = IdasSolution(np.asarray(grid), U, np.asarray(out["xf"]), np.asarray(out["zf"]), _stats(st),
@@ -321,7 +327,11 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
         Ua = np.zeros((U.shape[0], nt * (1 + k)))
         Ua[:, ::1 + k] = U
         args = dict(x0=np.hstack([x0, dx0]), z0=np.hstack([z0, dz0]), p=np.hstack([p, D]), u=Ua)
-        aug = integ.forward(k).get_function(f"fsens{k}_idas")
+        # the augmented integrator itself (option nfwd: what Integrator::forward(k) builds, without
+        # the wrapper that splits every input by grid point, 20 ms for 300 points and 10 directions);
+        # inputs: [nominal, direction 1, ..., direction k] side by side, u interleaved per interval
+        aug = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(grid[0]), tout,
+                            {**opts.casadi(), "nfwd": k})
         exact_used = False
         try:
             out = aug(**args)
@@ -330,9 +340,8 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
                 raise
             exact = dataclasses.replace(opts, second_order_correction=True)
             oracle, is_compiled = dae_function(form.model, form.functions, compiled, "exact")
-            integ = ca.integrator("idas", "idas", oracle, float(grid[0]), [float(g) for g in grid[1:]],
-                                  exact.casadi())
-            aug = integ.forward(k).get_function(f"fsens{k}_idas")
+            aug = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(grid[0]), tout,
+                                {**exact.casadi(), "nfwd": k})
             out = aug(**args)
             exact_used = True
         xf = np.asarray(out["xf"]).reshape(len(x0), nt, 1 + k)

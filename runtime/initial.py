@@ -10,6 +10,10 @@ initial-condition search (which can fail on this kind of DAE).
 3. Consistency: Newton on all algebraic states and the derivatives of the
    differential states so that F(t0, y, y') = 0 to round-off (loop closures to
    better than 1e-10 m).
+
+:func:`derivatives` differentiates the result with respect to parameters by the
+implicit-function theorem on the same two systems (forward sensitivities start
+from it).
 """
 from __future__ import annotations
 
@@ -31,6 +35,7 @@ class InitialState:
     settle_iterations: int
     consistency_iterations: int
     max_residual: dict
+    rest: np.ndarray | None = None      # the settled state at rest (speeds 0) where step 2 holds
 
 
 STALLED_ITERATIONS = 5
@@ -123,27 +128,36 @@ def _on_the_plane(y, idx, params, initial) -> None:
     y[idx["V1_z"]] = ground + y[idx["V1_z"]] / normal[2]
 
 
-def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
-    n = model.n
+def _settle_system(model: Model) -> tuple[np.ndarray, np.ndarray]:
+    """Unknowns (state indices) and equations (residual rows) of the static settling."""
     idx = model.state_index
-    alg = np.flatnonzero(model.algebraic)
-    diff = np.flatnonzero(~model.algebraic)
     speeds = model.manifest["speed_order"]
     dyn_rows = model.rows("dynamic")
-    pos_rows = model.rows("position")
+    unknowns = [idx[s] for s in model.manifest["settle"]["unknowns"]]
+    rows = [dyn_rows[speeds.index(s)] for s in model.manifest["settle"]["speeds"]]
+    u_dep_rows = [dyn_rows[speeds.index(model.state_names[i])] for i in model.states_in("u_dep")]
+    cols = np.array(unknowns + list(model.states_in("q_dep")) + list(model.states_in("lambda")), dtype=int)
+    eq = np.array(rows + list(model.rows("position")) + u_dep_rows, dtype=int)
+    return cols, eq
+
+
+def _at_rest(model: Model, y) -> np.ndarray:
+    y_rest = y.copy()
+    y_rest[model.states_in("u", "u_dep", "a_dep")] = 0.0
+    return y_rest
+
+
+def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
+    n = model.n
+    alg = np.flatnonzero(model.algebraic)
+    diff = np.flatnonzero(~model.algebraic)
     y = y.copy()
     settle_it = 0
 
+    rest = None
     if settle and model.manifest["settle"]["unknowns"]:
-        unknowns = [idx[s] for s in model.manifest["settle"]["unknowns"]]
-        rows = [dyn_rows[speeds.index(s)] for s in model.manifest["settle"]["speeds"]]
-        q_dep = list(model.states_in("q_dep"))
-        lam = list(model.states_in("lambda"))
-        u_dep_rows = [dyn_rows[speeds.index(model.state_names[i])] for i in model.states_in("u_dep")]
-        cols = np.array(unknowns + q_dep + lam, dtype=int)
-        eq = np.array(rows + list(pos_rows) + u_dep_rows, dtype=int)
-        y_rest = y.copy()
-        y_rest[model.states_in("u", "u_dep", "a_dep")] = 0.0
+        cols, eq = _settle_system(model)
+        y_rest = _at_rest(model, y)
         zeros = np.zeros(n)
 
         def fun(z):
@@ -168,6 +182,8 @@ def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
                                             "drops it onto the slope instead)") from None
             raise
         y[cols] = z
+        rest = y_rest.copy()
+        rest[cols] = z
 
     # consistency: algebraic states and derivatives of the differential states
     yp = np.zeros(n)
@@ -195,4 +211,44 @@ def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
     worst = {k: float(np.max(np.abs(res[kinds == k]))) for k in np.unique(kinds)}
     if worst.get("position", 0.0) > 1e-10:
         raise InitialConditionError(f"loop closure residual {worst['position']:.2e} m after Newton")
-    return InitialState(y, yp, settle_it, cons_it, worst)
+    return InitialState(y, yp, settle_it, cons_it, worst, rest)
+
+
+def _solve(A, B):
+    return np.linalg.solve(A, B) if A.shape[0] == A.shape[1] else np.linalg.lstsq(A, B, rcond=None)[0]
+
+
+def derivatives(model: Model, backend, state: InitialState, p, u, t0, d_guess, d_residual,
+                settle=True) -> tuple[np.ndarray, np.ndarray]:
+    """d y0 / d s and d y0' / d s (n x k) of :func:`consistent`'s result along k
+    parameter directions s, by the implicit-function theorem at the converged
+    point: for each of its systems G(w, s) = 0, dw/ds = -(dG/dw)^-1 dG/ds, with
+    the exact Jacobians of ``backend``.
+
+    ``d_guess`` (n x k): derivatives of the initial guess (the states the
+    scenario fixes, e.g. wheel spin = speed / tyre radius); ``d_residual(y, yp)``
+    -> n x k: the residual's partial derivatives along the directions at (y, y')."""
+    n = model.n
+    alg = np.flatnonzero(model.algebraic)
+    diff = np.flatnonzero(~model.algebraic)
+    dy = np.array(d_guess, dtype=float, copy=True)
+    if settle and model.manifest["settle"]["unknowns"]:
+        if state.rest is None:
+            raise ValueError("derivatives: the state was not settled (consistent(..., settle=True))")
+        cols, eq = _settle_system(model)
+        rest = state.rest
+        d_rest = _at_rest(model, dy)
+        d_rest[cols] = 0.0
+        zeros = np.zeros(n)
+        J = backend.iteration_matrix(t0, rest, zeros, p, u, 0.0)
+        rhs = d_residual(rest, zeros)[eq] + J[eq] @ d_rest
+        dy[cols] = -_solve(J[np.ix_(eq, cols)], rhs)
+    J0 = backend.iteration_matrix(t0, state.y, state.yp, p, u, 0.0)
+    J1 = backend.iteration_matrix(t0, state.y, state.yp, p, u, 1.0)
+    A = np.hstack([J0[:, alg], (J1 - J0)[:, diff]])
+    rhs = d_residual(state.y, state.yp) + J0[:, diff] @ dy[diff]
+    dw = -_solve(A, rhs)
+    dyp = np.zeros_like(dy)
+    dy[alg] = dw[:len(alg)]
+    dyp[diff] = dw[len(alg):]
+    return dy, dyp

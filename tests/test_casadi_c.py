@@ -56,3 +56,59 @@ def test_without_a_c_compiler_a_one_line_notice(monkeypatch, fresh_cache, capsys
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
     assert err == [ln for ln in err if "notice" in ln] and len(err) == 1
     assert "no C compiler" in err[0]
+
+
+def test_the_sensitivity_library_forward_derivative_is_casadis_for_any_seed():
+    """fwd1_daeF of a set's library (the Jacobian kept per point, CasADi's AD for
+    seeds off the set, in t or u) gives CasADi's numbers, at one point for several
+    seeds in a row and then at another point."""
+    import casadi as ca
+
+    model = Model.load("toy")
+    form = idas.semi_explicit_dae(model)
+    selected = [0, 3]
+    lib = casadi_c.sensitivity_functions(model, form.functions, selected)
+    assert lib is not None and lib["path"].exists()
+    fast, ref = ca.external("fwd1_daeF", str(lib["path"])), form.functions["fwd1_daeF"]
+    rng = np.random.default_rng(1)
+    n = [ref.size1_in(i) for i in range(ref.n_in())]
+    for _ in range(2):
+        point = [rng.uniform(0.2, 1.2, n[i]) for i in range(7)]
+        on_set = np.zeros(n[10])
+        on_set[selected] = rng.normal(size=2)
+        off_set = np.zeros(n[10])
+        off_set[[1, 5]] = rng.normal(size=2)
+        cases = [(0, rng.normal(size=n[8]), rng.normal(size=n[9]), on_set, np.zeros(n[11])),
+                 (0, np.zeros(n[8]), np.zeros(n[9]), on_set, np.zeros(n[11])),
+                 (0, rng.normal(size=n[8]), np.zeros(n[9]), off_set + on_set, np.zeros(n[11])),
+                 (0.7, np.zeros(n[8]), rng.normal(size=n[9]), np.zeros(n[10]), rng.normal(size=n[11]))]
+        for seeds in cases:
+            got = [np.asarray(v) for v in fast.call(point + list(seeds))]
+            want = [np.asarray(v) for v in ref.call(point + list(seeds))]
+            for a, b in zip(got, want):
+                np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
+
+
+def test_output_channels_at_many_points_in_one_call():
+    from dualsteer.runtime import casadi_fwd
+
+    model = Model.load("toy")
+    form = idas.semi_explicit_dae(model)
+    lib = casadi_c.sensitivity_functions(model, form.functions, [2])
+    f = form.functions
+    rng = np.random.default_rng(2)
+    npts, k = 4, 3
+    t, x, z, u = (rng.uniform(0.2, 1.2, (f["outputs"].size1_in(i), npts)) for i in (0, 1, 2, 4))
+    p = rng.uniform(0.2, 1.2, f["outputs"].size1_in(3))
+    dx, dz = rng.normal(size=(form.nx, npts * k)), rng.normal(size=(form.nz, npts * k))
+    dp = rng.normal(size=(len(p), k))
+    out, dout, y, yp = casadi_fwd.points(lib["path"], f["outputs"].size1_out(0), model.n, t, x, z, p, u,
+                                         dx, dz, dp, k=k)
+    for j in range(npts):
+        at = [t[:, j], x[:, j], z[:, j], p, u[:, j]]
+        np.testing.assert_allclose(out[:, j], np.asarray(f["outputs"](*at)).ravel(), rtol=1e-12)
+        np.testing.assert_allclose(y[:, j], np.asarray(f["states"](*at)[0]).ravel(), rtol=1e-12)
+        for d in range(k):
+            want = f["fwd1_outputs"](*at, out[:, j], 0, dx[:, j * k + d], dz[:, j * k + d], dp[:, d],
+                                     np.zeros(u.shape[0]))
+            np.testing.assert_allclose(dout[:, j * k + d], np.asarray(want).ravel(), rtol=1e-10, atol=1e-12)
