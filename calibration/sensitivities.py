@@ -212,7 +212,7 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     model = Model.load(scenario.model)
     params = params.for_model(model)
     be = make_backend(model, "casadi")
-    form = idas.semi_explicit_dae(model)
+    form = idas.semi_explicit_dae(model, sparse_lu=True)
     profiles = [scenario.inputs[name] for name in model.input_names]
     p = params.vector()
     times = scenario.output_times() if times is None else np.asarray(times, dtype=float)

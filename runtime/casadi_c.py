@@ -256,7 +256,7 @@ def dae_function(model: Model, functions: dict, compiled: bool | None = None, ki
     cc = _compiler_or_notice(model, compiled)
     if cc is None:
         return functions["dae_sx"], False
-    path = library_path(model, kind)
+    path = library_path(model, _kind(kind, functions))
     key = str(path)
     if key in _LOADED:
         return _LOADED[key], True
@@ -265,7 +265,7 @@ def dae_function(model: Model, functions: dict, compiled: bool | None = None, ki
             what = {"plain": "", "exact": " with second derivatives"}[kind]
             print(f"compiling the CasADi C code of model {model.name}{what} (first use only, about a "
                   f"minute) ...", file=sys.stderr)
-            build_library(model, [functions[n] for n in KINDS[kind]], path, cc, kind)
+            build_library(model, [functions[n] for n in KINDS[kind]], path, cc, _kind(kind, functions))
         ext = ca.external("dae", str(path))
         rng = np.random.default_rng(0)
         if not all(_agrees(ca.external(n, str(path)), functions[n], rng) for n in ("daeF", "jacF")):
@@ -305,9 +305,16 @@ def _points_agree(path: Path, functions: dict, rng) -> bool:
     return bool(ok)
 
 
-def sensitivity_library_path(model: Model, selected) -> Path:
+def _kind(kind: str, functions: dict | None) -> str:
+    """The kind in library names, with the layout of the DAE's variables unless natural."""
+    layout = (functions or {}).get("layout", "natural")
+    return kind if layout == "natural" else f"{kind}-{layout}"
+
+
+def sensitivity_library_path(model: Model, selected, functions: dict | None = None) -> Path:
     digest = hashlib.sha256(",".join(str(int(i)) for i in selected).encode()).hexdigest()[:12]
-    return _cache_dir(model) / f"casadi_{model.name}_sensitivity_{library_key(model)}_{digest}.so"
+    kind = _kind("sensitivity", functions)
+    return _cache_dir(model) / f"casadi_{model.name}_{kind}_{library_key(model)}_{digest}.so"
 
 
 def build_sensitivity_library(model: Model, functions: dict, selected, path: Path, cc: str) -> Path:
@@ -316,11 +323,12 @@ def build_sensitivity_library(model: Model, functions: dict, selected, path: Pat
     forward derivative of :mod:`dualsteer.runtime.casadi_fwd`)."""
     from . import casadi_fwd
 
-    obj = object_path(model)
+    kind = _kind("sensitivity", functions)
+    obj = object_path(model, kind)
     if not obj.exists():
         print(f"compiling the CasADi C code of model {model.name} with sensitivities (first use only, "
               "about a minute) ...", file=sys.stderr)
-        build_object(model, [functions[n] for n in KINDS["sensitivity"]], obj, cc,
+        build_object(model, [functions[n] for n in KINDS["sensitivity"]], obj, cc, kind,
                      extra=casadi_fwd.points_source(functions["outputs"], functions["fwd1_outputs"],
                                                     functions["states"]))
     jac_sel = casadi_fwd.selected_jacobian(functions["daeF"], selected)
@@ -336,8 +344,8 @@ def build_sensitivity_library(model: Model, functions: dict, selected, path: Pat
         _compile(cc, [*LINK_FLAGS, str(obj), str(set_obj), "-o", str(so), "-lm"])
         return so
 
-    built = _locked_build(path, make, f"casadi_{model.name}_sensitivity_{library_key(model)}_*.so", keep=SETS_KEPT)
-    for old in path.parent.glob(f"casadi_{model.name}_sensitivity_*"):
+    built = _locked_build(path, make, f"casadi_{model.name}_{kind}_{library_key(model)}_*.so", keep=SETS_KEPT)
+    for old in path.parent.glob(f"casadi_{model.name}_{kind}_*"):
         if library_key(model) not in old.name:          # another model source, CasADi or layout
             old.unlink(missing_ok=True)
     return built
@@ -357,7 +365,7 @@ def sensitivity_functions(model: Model, functions: dict, selected, compiled: boo
     cc = _compiler_or_notice(model, compiled)
     if cc is None:
         return None
-    path = sensitivity_library_path(model, selected)
+    path = sensitivity_library_path(model, selected, functions)
     key = str(path)
     if key in _LOADED:
         return _LOADED[key]

@@ -36,9 +36,9 @@ def selected_jacobian(daeF, selected):
     return ca.Function("jac_p_selected", args, [ca.jacobian(res, args[3][list(selected)])], names, ["jac"])
 
 
-def _array(name: str, values, ctype: str = "casadi_int") -> str:
+def _array(name: str, values, ctype: str = "casadi_int", suffix: str = "") -> str:
     values = [int(v) for v in values] or [0]
-    body = ", ".join(str(v) for v in values)
+    body = ", ".join(f"{v}{suffix}" for v in values)
     return f"static const {ctype} {name}[{len(values)}] = {{{body}}};\n"
 
 
@@ -68,7 +68,8 @@ def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
          "int mem);\n",
          "extern int fwd1_daeF_ad_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, "
          "casadi_int* sz_w);\n",
-         _array("ds_selected", selected), _array("ds_slot", slot)]
+         _array("ds_selected", selected), _array("ds_slot", slot),
+         _array("ds_off_set", [0 if i >= 0 else 0xFFFFFFFFFFFFFFFF for i in slot], "unsigned long long", "ULL")]
     # jacF's four blocks (ode, x), (alg, x), (ode, z), (alg, z), written one after the other into a
     # buffer, as one matrix d(ode, alg)/d(x, z) by rows (CSR): column indices and, per nonzero, its
     # place in the buffer
@@ -194,11 +195,19 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
     }}
   }}
   if (fp) {{
-    for (i = 0; i < DS_NP; ++i) {{
-      if (fp[i] == 0) continue;
-      s = ds_slot[i];
-      if (s < 0) {{ other = 1; continue; }}
-      for (k = ds_ps_colind[s]; k < ds_ps_colind[s + 1]; ++k) d[ds_ps_row[k]] += c->ps[k] * fp[i];
+    for (s = 0; s < DS_NS; ++s) {{
+      casadi_real v = fp[ds_selected[s]];
+      if (v == 0) continue;
+      for (k = ds_ps_colind[s]; k < ds_ps_colind[s + 1]; ++k) d[ds_ps_row[k]] += c->ps[k] * v;
+    }}
+    {{
+      /* a seed on a parameter outside the set? (a scan without branches; -0.0 is zero) */
+      unsigned long long bits = 0, b;
+      for (i = 0; i < DS_NP; ++i) {{
+        memcpy(&b, fp + i, sizeof b);
+        bits |= (b << 1) & ds_off_set[i];
+      }}
+      if (bits) other = 1;
     }}
   }}
   if (ft && ft[0] != 0) other = 1;

@@ -90,11 +90,10 @@ class SemiExplicit:
 
     model: Model
     functions: dict                   # name -> SX Function: dae, daeF, jacF, fwd1_daeF, outputs
-    xi: np.ndarray                    # state indices of x (differential)
-    zi: np.ndarray                    # state indices of the first part of z (algebraic states)
-    ui: np.ndarray                    # speeds whose derivatives are the last part of z
+    xi: np.ndarray                    # state index of each entry of x (differential)
+    z_state: np.ndarray               # state index of each entry of z: an algebraic state, or
+    z_is_rate: np.ndarray             # (where True) a speed whose derivative the entry is
     scale: np.ndarray
-    rates: object = None              # Function (t, x, z, p, u) -> y' of every state (0 for algebraic)
 
     @property
     def nx(self) -> int:
@@ -102,11 +101,12 @@ class SemiExplicit:
 
     @property
     def nz(self) -> int:
-        return len(self.zi) + len(self.ui)
+        return len(self.z_state)
 
     def pack(self, y, yp):
         s = self.scale
-        return y[self.xi] / s[self.xi], np.concatenate([y[self.zi] / s[self.zi], yp[self.ui] / s[self.ui]])
+        zs = self.z_state
+        return y[self.xi] / s[self.xi], np.where(self.z_is_rate, yp[zs], y[zs]) / s[zs]
 
     def states_at(self, sol: "IdasSolution", p, profiles, points) -> tuple[np.ndarray, np.ndarray]:
         """y and y' (n x len(points)) at grid indices ``points`` (>= 1) of a solution."""
@@ -123,11 +123,12 @@ class SemiExplicit:
         Z = np.atleast_2d(np.asarray(Z, dtype=float).T).T if np.ndim(Z) == 1 else np.asarray(Z, dtype=float)
         y = np.zeros((self.model.n, X.shape[1]))
         y[self.xi] = X * self.scale[self.xi, None]
-        y[self.zi] = Z[:len(self.zi)] * self.scale[self.zi, None]
+        alg = self.z_state[~self.z_is_rate]
+        y[alg] = Z[~self.z_is_rate] * self.scale[alg, None]
         return y
 
 
-def semi_explicit_dae(model: Model) -> SemiExplicit:
+def semi_explicit_dae(model: Model, sparse_lu: bool = False) -> SemiExplicit:
     """The semi-explicit DAE of ``model`` with inputs as coefficients (cached per model).
 
     Differential states x: independent coordinates, independent speeds and the
@@ -140,8 +141,14 @@ def semi_explicit_dae(model: Model) -> SemiExplicit:
     Algebraic states z: dependent coordinates and speeds, dependent
     accelerations, multipliers, and the accelerations of the independent
     speeds; equations: loop closure, velocity, dynamic and acceleration rows.
+
+    ``sparse_lu``: the same DAE with x, z and the algebraic equations ordered
+    for sparse LU factors of IDAS's iteration matrix (:func:`_fill_reducing_order`;
+    the sensitivities use it: they solve the iteration matrix for 1 + k
+    right-hand sides per Newton iteration).  The plain runs keep the natural
+    order, so that their numbers stay what they were to the last digit.
     """
-    return _semi_explicit(model.name)
+    return _semi_explicit_sparse_lu(model.name) if sparse_lu else _semi_explicit(model.name)
 
 
 @lru_cache(maxsize=None)
@@ -201,7 +208,35 @@ def _semi_explicit(name: str) -> SemiExplicit:
     yp_all = ca.vertcat(*yp_all)
     outs = module.outputs_expr(t, y_all, yp_all, pp, u)
 
-    args, names = [t, x, z, pp, uc], ["t", "x", "z", "p", "u"]
+    z_state = np.concatenate([zi, ui])
+    z_is_rate = np.concatenate([np.zeros(len(zi), bool), np.ones(len(ui), bool)])
+    functions = _functions([t, x, z, pp, uc], ode, alg, outs, y_all, yp_all)
+    return SemiExplicit(model, functions, xi, z_state, z_is_rate, scale)
+
+
+@lru_cache(maxsize=None)
+def _semi_explicit_sparse_lu(name: str) -> SemiExplicit:
+    import casadi as ca
+
+    form = _semi_explicit(name)
+    f = form.functions
+    t, x, z, pp, uc = f["daeF"].sx_in()
+    ode, alg = f["daeF"].call([t, x, z, pp, uc])
+    outs = f["outputs"].call([t, x, z, pp, uc])[0]
+    y_all, yp_all = f["states"].call([t, x, z, pp, uc])
+    ox, oz, oa = _fill_reducing_order(ode, alg, x, z)
+    xs, zs = ca.SX.sym("x", form.nx), ca.SX.sym("z", form.nz)
+    ode, alg, y_all, yp_all, outs = ca.substitute([ode[list(ox)], alg[list(oa)], y_all, yp_all, outs], [x, z],
+                                                  [xs[list(np.argsort(ox))], zs[list(np.argsort(oz))]])
+    functions = {**_functions([t, xs, zs, pp, uc], ode, alg, outs, y_all, yp_all), "layout": "sparse-lu"}
+    return SemiExplicit(form.model, functions, form.xi[ox], form.z_state[oz], form.z_is_rate[oz], form.scale)
+
+
+def _functions(args, ode, alg, outs, y_all, yp_all) -> dict:
+    """The CasADi Functions of a semi-explicit DAE (see :class:`SemiExplicit`)."""
+    import casadi as ca
+
+    names = ["t", "x", "z", "p", "u"]
     # ad_weight 0: Jacobians by forward sweeps (for jacF 28 % fewer operations and 1.5 x
     # faster compiled than CasADi's choice, reverse sweeps)
     daeF = ca.Function("daeF", args, [ode, alg], names, ["ode", "alg"], {"ad_weight": 0.0})
@@ -217,11 +252,59 @@ def _semi_explicit(name: str) -> SemiExplicit:
     fwd_in = fwd1.sx_in()
     fwd1_ad = ca.Function("fwd1_daeF_ad", fwd_in, fwd1.call(fwd_in), fwd1.name_in(), fwd1.name_out())
     outputs = ca.Function("outputs", args, [outs], names, ["out"])
-    functions = {"dae": dae, "dae_sx": dae_sx, "daeF": daeF, "jacF": jacF, "fwd1_daeF": fwd1,
-                 "fwd1_daeF_ad": fwd1_ad, "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
-                 "outputs": outputs, "fwd1_outputs": outputs.forward(1),
-                 "states": ca.Function("states", args, [y_all, yp_all], names, ["y", "yp"])}
-    return SemiExplicit(model, functions, xi, zi, ui, scale)
+    return {"dae": dae, "dae_sx": dae_sx, "daeF": daeF, "jacF": jacF, "fwd1_daeF": fwd1,
+            "fwd1_daeF_ad": fwd1_ad, "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
+            "outputs": outputs, "fwd1_outputs": outputs.forward(1),
+            "states": ca.Function("states", args, [y_all, yp_all], names, ["y", "yp"])}
+
+
+def _fill_reducing_order(ode, alg, x, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Orders of x, of z and of the algebraic equations for a sparse LU of
+    [d ode/dx - cj I, d ode/dz; d alg/dx, d alg/dz] in column order with
+    pivots on the diagonal (what CasADi's csparse does: no column ordering,
+    threshold 1e-8 in favour of the diagonal): the algebraic equations matched
+    to the z they determine (a structurally nonzero diagonal), then greedy
+    minimum degree on the symmetric pattern, x before z (IDAS's layout).  The
+    tractor's factors: 1,746 nonzeros in the natural order, about 1,400 in this
+    one.  The natural order where d alg/dz has no perfect matching."""
+    import casadi as ca
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+
+    nx, nz = x.numel(), z.numel()
+
+    def pattern(f, v):
+        s = ca.jacobian_sparsity(f, v)
+        return sp.csc_matrix((np.ones(s.nnz()), s.row(), s.colind()), shape=s.shape).toarray() != 0
+
+    natural = (np.arange(nx), np.arange(nz), np.arange(nz))
+    if nz == 0:
+        return natural
+    az = pattern(alg, z)
+    column_of_row = maximum_bipartite_matching(sp.csr_matrix(az.astype(float)), perm_type="column")
+    if np.any(column_of_row < 0):
+        return natural
+    row_of_column = np.argsort(column_of_row)
+    M = np.zeros((nx + nz, nx + nz), bool)
+    M[:nx, :nx] = pattern(ode, x) | np.eye(nx, dtype=bool)
+    M[:nx, nx:] = pattern(ode, z)
+    M[nx:, :nx] = pattern(alg, x)[row_of_column]
+    M[nx:, nx:] = az[row_of_column]
+    M |= M.T
+    neighbours = [set(np.flatnonzero(M[i])) - {i} for i in range(nx + nz)]
+    alive, order = set(range(nx + nz)), []
+    for group in (set(range(nx)), set(range(nx, nx + nz))):
+        while group:
+            v = min(group, key=lambda i: (len(neighbours[i] & alive), i))
+            around = neighbours[v] & alive
+            for w in around:
+                neighbours[w] |= around - {w}
+            alive.discard(v)
+            group.discard(v)
+            order.append(v)
+    order = np.array(order)
+    ox, oz = order[:nx], order[nx:] - nx
+    return ox, oz, row_of_column[oz]
 
 
 def _solve_blocks(A, b):

@@ -65,7 +65,7 @@ def test_the_sensitivity_library_forward_derivative_is_casadis_for_any_seed():
     import casadi as ca
 
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model)
+    form = idas.semi_explicit_dae(model, sparse_lu=True)
     selected = [0, 3]
     lib = casadi_c.sensitivity_functions(model, form.functions, selected)
     assert lib is not None and lib["path"].exists()
@@ -93,7 +93,7 @@ def test_output_channels_at_many_points_in_one_call():
     from dualsteer.runtime import casadi_fwd
 
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model)
+    form = idas.semi_explicit_dae(model, sparse_lu=True)
     lib = casadi_c.sensitivity_functions(model, form.functions, [2])
     f = form.functions
     rng = np.random.default_rng(2)
