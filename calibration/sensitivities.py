@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -216,12 +217,14 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     profiles = [scenario.inputs[name] for name in model.input_names]
     p = params.vector()
     times = scenario.output_times() if times is None else np.asarray(times, dtype=float)
+    tic = time.perf_counter()
     try:
         state = _initial_state(model, be, params, scenario, profiles)
         dy0, dyp0 = _initial_derivatives(model, be, params, scenario, profiles, dirs, state) \
             if dirs else (None, None)
     except ic.InitialConditionError as exc:
         raise SimulationFailed(f"initial conditions: {exc}") from None
+    ic_time = time.perf_counter() - tic
     x0, z0 = form.pack(state.y, state.yp)
     grid, U, where = idas.input_grid(profiles, times, scenario.breakpoints())
     opts = idas.IdasOptions(scenario.solver.rtol, scenario.solver.atol, scenario.solver.max_step,
@@ -252,7 +255,9 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
         dZ = np.concatenate([dz0[:, :, None], sol.dZ[:, :, cols]], axis=2).transpose(0, 2, 1).reshape(form.nz, -1)
     else:
         dX = dZ = D = None
+    tic = time.perf_counter()
     outs, douts, Y, YP = _at_points(form, dirs, p, compiled, T, X, Z, Uc, dX, dZ, D)
+    outputs_time = time.perf_counter() - tic
     y = np.column_stack([state.y, Y[:, 1:]]).T
     yp = np.column_stack([state.yp, YP[:, 1:]]).T
     outputs = outs.T
@@ -265,6 +270,7 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
         d_outputs[:] = np.transpose(douts.reshape(len(model.output_names), npts, k), (1, 0, 2)) / pbar
     stats = {"solver": "SUNDIALS IDAS (CasADi, " + ("compiled C" if sol.compiled else "virtual machine")
              + "), forward sensitivities", **sol.stats, "wall_time": sol.wall, "directions": k,
+             "initial_conditions_time": ic_time, "outputs_time": outputs_time,
              "rtol": opts.rtol, "atol": opts.atol, "max_step": opts.max_step}
     result = Result(model, scenario, params, "casadi", np.asarray(times), y, yp, outputs, True, stats, None,
                     initial={"settle_iterations": state.settle_iterations,
