@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import resource
+import statistics
 import time
 
 from .common import ROOT
@@ -42,32 +43,75 @@ def casadi_compiled_vs_vm(repeats: int = 3) -> dict:
     return out
 
 
-def sensitivity_cost(duration: float = 6.0) -> dict:
+def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
     """Sensitivities to ten parameters (two of them ties) in one IDAS run, against
-    the 11 plain simulations of forward differences, headland_turn (first ``duration`` s)."""
+    the 11 plain simulations of forward differences, headland_turn (first
+    ``duration`` s), CPU time of this process.
+
+    Fair to the baseline: the same scenario, duration, tolerances and parameter
+    set (loaded once, given to both), both warm (libraries compiled and loaded,
+    the set's sensitivity library too: a one-time cost per set of parameters,
+    measured separately), and the baseline on each backend, the faster one
+    (numba + IDA) being the one the goal is measured against; the three are
+    measured in turn, ``repeats`` times, medians reported."""
     from dualsteer.calibration.parameters import directions, parse_wrt, with_values
     from dualsteer.calibration.sensitivities import sensitivity
+    from dualsteer.runtime import casadi_c
+    from dualsteer.runtime.idas import semi_explicit_dae
+    from dualsteer.runtime.model import Model
+    from dualsteer.runtime.params import load_parameters
     from dualsteer.runtime.scenario import load_scenario
-    from dualsteer.runtime.simulation import simulate
+    from dualsteer.runtime.simulation import default_parameters, simulate
 
     sc = load_scenario(HEADLAND)
     sc.duration = duration
-    sensitivity(sc, parse_wrt(TEN[:1]))             # warm: the sensitivity library
-    simulate(sc, backend="casadi")
-    tic, c0 = time.perf_counter(), _cpu()
-    sens = sensitivity(sc, parse_wrt(TEN))
-    sens_wall, sens_cpu = time.perf_counter() - tic, _cpu() - c0
-    params = sens.result.params
-    dirs = directions(params, parse_wrt(TEN))
-    tic, c0 = time.perf_counter(), _cpu()
-    simulate(sc, params=params, backend="casadi")
-    for d in dirs:
-        simulate(sc, params=with_values(params, [d], [d.value * (1 + 1e-6)]), backend="casadi")
-    fd_wall, fd_cpu = time.perf_counter() - tic, _cpu() - c0
-    return {"scenario": f"headland_turn, first {duration:g} s", "directions": len(dirs),
-            "sensitivity_wall": sens_wall, "sensitivity_cpu": sens_cpu, "sensitivity_steps": sens.stats["steps"],
-            "forward_differences_wall": fd_wall, "forward_differences_cpu": fd_cpu,
-            "ratio": sens_cpu / fd_cpu}
+    model = Model.load(sc.model)
+    params = load_parameters(sc.params or default_parameters(model), model)
+    wrt = parse_wrt(TEN)
+    dirs = directions(params, wrt)
+    # one-time: the set's library (compiled once per set of parameters and kept), timed on its own
+    selected = sorted({i for d in dirs for i in d.entries})
+    existed = casadi_c.sensitivity_library_path(model, selected,
+                                                semi_explicit_dae(model, sparse_lu=True).functions).exists()
+    tic = time.perf_counter()
+    sensitivity(sc, wrt, params=params)
+    first = time.perf_counter() - tic
+    for backend in ("numba", "casadi"):
+        simulate(sc, params=params, backend=backend)
+
+    def forward_differences(backend):
+        simulate(sc, params=params, backend=backend)
+        for d in dirs:
+            simulate(sc, params=with_values(params, [d], [d.value * (1 + 1e-6)]), backend=backend)
+
+    runs = {"sensitivities": [], "numba": [], "casadi": []}
+    steps = {}
+    for _ in range(repeats):
+        for name in runs:
+            tic, c0 = time.perf_counter(), _cpu()
+            if name == "sensitivities":
+                sens = sensitivity(sc, wrt, params=params)
+                steps = sens.stats
+            else:
+                forward_differences(name)
+            runs[name].append((_cpu() - c0, time.perf_counter() - tic))
+    med = {name: (statistics.median(c for c, _ in r), statistics.median(w for _, w in r)) for name, r in runs.items()}
+    plain_steps = {b: simulate(sc, params=params, backend=b).stats["steps"] for b in ("numba", "casadi")}
+    fastest = min(("numba", "casadi"), key=lambda b: med[b][0])
+    return {"scenario": f"headland_turn, first {duration:g} s", "directions": len(dirs), "repeats": repeats,
+            "sensitivity_cpu": med["sensitivities"][0], "sensitivity_wall": med["sensitivities"][1],
+            "sensitivity_steps": steps["steps"], "sensitivity_residual_evaluations": steps["residual_evaluations"],
+            "sensitivity_integration_wall": steps["wall_time"],
+            "sensitivity_initial_conditions_wall": steps["initial_conditions_time"],
+            "sensitivity_outputs_wall": steps["outputs_time"],
+            "forward_differences_cpu": med[fastest][0], "forward_differences_wall": med[fastest][1],
+            "baseline_backend": fastest,
+            "forward_differences": {b: {"cpu": med[b][0], "wall": med[b][1], "steps_per_run": plain_steps[b],
+                                        "cpu_all": [c for c, _ in runs[b]]} for b in ("numba", "casadi")},
+            "sensitivity_cpu_all": [c for c, _ in runs["sensitivities"]],
+            "first_call_wall": first, "set_library_compiled_in_first_call": not existed,
+            "ratio": med["sensitivities"][0] / med[fastest][0],
+            "ratio_casadi": med["sensitivities"][0] / med["casadi"][0]}
 
 
 def run() -> dict:
@@ -85,14 +129,29 @@ def render(c: dict) -> list[str]:
             f"Compiled C is {c['casadi']['speedup']:.1f} x faster than the virtual machine.", "",
             "## Sensitivities and calibration", "",
             f"Forward sensitivities to {s['directions']} parameters in one IDAS run against the "
-            f"{s['directions'] + 1} plain runs of forward differences ({s['scenario']}, CPU time, same run):", "",
-            "| method | CPU [s] | wall [s] |", "|---|---|---|",
-            f"| IDAS forward sensitivities ({s['sensitivity_steps']:,} steps) | {s['sensitivity_cpu']:.2f} | "
-            f"{s['sensitivity_wall']:.2f} |",
-            f"| forward differences, {s['directions'] + 1} simulations (baseline) | {s['forward_differences_cpu']:.2f} | "
-            f"{s['forward_differences_wall']:.2f} |", "",
-            f"Ratio sensitivities / forward differences: {s['ratio']:.2f} (goal <= 0.3).  Forward differences at "
-            "the same tolerances are only accurate to about rtol / step (here 1e-6 / 1e-6 relative: no "
-            "significant digits in weakly sensitive channels); the sensitivities are accurate to the "
+            f"{s['directions'] + 1} plain runs of forward differences ({s['scenario']}; the same parameter set, "
+            f"tolerances and duration; warm; CPU time of the process, median of {s['repeats']} interleaved "
+            "repeats):", "",
+            "| method | CPU [s] | wall [s] | steps |", "|---|---|---|---|",
+            f"| IDAS forward sensitivities, compiled C | {s['sensitivity_cpu']:.3f} | {s['sensitivity_wall']:.3f} | "
+            f"{s['sensitivity_steps']:,} |"] + [
+            f"| forward differences, {s['directions'] + 1} runs, {label} | {fd[b]['cpu']:.3f} | {fd[b]['wall']:.3f} | "
+            f"{s['directions'] + 1} x {fd[b]['steps_per_run']:,} |"
+            for b, label in (("numba", "numba + IDA"), ("casadi", "CasADi + IDAS, compiled C"))
+            for fd in [s["forward_differences"]]] + ["",
+            f"Ratio sensitivities / forward differences on the faster backend ({s['baseline_backend']}): "
+            f"**{s['ratio']:.2f}** (goal <= 0.3); against CasADi + IDAS: {s['ratio_casadi']:.2f}.  The first call "
+            f"for a new set of parameters compiles its library (here {'compiled' if s['set_library_compiled_in_first_call'] else 'already compiled'}; "
+            f"first call {s['first_call_wall']:.1f} s wall), a one-time cost per set like numba's cache.", "",
+            f"Where the sensitivity run's time goes (wall, last repeat): IDAS integration "
+            f"{s['sensitivity_integration_wall']:.3f} s ({s['sensitivity_steps']:,} steps, "
+            f"{s['sensitivity_residual_evaluations']:,} residual evaluations of the DAE with its "
+            f"{s['directions']} sensitivity copies, each a linear solve for {s['directions'] + 1} right-hand sides), "
+            f"initial state and its derivatives {s['sensitivity_initial_conditions_wall']:.3f} s, output channels "
+            f"and their sensitivities {s['sensitivity_outputs_wall']:.3f} s.  The sensitivities are in IDAS's "
+            f"error test: {s['sensitivity_steps'] / s['forward_differences']['casadi']['steps_per_run']:.2f} x the "
+            "steps of the plain CasADi run.", "",
+            "Forward differences at the same tolerances are only accurate to about rtol / step (here 1e-5 / 1e-6: "
+            "no significant digits in weakly sensitive channels); the sensitivities are accurate to the "
             "integration tolerance (tests/test_sensitivities.py checks 1e-4 against central differences "
             "at rtol 1e-10)."]

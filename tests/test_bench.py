@@ -57,11 +57,19 @@ def test_report_has_every_target_and_baseline(tmp_path):
         "casadi": {"c": {"integration": 0.5, "real_time_factor": 50.0, "steps": 100, "solver": "c"},
                    "vm": {"integration": 4.0, "real_time_factor": 6.25, "steps": 100, "solver": "vm"},
                    "speedup": 8.0},
-        "sensitivities": {"scenario": "headland_turn, first 6 s", "directions": 10, "sensitivity_wall": 3.0,
-                          "sensitivity_cpu": 3.0, "sensitivity_steps": 100, "forward_differences_wall": 10.0,
-                          "forward_differences_cpu": 10.0, "ratio": 0.3}}
+        "sensitivities": {"scenario": "headland_turn, first 6 s", "directions": 10, "repeats": 5,
+                          "sensitivity_wall": 3.0, "sensitivity_cpu": 3.0, "sensitivity_steps": 100,
+                          "forward_differences_wall": 10.0, "forward_differences_cpu": 10.0, "baseline_backend": "numba",
+                          "forward_differences": {"numba": {"cpu": 10.0, "wall": 10.0, "steps_per_run": 90},
+                                                  "casadi": {"cpu": 12.0, "wall": 12.0, "steps_per_run": 80}},
+                          "first_call_wall": 2.0, "set_library_compiled_in_first_call": True,
+                          "sensitivity_integration_wall": 2.5, "sensitivity_residual_evaluations": 300,
+                          "sensitivity_initial_conditions_wall": 0.1, "sensitivity_outputs_wall": 0.1,
+                          "ratio": 0.3, "ratio_casadi": 0.25}}
     text = run.render(json.loads(json.dumps(sample)))
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
+    assert "| forward differences, 11 runs, numba + IDA | 10.000 | 10.000 | 11 x 90 |" in text
+    assert "faster backend (numba): **0.30** (goal <= 0.3); against CasADi + IDAS: 0.25" in text
     assert text.count("| yes |") + text.count("| **no** |") == len(run.TARGETS)
     assert "| numba residual evaluation | 2 us | < 3 us | yes |" in text
     assert "| numba cold compile | 12 s | < 10 s | **no** |" in text
