@@ -90,11 +90,10 @@ class SemiExplicit:
 
     model: Model
     functions: dict                   # name -> SX Function: dae, daeF, jacF, fwd1_daeF, outputs
-    xi: np.ndarray                    # state indices of x (differential)
-    zi: np.ndarray                    # state indices of the first part of z (algebraic states)
-    ui: np.ndarray                    # speeds whose derivatives are the last part of z
+    xi: np.ndarray                    # state index of each entry of x (differential)
+    z_state: np.ndarray               # state index of each entry of z: an algebraic state, or
+    z_is_rate: np.ndarray             # (where True) a speed whose derivative the entry is
     scale: np.ndarray
-    rates: object = None              # Function (t, x, z, p, u) -> y' of every state (0 for algebraic)
 
     @property
     def nx(self) -> int:
@@ -102,17 +101,18 @@ class SemiExplicit:
 
     @property
     def nz(self) -> int:
-        return len(self.zi) + len(self.ui)
+        return len(self.z_state)
 
     def pack(self, y, yp):
         s = self.scale
-        return y[self.xi] / s[self.xi], np.concatenate([y[self.zi] / s[self.zi], yp[self.ui] / s[self.ui]])
+        zs = self.z_state
+        return y[self.xi] / s[self.xi], np.where(self.z_is_rate, yp[zs], y[zs]) / s[zs]
 
     def states_at(self, sol: "IdasSolution", p, profiles, points) -> tuple[np.ndarray, np.ndarray]:
         """y and y' (n x len(points)) at grid indices ``points`` (>= 1) of a solution."""
         cols = np.asarray(points, dtype=int) - 1
         U = sol.U[:, cols]
-        f = self.functions["states"].map(len(cols))
+        f = self.functions["states"].map(len(cols), "serial")
         t = sol.grid[cols + 1].reshape(1, -1)
         Y, YP = f(t, sol.X[:, cols], sol.Z[:, cols], np.tile(np.reshape(p, (-1, 1)), (1, len(cols))), U)
         return np.asarray(Y), np.asarray(YP)
@@ -123,11 +123,12 @@ class SemiExplicit:
         Z = np.atleast_2d(np.asarray(Z, dtype=float).T).T if np.ndim(Z) == 1 else np.asarray(Z, dtype=float)
         y = np.zeros((self.model.n, X.shape[1]))
         y[self.xi] = X * self.scale[self.xi, None]
-        y[self.zi] = Z[:len(self.zi)] * self.scale[self.zi, None]
+        alg = self.z_state[~self.z_is_rate]
+        y[alg] = Z[~self.z_is_rate] * self.scale[alg, None]
         return y
 
 
-def semi_explicit_dae(model: Model) -> SemiExplicit:
+def semi_explicit_dae(model: Model, sparse_lu: bool = False) -> SemiExplicit:
     """The semi-explicit DAE of ``model`` with inputs as coefficients (cached per model).
 
     Differential states x: independent coordinates, independent speeds and the
@@ -140,8 +141,14 @@ def semi_explicit_dae(model: Model) -> SemiExplicit:
     Algebraic states z: dependent coordinates and speeds, dependent
     accelerations, multipliers, and the accelerations of the independent
     speeds; equations: loop closure, velocity, dynamic and acceleration rows.
+
+    ``sparse_lu``: the same DAE with x, z and the algebraic equations ordered
+    for sparse LU factors of IDAS's iteration matrix (:func:`_fill_reducing_order`;
+    the sensitivities use it: they solve the iteration matrix for 1 + k
+    right-hand sides per Newton iteration).  The plain runs keep the natural
+    order, so that their numbers stay what they were to the last digit.
     """
-    return _semi_explicit(model.name)
+    return _semi_explicit_sparse_lu(model.name) if sparse_lu else _semi_explicit(model.name)
 
 
 @lru_cache(maxsize=None)
@@ -201,8 +208,38 @@ def _semi_explicit(name: str) -> SemiExplicit:
     yp_all = ca.vertcat(*yp_all)
     outs = module.outputs_expr(t, y_all, yp_all, pp, u)
 
-    args, names = [t, x, z, pp, uc], ["t", "x", "z", "p", "u"]
-    daeF = ca.Function("daeF", args, [ode, alg], names, ["ode", "alg"])
+    z_state = np.concatenate([zi, ui])
+    z_is_rate = np.concatenate([np.zeros(len(zi), bool), np.ones(len(ui), bool)])
+    functions = _functions([t, x, z, pp, uc], ode, alg, outs, y_all, yp_all)
+    return SemiExplicit(model, functions, xi, z_state, z_is_rate, scale)
+
+
+@lru_cache(maxsize=None)
+def _semi_explicit_sparse_lu(name: str) -> SemiExplicit:
+    import casadi as ca
+
+    form = _semi_explicit(name)
+    f = form.functions
+    t, x, z, pp, uc = f["daeF"].sx_in()
+    ode, alg = f["daeF"].call([t, x, z, pp, uc])
+    outs = f["outputs"].call([t, x, z, pp, uc])[0]
+    y_all, yp_all = f["states"].call([t, x, z, pp, uc])
+    ox, oz, oa = _fill_reducing_order(ode, alg, x, z)
+    xs, zs = ca.SX.sym("x", form.nx), ca.SX.sym("z", form.nz)
+    ode, alg, y_all, yp_all, outs = ca.substitute([ode[list(ox)], alg[list(oa)], y_all, yp_all, outs], [x, z],
+                                                  [xs[list(np.argsort(ox))], zs[list(np.argsort(oz))]])
+    functions = {**_functions([t, xs, zs, pp, uc], ode, alg, outs, y_all, yp_all), "layout": "sparse-lu"}
+    return SemiExplicit(form.model, functions, form.xi[ox], form.z_state[oz], form.z_is_rate[oz], form.scale)
+
+
+def _functions(args, ode, alg, outs, y_all, yp_all) -> dict:
+    """The CasADi Functions of a semi-explicit DAE (see :class:`SemiExplicit`)."""
+    import casadi as ca
+
+    names = ["t", "x", "z", "p", "u"]
+    # ad_weight 0: Jacobians by forward sweeps (for jacF 28 % fewer operations and 1.5 x
+    # faster compiled than CasADi's choice, reverse sweeps)
+    daeF = ca.Function("daeF", args, [ode, alg], names, ["ode", "alg"], {"ad_weight": 0.0})
     jacF = daeF.factory("jacF", names, ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"])
     fwd1 = daeF.forward(1)
     jtimes = daeF.factory("jtimesF", names + ["fwd:x", "fwd:z"], ["fwd:ode", "fwd:alg"])
@@ -212,11 +249,62 @@ def _semi_explicit(name: str) -> SemiExplicit:
                       ["ode", "alg", "quad", "zero"])
     dae_sx = ca.Function("dae", args, [ode, alg, ca.SX(0, 1), ca.SX(0, 1)], names,
                          ["ode", "alg", "quad", "zero"])
-    functions = {"dae": dae, "dae_sx": dae_sx, "daeF": daeF, "jacF": jacF, "fwd1_daeF": fwd1,
-                 "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
-                 "outputs": ca.Function("outputs", args, [outs], names, ["out"]),
-                 "states": ca.Function("states", args, [y_all, yp_all], names, ["y", "yp"])}
-    return SemiExplicit(model, functions, xi, zi, ui, scale)
+    fwd_in = fwd1.sx_in()
+    fwd1_ad = ca.Function("fwd1_daeF_ad", fwd_in, fwd1.call(fwd_in), fwd1.name_in(), fwd1.name_out())
+    outputs = ca.Function("outputs", args, [outs], names, ["out"])
+    return {"dae": dae, "dae_sx": dae_sx, "daeF": daeF, "jacF": jacF, "fwd1_daeF": fwd1,
+            "fwd1_daeF_ad": fwd1_ad, "jtimesF": jtimes, "fwd1_jtimesF": jtimes.forward(1),
+            "outputs": outputs, "fwd1_outputs": outputs.forward(1),
+            "states": ca.Function("states", args, [y_all, yp_all], names, ["y", "yp"])}
+
+
+def _fill_reducing_order(ode, alg, x, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Orders of x, of z and of the algebraic equations for a sparse LU of
+    [d ode/dx - cj I, d ode/dz; d alg/dx, d alg/dz] in column order with
+    pivots on the diagonal (what CasADi's csparse does: no column ordering,
+    threshold 1e-8 in favour of the diagonal): the algebraic equations matched
+    to the z they determine (a structurally nonzero diagonal), then greedy
+    minimum degree on the symmetric pattern, x before z (IDAS's layout).  The
+    tractor's factors: 1,746 nonzeros in the natural order, about 1,400 in this
+    one.  The natural order where d alg/dz has no perfect matching."""
+    import casadi as ca
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+
+    nx, nz = x.numel(), z.numel()
+
+    def pattern(f, v):
+        s = ca.jacobian_sparsity(f, v)
+        return sp.csc_matrix((np.ones(s.nnz()), s.row(), s.colind()), shape=s.shape).toarray() != 0
+
+    natural = (np.arange(nx), np.arange(nz), np.arange(nz))
+    if nz == 0:
+        return natural
+    az = pattern(alg, z)
+    column_of_row = maximum_bipartite_matching(sp.csr_matrix(az.astype(float)), perm_type="column")
+    if np.any(column_of_row < 0):
+        return natural
+    row_of_column = np.argsort(column_of_row)
+    M = np.zeros((nx + nz, nx + nz), bool)
+    M[:nx, :nx] = pattern(ode, x) | np.eye(nx, dtype=bool)
+    M[:nx, nx:] = pattern(ode, z)
+    M[nx:, :nx] = pattern(alg, x)[row_of_column]
+    M[nx:, nx:] = az[row_of_column]
+    M |= M.T
+    neighbours = [set(np.flatnonzero(M[i])) - {i} for i in range(nx + nz)]
+    alive, order = set(range(nx + nz)), []
+    for group in (set(range(nx)), set(range(nx, nx + nz))):
+        while group:
+            v = min(group, key=lambda i: (len(neighbours[i] & alive), i))
+            around = neighbours[v] & alive
+            for w in around:
+                neighbours[w] |= around - {w}
+            alive.discard(v)
+            group.discard(v)
+            order.append(v)
+    order = np.array(order)
+    ox, oz = order[:nx], order[nx:] - nx
+    return ox, oz, row_of_column[oz]
 
 
 def _solve_blocks(A, b):
@@ -299,15 +387,16 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
 
     from .casadi_c import dae_function
 
+    selected = None if directions is None else np.flatnonzero(np.any(np.asarray(directions) != 0, axis=1))
     oracle, is_compiled = dae_function(form.model, form.functions, compiled,
-                                       "plain" if directions is None else "sensitivity")
+                                       "plain" if directions is None else "sensitivity", selected)
     tic = time.perf_counter()
-    integ = ca.integrator("idas", "idas", oracle, float(grid[0]), [float(g) for g in grid[1:]],
-                          opts.casadi())
+    tout = [float(g) for g in grid[1:]]
     x0 = np.asarray(x0, dtype=float).reshape(-1, 1)
     z0 = np.asarray(z0, dtype=float).reshape(-1, 1)
     p = np.asarray(p, dtype=float).reshape(-1, 1)
     if directions is None:
+        integ = ca.integrator("idas", "idas", oracle, float(grid[0]), tout, opts.casadi())
         out = integ(x0=x0, z0=z0, p=p, u=U)
         st = integ.stats()
         sol = IdasSolution(np.asarray(grid), U, np.asarray(out["xf"]), np.asarray(out["zf"]), _stats(st),
@@ -321,7 +410,11 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
         Ua = np.zeros((U.shape[0], nt * (1 + k)))
         Ua[:, ::1 + k] = U
         args = dict(x0=np.hstack([x0, dx0]), z0=np.hstack([z0, dz0]), p=np.hstack([p, D]), u=Ua)
-        aug = integ.forward(k).get_function(f"fsens{k}_idas")
+        # the augmented integrator itself (option nfwd: what Integrator::forward(k) builds, without
+        # the wrapper that splits every input by grid point, 20 ms for 300 points and 10 directions);
+        # inputs: [nominal, direction 1, ..., direction k] side by side, u interleaved per interval
+        aug = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(grid[0]), tout,
+                            {**opts.casadi(), "nfwd": k})
         exact_used = False
         try:
             out = aug(**args)
@@ -330,9 +423,8 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
                 raise
             exact = dataclasses.replace(opts, second_order_correction=True)
             oracle, is_compiled = dae_function(form.model, form.functions, compiled, "exact")
-            integ = ca.integrator("idas", "idas", oracle, float(grid[0]), [float(g) for g in grid[1:]],
-                                  exact.casadi())
-            aug = integ.forward(k).get_function(f"fsens{k}_idas")
+            aug = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(grid[0]), tout,
+                                {**exact.casadi(), "nfwd": k})
             out = aug(**args)
             exact_used = True
         xf = np.asarray(out["xf"]).reshape(len(x0), nt, 1 + k)
