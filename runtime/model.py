@@ -24,6 +24,19 @@ class ModelError(InputError):
     """Unknown model or unusable generated files (one line)."""
 
 
+_LOADED: dict = {}      # model name -> (manifest stamp, Model): Model.load's cache
+_PATHS: dict = {}       # model name -> its manifest file
+
+
+def _stamp(path) -> tuple | None:
+    """What tells a changed manifest file from the one read before (None: not a plain file)."""
+    try:
+        st = os.stat(path)
+    except (OSError, TypeError):
+        return None
+    return (st.st_mtime_ns, st.st_size, st.st_ino)
+
+
 @dataclass(frozen=True)
 class Model:
     name: str
@@ -35,13 +48,25 @@ class Model:
 
     @classmethod
     def load(cls, name: str) -> "Model":
+        """The model of that name; read once per process and again only when its
+        manifest file changes (``dualsteer derive``), so that a run, a parameter set
+        or a sweep's worker does not parse the manifest again each time."""
         if name not in generated.MODELS:
             raise ModelError(f"unknown model {name!r}: allowed {', '.join(generated.MODELS)}")
         try:
-            text = resources.files(f"{generated.__name__}.{name}").joinpath("manifest.json").read_text()
+            path = _PATHS.get(name)
+            if path is None:
+                path = _PATHS[name] = resources.files(f"{generated.__name__}.{name}").joinpath("manifest.json")
+            stamp = _stamp(path)
+            known = _LOADED.get(name)
+            if known is not None and stamp is not None and known[0] == stamp:
+                return known[1]
+            model = cls(name, json.loads(path.read_text()))
         except (FileNotFoundError, ModuleNotFoundError) as exc:
             raise ModelError(f"model {name!r} is not generated ({exc}); run `dualsteer derive`") from exc
-        return cls(name, json.loads(text))
+        if stamp is not None:
+            _LOADED[name] = (stamp, model)
+        return model
 
     @property
     def family(self) -> str:
@@ -184,11 +209,19 @@ def _write_bytecode(module: str) -> None:
         pass
 
 
+_FAMILY_KEYS: dict = {}     # family -> (the Models it was built from, keys)
+
+
 def family_keys(family: str) -> dict[str, list[dict]]:
-    """All parameter-file keys used by the models of a family."""
+    """All parameter-file keys used by the models of a family (do not change the
+    dict: it is built once and shared until a manifest changes)."""
+    models = tuple(Model.load(name) for name in generated.MODELS if generated.FAMILIES[name] == family)
+    known = _FAMILY_KEYS.get(family)
+    if known is not None and len(known[0]) == len(models) and all(a is b for a, b in zip(known[0], models)):
+        return known[1]
     keys: dict[str, list[dict]] = {}
-    for name in generated.MODELS:
-        if generated.FAMILIES[name] == family:
-            for key, entries in Model.load(name).parameter_keys.items():
-                keys.setdefault(key, entries)
+    for model in models:
+        for key, entries in model.parameter_keys.items():
+            keys.setdefault(key, entries)
+    _FAMILY_KEYS[family] = (models, keys)
     return keys

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -168,16 +169,23 @@ def front_axle_path(run) -> tuple[np.ndarray, np.ndarray]:
     return tuple(0.5 * (run.channel(f"{left}.{a}") + run.channel(f"{right}.{a}")) for a in "xy")
 
 
-def _chambers(model) -> list[str]:
-    return [n for n in model.output_names if re.fullmatch(r"p_P\d+_[AB]", n)]
+@lru_cache(maxsize=32)
+def _matching(outputs: tuple[str, ...], pattern: str, group: int = 0) -> tuple[str, ...]:
+    """The output names that match ``pattern`` (or their ``group``), once per model."""
+    rx = re.compile(pattern)
+    return tuple(m.group(group) for n in outputs if (m := rx.fullmatch(n)))
 
 
-def _pumps(model) -> list[str]:
-    return [m.group(1) for n in model.output_names if (m := re.fullmatch(r"p_(\w+)_pump", n))]
+def _chambers(model) -> tuple[str, ...]:
+    return _matching(tuple(model.output_names), r"p_P\d+_[AB]")
 
 
-def _wheel_loads(model) -> list[str]:
-    return [n for n in model.output_names if re.fullmatch(r"\w+\.Fz", n)]
+def _pumps(model) -> tuple[str, ...]:
+    return _matching(tuple(model.output_names), r"p_(\w+)_pump", 1)
+
+
+def _wheel_loads(model) -> tuple[str, ...]:
+    return _matching(tuple(model.output_names), r"\w+\.Fz")
 
 
 def _needs_articulation(model):

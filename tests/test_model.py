@@ -1,6 +1,6 @@
 """A generated model as the runtime loads it: the numba functions compiled for
-their declared signatures only, and the child process that compiles a group of
-them into numba's cache on the first run."""
+their declared signatures only, the child process that compiles a group of
+them into numba's cache on the first run, and the manifest read once per process."""
 import os
 import subprocess
 import sys
@@ -35,3 +35,16 @@ def test_compile_child_writes_numba_cache(root, tmp_path):
     index = [p.name for p in tmp_path.rglob("*.nbi")]
     assert any(".outputs-" in name for name in index)
     assert not any(".residual-" in name for name in index)
+
+
+def test_a_model_is_read_once_and_again_when_its_manifest_changes(monkeypatch):
+    from dualsteer.runtime import model as model_module
+    from dualsteer.runtime.model import Model, family_keys
+
+    first = Model.load("toy")
+    assert Model.load("toy") is first and family_keys("toy") is family_keys("toy")
+    keys = family_keys("toy")
+    monkeypatch.setattr(model_module, "_stamp", lambda path: ("another", "manifest"))   # as after `derive`
+    again = Model.load("toy")
+    assert again is not first and again.manifest == first.manifest
+    assert family_keys("toy") is not keys and family_keys("toy") == keys
