@@ -30,8 +30,26 @@ from .design import Design, build_design
 from .spec import SweepError, SweepSpec, load_sweep
 from .store import RUNS, SweepStore, folder_state, read_rows, row_schema
 
-TASK_SECONDS = 0.5           # runs_per_task "auto": tasks of about this long (Dask's cost per task is ms)
+TASK_SECONDS = 1.0           # runs_per_task "auto": tasks of about this long (Dask costs ms of CPU per task)
 MAX_RUNS_PER_TASK = 32
+THREADS_SECONDS = 2.0        # how often the number of worker threads is asked again
+
+
+# Dask settings of the LocalCluster.  A sweep is CPU-bound work in few, long tasks: the
+# defaults' frequent housekeeping (an event-loop tick every 20 ms in every process,
+# memory and system monitors 2-10 times a second) costs an idle cluster about 5 % of a
+# core in this process (scheduler and nannies) and 2.5 % in each worker, taken from
+# the runs (bench/sweep.py); these settings cut that to about 1 % and 0.4 %.
+LOCAL_CLUSTER_CONFIG = {
+    "distributed.scheduler.allowed-failures": 1,            # a run that kills its worker
+    "distributed.worker.profile.enabled": False,            # no stack sampling: CPU for the runs
+    "distributed.admin.system-monitor.gil.enabled": False,
+    "distributed.admin.tick.interval": "1s",                # event-loop health check (default 20 ms)
+    "distributed.worker.memory.monitor-interval": "1s",     # nanny / worker memory checks (default 100 ms)
+    "distributed.admin.system-monitor.interval": "2s",      # CPU / memory / network sampling (default 0.5 s)
+    "distributed.scheduler.active-memory-manager.start": False,   # nothing to replicate: results go to the client
+    "distributed.deploy.cluster-repr-interval": "10s",
+}
 
 
 class Interrupted(KeyboardInterrupt):
@@ -110,9 +128,7 @@ def connect(scheduler: str | None, workers: int | None):
             client.close()
         return
     n = workers or os.cpu_count() or 1
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1,       # a run that kills its worker
-                          "distributed.worker.profile.enabled": False,      # no stack sampling: CPU for the runs
-                          "distributed.admin.system-monitor.gil.enabled": False}):
+    with dask.config.set(LOCAL_CLUSTER_CONFIG):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
                                dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
         client = Client(cluster)
@@ -209,8 +225,15 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
     k = runs_per_task or 1
     results = as_completed()
 
+    seen = [0, -math.inf]                   # worker threads, when last asked
+
     def threads() -> int:
-        return max(1, sum(client.nthreads().values()))
+        """Worker threads of the cluster: asked again at most every THREADS_SECONDS
+        (workers may join or leave), not at each submission (a scheduler round trip)."""
+        now = time.monotonic()
+        if now - seen[1] >= THREADS_SECONDS:
+            seen[:] = [max(1, sum(client.nthreads().values())), now]
+        return seen[0]
 
     def submit():
         window = 2 * threads()

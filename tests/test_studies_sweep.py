@@ -359,3 +359,17 @@ def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_completes(tmp_path
     runs = res.runs.set_index("run")
     assert runs.loc[3, "status"] == "failed" and "the worker process died" in runs.loc[3, "error"]
     assert (runs.drop(index=3)["status"] == "complete").all() and len(runs) == 6
+
+
+def test_the_local_cluster_workers_get_the_sweeps_dask_settings():
+    """Less housekeeping than Dask's defaults (engine.LOCAL_CLUSTER_CONFIG), in the
+    spawned worker processes too, where it would otherwise take CPU from the runs."""
+    from dualsteer.studies.engine import LOCAL_CLUSTER_CONFIG, connect
+
+    def settings(keys):
+        import dask
+        return {k: dask.config.get(k) for k in keys}
+
+    with connect(None, 1) as client:
+        found = client.run(settings, list(LOCAL_CLUSTER_CONFIG))
+    assert list(found.values()) == [LOCAL_CLUSTER_CONFIG]
