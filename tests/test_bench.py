@@ -33,10 +33,21 @@ def test_report_has_every_target_and_baseline(tmp_path):
         "simulation": {k: {"integration": 1.0, "wall_total": 1.2, "steps": 100, "residual_evaluations": 300,
                            "jacobian_evaluations": 30, "real_time_factor": 25.0} for k in ("numba", "casadi")},
     }
-    sample["sweep"] = {"tractor": {"runs": 16, "repeats": 2, "duration": 4.0, "overhead": 0.031, "cpu_overhead": 0.02,
-                                   "throughput_ratio": 1.92, "bare": {"per_run": 1.0},
-                                   "one_worker": {"per_run": 1.031, "whole": 30.0, "run_seconds": 16.5},
-                                   "two_workers": {"per_run": 0.537}}}
+    def spread(median, low=None, high=None):
+        low, high = median if low is None else low, median if high is None else high
+        return {"median": median, "min": low, "max": high, "all": [low, median, high]}
+
+    sample["sweep"] = {"tractor": {
+        "runs": 64, "repeats": 5, "duration": 10.0,
+        "startup": {"1": {"cluster_start": 2.0, "model_load": 1.0}, "2": {"cluster_start": 2.5, "model_load": 1.5}},
+        "per_run": {"bare": spread(0.08, 0.079, 0.09), "one": spread(0.0825), "pair": spread(0.042),
+                    "two": spread(0.043), "plain": spread(0.081)},
+        "overhead": 0.031, "overhead_spread": spread(0.031, 0.012, 0.05),
+        "cpu_overhead": 0.02, "cpu_overhead_spread": spread(0.02, 0.01, 0.03),
+        "worker_cpu_overhead": spread(0.015), "two_overhead": spread(0.024), "plain_overhead": spread(0.018),
+        "throughput_ratio": 1.92, "throughput_ratio_spread": spread(1.92, 1.81, 1.95),
+        "bare_ratio": spread(1.9), "other_load": spread(0.05, 0.0, 0.3), "tasks": {"one": 8, "two": 16},
+        "quiet": {"waited": 12.0, "reached": 4}}}
     sample["simulation"]["cli_with_plots"] = {"wall": 2.0}
     sample["simulation"]["cli_no_plots"] = {"wall": 1.5}
     for m in ("BDF", "Radau"):
@@ -77,7 +88,11 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert "| no carcass damping | 7,800 | 300 | 0.50 | 0.36 |" in text
     assert "| sweep throughput, 2 workers vs 1 (headland turn) | 1.92 x | > 1.7 x | yes |" in text
     assert "| sweep per-run overhead over bare simulate (headland turn, 1 worker) | 3.1 % | < 10 % | yes |" in text
-    assert "| headland turn, 4 s (tractor) | 16 x 2 | 1.000 | 1.031 | +3.1 % | +2.0 % | 0.537 | 1.92 x | 13.5 |" in text
+    assert ("| headland turn, 10 s (tractor) | 64 x 5 | 0.0800 (0.0790 .. 0.0900) | 0.0825 | +3.1 (+1.2 .. +5.0) % | "
+            "+2.0 (+1.0 .. +3.0) % | 0.0430 | 1.92 (1.81 .. 1.95) x | 8.0 / 4.0 | 2.0 + 1.0 / 2.5 + 1.5 |") in text
+    assert ("| headland turn, 10 s (tractor) | 1.90 (1.90 .. 1.90) x | +2.4 (+2.4 .. +2.4) % | 0.0810 | "
+            "+1.8 (+1.8 .. +1.8) % | +1.5 (+1.5 .. +1.5) % | 0.05 (0.00 .. 0.30) |") in text
+    assert "headland turn, 10 s (tractor): 12 s in all, reached before 4 of 5 rounds." in text
 
 
 def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):
