@@ -244,7 +244,7 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
             else:
                 size = k
                 if runs_per_task is None and n > 1:     # small tasks near the end keep every worker busy
-                    size = max(1, min(k, len(queue) // window))     # (one thread: nobody to wait for)
+                    size = max(1, min(k, -(-len(queue) // window)))     # (one thread: nobody to wait for)
                 batch = [queue.popleft() for _ in range(min(size, len(queue)))]
             fut = client.submit(runner.run_batch, plan_future, [design.run(r) for r in batch], pure=False,
                                 key=f"dualsteer-{plan.key}-{batch[0]}-{stats['tasks']}")
