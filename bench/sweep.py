@@ -229,6 +229,7 @@ def measure_case(case: dict, runs: int, rounds: int) -> dict:
     def per_round(f):
         return _spread([f(x) for x in results])
 
+    best = {n: min(x[n]["per_run"] for x in results) for n in STEPS}
     overhead = per_round(lambda x: x["one"]["per_run"] / x["bare"]["per_run"] - 1.0)
     ratio = per_round(lambda x: x["one"]["per_run"] / x["two"]["per_run"])
     loads = [x[f"{n}_other_load"] for x in results for n in STEPS if x[f"{n}_other_load"] is not None]
@@ -244,6 +245,9 @@ def measure_case(case: dict, runs: int, rounds: int) -> dict:
             "plain_overhead": per_round(lambda x: x["one"]["per_run"] / x["plain"]["per_run"] - 1.0),
             "throughput_ratio": ratio["median"], "throughput_ratio_spread": ratio,
             "bare_ratio": per_round(lambda x: x["bare"]["per_run"] / x["pair"]["per_run"]),
+            # the fastest round of each step: other work on the machine only ever adds time
+            "fastest": {"overhead": best["one"] / best["bare"] - 1.0, "throughput_ratio": best["one"] / best["two"],
+                        "bare_ratio": best["bare"] / best["pair"]},
             "other_load": _spread(loads) if loads else None,
             "quiet": {"waited": sum(x["quiet"]["waited"] for x in results),
                       "reached": sum(x["quiet"]["load"] is not None and x["quiet"]["load"] < QUIET_LOAD
@@ -283,11 +287,14 @@ def render(s: dict) -> list[str]:
     checks = ["", "Cross-checks, from the same rounds: the bare loops on both workers of the 2-worker cluster at once "
               "(the runs dealt out in turn) against the bare loop on one (what this machine gives two processes "
               "over one: 2 x at best), the sweep on 2 workers against those loops, the bare loop in the client's "
-              "own process with no cluster running, the workers' CPU alone, and the CPU that other users' work took on this "
-              "machine while the steps ran (/proc/stat less this process and the workers; 2 cores in all).", "",
+              "own process with no cluster running, the workers' CPU alone, the CPU that other users' work took on this "
+              "machine while the steps ran (/proc/stat less this process and the workers; 2 cores in all; work of "
+              "other virtual machines on the same host does not show there, but slows every step it meets), and the "
+              "same figures from the fastest round of each step (other work only ever adds time).", "",
               "| case | two bare loops vs one | sweep on 2 workers over the two bare loops | bare loop in the "
               "client's process per run [s] | sweep, 1 worker, over that | workers' CPU over the baseline's | "
-              "other users' load [cores] |", "|---|---|---|---|---|---|---|"]
+              "other users' load [cores] | fastest rounds: overhead, 2 vs 1 workers, two bare loops vs one |",
+              "|---|---|---|---|---|---|---|---|"]
     for name, label in LABELS:
         if name not in s:
             continue
@@ -307,7 +314,9 @@ def render(s: dict) -> list[str]:
                       f"{_range(c['two_overhead'], '{:+.1f}', 100)} % | {pr['plain']['median']:.4f} | "
                       f"{_range(c['plain_overhead'], '{:+.1f}', 100)} % | "
                       f"{_range(c['worker_cpu_overhead'], '{:+.1f}', 100)} % | "
-                      f"{_range(load, '{:.2f}') if load else '-'} |")
+                      f"{_range(load, '{:.2f}') if load else '-'} | "
+                      + (f"{100 * c['fastest']['overhead']:+.1f} %, {c['fastest']['throughput_ratio']:.2f} x, "
+                         f"{c['fastest']['bare_ratio']:.2f} x |" if "fastest" in c else "- |"))
     waits = [f"{label.format(d=s[n]['duration'])}: {s[n]['quiet']['waited']:.0f} s in all, reached before "
              f"{s[n]['quiet']['reached']} of {s[n]['repeats']} rounds" for n, label in LABELS if "quiet" in s.get(n, {})]
     if waits:

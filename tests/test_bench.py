@@ -47,7 +47,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
         "worker_cpu_overhead": spread(0.015), "two_overhead": spread(0.024), "plain_overhead": spread(0.018),
         "throughput_ratio": 1.92, "throughput_ratio_spread": spread(1.92, 1.81, 1.95),
         "bare_ratio": spread(1.9), "other_load": spread(0.05, 0.0, 0.3), "tasks": {"one": 8, "two": 16},
-        "quiet": {"waited": 12.0, "reached": 4}}}
+        "quiet": {"waited": 12.0, "reached": 4},
+        "fastest": {"overhead": 0.021, "throughput_ratio": 1.88, "bare_ratio": 1.93}}}
     sample["simulation"]["cli_with_plots"] = {"wall": 2.0}
     sample["simulation"]["cli_no_plots"] = {"wall": 1.5}
     for m in ("BDF", "Radau"):
@@ -91,7 +92,7 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert ("| headland turn, 10 s (tractor) | 64 x 5 | 0.0800 (0.0790 .. 0.0900) | 0.0825 | +3.1 (+1.2 .. +5.0) % | "
             "+2.0 (+1.0 .. +3.0) % | 0.0430 | 1.92 (1.81 .. 1.95) x | 8.0 / 4.0 | 2.0 + 1.0 / 2.5 + 1.5 |") in text
     assert ("| headland turn, 10 s (tractor) | 1.90 (1.90 .. 1.90) x | +2.4 (+2.4 .. +2.4) % | 0.0810 | "
-            "+1.8 (+1.8 .. +1.8) % | +1.5 (+1.5 .. +1.5) % | 0.05 (0.00 .. 0.30) |") in text
+            "+1.8 (+1.8 .. +1.8) % | +1.5 (+1.5 .. +1.5) % | 0.05 (0.00 .. 0.30) | +2.1 %, 1.88 x, 1.93 x |") in text
     assert "headland turn, 10 s (tractor): 12 s in all, reached before 4 of 5 rounds." in text
 
 
