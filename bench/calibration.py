@@ -84,17 +84,22 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
         for d in dirs:
             simulate(sc, params=with_values(params, [d], [d.value * (1 + 1e-6)]), backend=backend)
 
-    runs = {"sensitivities": [], "numba": [], "casadi": []}
-    steps = {}
+    sensitivity(sc, wrt, params=params, per_step=False)
+    runs = {"sensitivities": [], "per_point": [], "numba": [], "casadi": []}
+    steps, point_steps = {}, {}
     for _ in range(repeats):
         for name in runs:
             tic, c0 = time.perf_counter(), _cpu()
             if name == "sensitivities":
                 sens = sensitivity(sc, wrt, params=params)
                 steps = sens.stats
+            elif name == "per_point":
+                point = sensitivity(sc, wrt, params=params, per_step=False)
+                point_steps = point.stats
             else:
                 forward_differences(name)
             runs[name].append((_cpu() - c0, time.perf_counter() - tic))
+    accuracy = _accuracy(sc, params, dirs, wrt, sens, point)
     med = {name: (statistics.median(c for c, _ in r), statistics.median(w for _, w in r)) for name, r in runs.items()}
     plain_steps = {b: simulate(sc, params=params, backend=b).stats["steps"] for b in ("numba", "casadi")}
     fastest = min(("numba", "casadi"), key=lambda b: med[b][0])
@@ -109,9 +114,53 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
             "forward_differences": {b: {"cpu": med[b][0], "wall": med[b][1], "steps_per_run": plain_steps[b],
                                         "cpu_all": [c for c, _ in runs[b]]} for b in ("numba", "casadi")},
             "sensitivity_cpu_all": [c for c, _ in runs["sensitivities"]],
+            "per_point": {"cpu": med["per_point"][0], "wall": med["per_point"][1], "steps": point_steps["steps"],
+                          "residual_evaluations": point_steps["residual_evaluations"],
+                          "ratio": med["per_point"][0] / med[fastest][0]},
+            "accuracy": accuracy,
             "first_call_wall": first, "set_library_compiled_in_first_call": not existed,
             "ratio": med["sensitivities"][0] / med[fastest][0],
             "ratio_casadi": med["sensitivities"][0] / med["casadi"][0]}
+
+
+def _accuracy(sc, params, dirs, wrt, step, point) -> dict:
+    """Errors of the sensitivities (per step, per point) and of one-sided forward
+    differences (relative step 1e-6, numba + IDA) at the scenario's tolerances,
+    against sensitivities at rtol 1e-10: per output channel and direction, the
+    largest error over time as a fraction of the channel's largest sensitivity
+    to any of the directions (value x d channel / d value); median, 99th
+    percentile and largest over the pairs."""
+    import copy
+
+    import numpy as np
+
+    from dualsteer.calibration.parameters import with_values
+    from dualsteer.calibration.sensitivities import sensitivity
+    from dualsteer.runtime.simulation import simulate
+
+    tight = copy.deepcopy(sc)
+    tight.solver.rtol, tight.solver.atol = 1e-10, 1e-5
+    ref = sensitivity(tight, wrt, params=params, per_step=False)
+    names = ref.result.model.output_names
+    base = simulate(sc, params=params, backend="numba")
+    fd = {}
+    for d in dirs:
+        h = 1e-6 * abs(d.value)
+        up = simulate(sc, params=with_values(params, [d], [d.value + h]), backend="numba")
+        fd[d.name] = (up.outputs - base.outputs) / h * d.value
+    out = {"reference": "IDAS sensitivities per point, rtol 1e-10", "pairs": 0}
+    for label, get in (("per_step", lambda ch, k: step.relative(ch, k)),
+                       ("per_point", lambda ch, k: point.relative(ch, k)),
+                       ("forward_differences", lambda ch, k: fd[k][:, names.index(ch)])):
+        errs = []
+        for ch in names:
+            peak = max(np.max(np.abs(ref.relative(ch, d.name))) for d in dirs)
+            if peak > 0:
+                errs += [np.max(np.abs(get(ch, d.name) - ref.relative(ch, d.name))) / peak for d in dirs]
+        out[label] = {"median": float(np.median(errs)), "p99": float(np.quantile(errs, 0.99)),
+                      "max": float(np.max(errs))}
+        out["pairs"] = len(errs)
+    return out
 
 
 def run() -> dict:
@@ -120,6 +169,7 @@ def run() -> dict:
 
 def render(c: dict) -> list[str]:
     cc, vm, s = c["casadi"]["c"], c["casadi"]["vm"], c["sensitivities"]
+    pp, acc = s["per_point"], s["accuracy"]
     return ["", "## CasADi: compiled C against the virtual machine (figure8, same run)", "",
             "| CasADi + IDAS | integration wall [s] | real-time factor | steps |", "|---|---|---|---|",
             f"| compiled C (generated/<model>/__pycache__, cached) | {cc['integration']:.2f} | "
@@ -133,14 +183,17 @@ def render(c: dict) -> list[str]:
             f"tolerances and duration; warm; CPU time of the process, median of {s['repeats']} interleaved "
             "repeats):", "",
             "| method | CPU [s] | wall [s] | steps |", "|---|---|---|---|",
-            f"| IDAS forward sensitivities, compiled C | {s['sensitivity_cpu']:.3f} | {s['sensitivity_wall']:.3f} | "
-            f"{s['sensitivity_steps']:,} |"] + [
+            f"| IDAS forward sensitivities, compiled C, linearised per step | {s['sensitivity_cpu']:.3f} | "
+            f"{s['sensitivity_wall']:.3f} | {s['sensitivity_steps']:,} |",
+            f"| the same, linearised at every Newton iterate (per point) | {pp['cpu']:.3f} | {pp['wall']:.3f} | "
+            f"{pp['steps']:,} |"] + [
             f"| forward differences, {s['directions'] + 1} runs, {label} | {fd[b]['cpu']:.3f} | {fd[b]['wall']:.3f} | "
             f"{s['directions'] + 1} x {fd[b]['steps_per_run']:,} |"
             for b, label in (("numba", "numba + IDA"), ("casadi", "CasADi + IDAS, compiled C"))
             for fd in [s["forward_differences"]]] + ["",
             f"Ratio sensitivities / forward differences on the faster backend ({s['baseline_backend']}): "
-            f"**{s['ratio']:.2f}** (goal <= 0.3); against CasADi + IDAS: {s['ratio_casadi']:.2f}.  The first call "
+            f"**{s['ratio']:.2f}** (goal <= 0.3; per point {pp['ratio']:.2f}); against CasADi + IDAS: "
+            f"{s['ratio_casadi']:.2f}.  The first call "
             f"for a new set of parameters compiles its library (here {'compiled' if s['set_library_compiled_in_first_call'] else 'already compiled'}; "
             f"first call {s['first_call_wall']:.1f} s wall), a one-time cost per set like numba's cache.", "",
             f"Where the sensitivity run's time goes (wall, last repeat): IDAS integration "
@@ -151,7 +204,14 @@ def render(c: dict) -> list[str]:
             f"and their sensitivities {s['sensitivity_outputs_wall']:.3f} s.  The sensitivities are in IDAS's "
             f"error test: {s['sensitivity_steps'] / s['forward_differences']['casadi']['steps_per_run']:.2f} x the "
             "steps of the plain CasADi run.", "",
-            "Forward differences at the same tolerances are only accurate to about rtol / step (here 1e-5 / 1e-6: "
-            "no significant digits in weakly sensitive channels); the sensitivities are accurate to the "
-            "integration tolerance (tests/test_sensitivities.py checks 1e-4 against central differences "
-            "at rtol 1e-10)."]
+            f"Accuracy at these tolerances, against IDAS sensitivities at rtol 1e-10 ({acc['pairs']:,} pairs of "
+            "output channel and direction; per pair the largest error over time as a fraction of the channel's "
+            "largest sensitivity to any direction):", "",
+            "| method | median | 99th percentile | largest |", "|---|---|---|---|"] + [
+            f"| {label} | {acc[key]['median']:.1e} | {acc[key]['p99']:.1e} | {acc[key]['max']:.1e} |"
+            for key, label in (("per_step", "sensitivities, linearised per step"),
+                               ("per_point", "sensitivities, per point"),
+                               ("forward_differences", "forward differences (step 1e-6 x value, numba)"))] + ["",
+            "Forward differences at the same tolerances are only accurate to about rtol / step; the "
+            "sensitivities are accurate to the integration tolerance (tests/test_sensitivities.py checks 1e-4 "
+            "against central differences at rtol 1e-10, and per step against per point)."]

@@ -66,14 +66,15 @@ def _initial_state(model, be, params: ParameterSet, scenario: Scenario, profiles
 
 
 @lru_cache(maxsize=None)
-def _residual_along_p(name: str):
-    """(t, y, y', p, u, dp) -> dF/dp dp: the residual's forward derivative along a
-    parameter direction (CasADi SX, built once per model and process)."""
+def _residual_along_p(name: str, k: int):
+    """(t, y, y', p, u, dp) -> dF/dp dp: the residual's forward derivative along
+    k parameter directions, the columns of dp (CasADi SX, built once per model,
+    k and process; one call for all directions)."""
     import casadi as ca
 
     model = Model.load(name)
     t, y, yp, p, u = model.casadi().symbols()
-    dp = ca.SX.sym("dp", p.numel())
+    dp = ca.SX.sym("dp", p.numel(), k)
     res = model.casadi().residual_expr(t, y, yp, p, u)
     return ca.Function("residual_along_p", [t, y, yp, p, u, dp], [ca.jtimes(res, p, dp)])
 
@@ -90,6 +91,7 @@ def _initial_derivatives(model, be, params: ParameterSet, scenario, profiles, di
     names = model.parameter_names
     D = np.column_stack([d.seed(len(p)) for d in dirs])
     d_guess = np.zeros((n, k))
+    base = ic.initial_guess(model, params, scenario.initial)
     for j, d in enumerate(dirs):
         h = 1e-6 * max(abs(d.value), 1.0)
         guesses = []
@@ -98,11 +100,14 @@ def _initial_derivatives(model, be, params: ParameterSet, scenario, profiles, di
             for i in d.entries:
                 values[names[i]] = values[names[i]] + sign * h
             guesses.append(ic.initial_guess(model, dataclasses.replace(params, values=values), scenario.initial))
-        d_guess[:, j] = (guesses[0] - guesses[1]) / (2 * h)
-    along = _residual_along_p(model.name)
+            if sign > 0 and np.array_equal(guesses[0], base):
+                break           # the guess does not depend on this direction (most do not)
+        if len(guesses) == 2:
+            d_guess[:, j] = (guesses[0] - guesses[1]) / (2 * h)
+    along = _residual_along_p(model.name, k)
 
     def d_residual(y, yp):
-        return np.column_stack([np.asarray(along(0.0, y, yp, p, u0, D[:, j])).ravel() for j in range(k)])
+        return np.asarray(along(0.0, y, yp, p, u0, D))
 
     return ic.derivatives(model, be, state, p, u0, 0.0, d_guess, d_residual, settle=scenario.initial.settle)
 
@@ -207,12 +212,15 @@ class Sensitivity:
 
 
 def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[Direction], times=None,
-                           compiled=None) -> Sensitivity:
+                           compiled=None, per_step: bool = True) -> Sensitivity:
     """The run of ``scenario`` with ``params`` and its sensitivities at ``times``
-    (default: the scenario's output times).  Raises :class:`SimulationFailed`."""
+    (default: the scenario's output times).  ``per_step``: the sensitivity
+    equations linearised once per IDAS step (at its prediction, the default) or
+    at every Newton iterate (:mod:`dualsteer.runtime.casadi_fwd`).  Raises
+    :class:`SimulationFailed`."""
     model = Model.load(scenario.model)
     params = params.for_model(model)
-    be = make_backend(model, "casadi")
+    be = make_backend(model, "numba")
     form = idas.semi_explicit_dae(model, sparse_lu=True)
     profiles = [scenario.inputs[name] for name in model.input_names]
     p = params.vector()
@@ -238,7 +246,8 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
         dz0 = np.column_stack([form.pack(dy0[:, k], dyp0[:, k])[1] * pbar[k] for k in range(len(dirs))])
     try:
         sol = idas.integrate(form, p, x0, z0, grid, U, opts, compiled,
-                             directions=D, dx0=dx0 if dirs else None, dz0=dz0 if dirs else None)
+                             directions=D, dx0=dx0 if dirs else None, dz0=dz0 if dirs else None,
+                             per_step=per_step)
     except RuntimeError as exc:
         lines = [ln for ln in str(exc).strip().splitlines() if ln.strip()]
         raise SimulationFailed(f"IDAS failed: {lines[-1] if lines else exc}") from None
@@ -265,11 +274,15 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     d_outputs = np.zeros((npts, len(model.output_names), k))
     if k:
         d_states[0] = dy0
-        for j, c in enumerate(cols):
-            d_states[j + 1] = form.unpack(sol.dX[:, :, c], sol.dZ[:, :, c]) / pbar
+        # every output time and direction in one call: columns (time j, direction d) -> j k + d
+        block = form.unpack(sol.dX[:, :, cols].transpose(0, 2, 1).reshape(form.nx, -1),
+                            sol.dZ[:, :, cols].transpose(0, 2, 1).reshape(form.nz, -1))
+        d_states[1:] = block.reshape(model.n, len(cols), k).transpose(1, 0, 2) / pbar
         d_outputs[:] = np.transpose(douts.reshape(len(model.output_names), npts, k), (1, 0, 2)) / pbar
     stats = {"solver": "SUNDIALS IDAS (CasADi, " + ("compiled C" if sol.compiled else "virtual machine")
-             + "), forward sensitivities", **sol.stats, "wall_time": sol.wall, "directions": k,
+             + "), forward sensitivities", **sol.stats,
+             "linearised": "per step" if (per_step and sol.compiled) else "per point",
+             "wall_time": sol.wall, "directions": k,
              "initial_conditions_time": ic_time, "outputs_time": outputs_time,
              "rtol": opts.rtol, "atol": opts.atol, "max_step": opts.max_step}
     result = Result(model, scenario, params, "casadi", np.asarray(times), y, yp, outputs, True, stats, None,
@@ -305,15 +318,17 @@ def _at_points(form, dirs, p, compiled, T, X, Z, U, dX, dZ, D):
     return outs, douts, Y, YP
 
 
-def sensitivity(scenario, wrt, params=None, compiled=None) -> Sensitivity:
+def sensitivity(scenario, wrt, params=None, compiled=None, per_step: bool = True) -> Sensitivity:
     """Sensitivities of every state and output channel of ``scenario`` (a
     :class:`Scenario`, a file or a bundled name) with respect to ``wrt``: keys
     of the parameter file (``"bodies.V2.mass"``, ``"bodies.V1.cm[0]"``) or
     lists of keys tied to one value (``["cylinders.P1.friction",
-    "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's."""
+    "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's;
+    ``per_step=False`` linearises the sensitivity equations at every Newton
+    iterate instead of once per step (:func:`simulate_sensitivities`)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     model = Model.load(scenario.model)
     params = _parameters(scenario, params, model)
     dirs = make_directions(params, wrt)
-    return simulate_sensitivities(scenario, params, dirs, compiled=compiled)
+    return simulate_sensitivities(scenario, params, dirs, compiled=compiled, per_step=per_step)

@@ -13,6 +13,20 @@ columns of the parameters being differentiated, ``jac_p_selected``, keeps it
 or on other parameters go through CasADi's AD (``fwd1_daeF_ad``), so it is the
 same function as CasADi's for any seed.
 
+Per step, not per point (the default, :func:`set_per_step`): the Jacobian is
+kept for every point at the same (t, p, u), that is for all Newton iterates of
+one IDAS step, which share t.  The sensitivity equations of a step are then
+linearised at its first point, the step's prediction, instead of at each
+iterate: a change of the order of the step's corrector, which is of the order
+of its local error, so the sensitivities keep the accuracy of the integration
+(headland_turn at rtol 1e-5 against rtol 1e-10, errors as a fraction of each
+channel's largest sensitivity: median 1.3e-4 and 99th percentile 6.7e-3 per
+step, 6.5e-5 and 6.3e-3 per point), at one Jacobian per step instead of one
+per Newton iteration (a fifth of the sensitivity run).  At tight tolerances the
+two agree to the tolerance (tests/test_sensitivities.py).  After a failed step
+IDAS tries again at another t; a retry at the same t starts again from the
+same prediction.
+
 The parameter columns are compiled per set of parameters (a small C file
 linked with the model's object file, :func:`dualsteer.runtime.casadi_c.sensitivity_library`).
 """
@@ -120,10 +134,21 @@ static _Thread_local ds_cache_t* ds_cache_of_thread = 0;
 
 static const casadi_int ds_key_size[5] = {{1, DS_NX, DS_NZ, DS_NP, DS_NU}};
 
-/* the point (t, x, z, p, u) is the one in the cache, bit for bit (a null argument is zero) */
+/* 1: the Jacobian is kept for every point at the same (t, p, u), i.e. for the Newton iterates of an
+   IDAS step (linearised at the step's first point, its prediction); 0: at every point (x, z) */
+static int ds_per_step = 1;
+
+CASADI_SYMBOL_EXPORT void ds_set_per_step(int per_step) {{ ds_per_step = per_step; }}
+
+/* the point (t, x, z, p, u) is the one in the cache, bit for bit (a null argument is zero); per step,
+   (t, p, u) only */
 static int ds_same_point(const casadi_real** arg, const casadi_real* key) {{
   casadi_int i, j, off = 0;
   for (i = 0; i < 5; ++i) {{
+    if (ds_per_step && (i == 1 || i == 2)) {{
+      off += ds_key_size[i];
+      continue;
+    }}
     if (arg[i]) {{
       if (memcmp(key + off, arg[i], ds_key_size[i] * sizeof(casadi_real)) != 0) return 0;
     }} else {{
@@ -331,6 +356,17 @@ done:
   return status;
 }}
 """])
+
+
+def set_per_step(path, per_step: bool) -> None:
+    """Where the ``fwd1_daeF`` of the library at ``path`` linearises the
+    sensitivity equations: once per IDAS step (``True``, the default; the
+    Jacobian of the step's first point, its prediction, for all its Newton
+    iterates) or at every point (``False``: the exact forward derivative).
+    The library is the one CasADi has loaded (the same path, the same copy)."""
+    import ctypes
+
+    ctypes.CDLL(str(path)).ds_set_per_step(ctypes.c_int(1 if per_step else 0))
 
 
 @lru_cache(maxsize=None)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -24,6 +25,7 @@ import numpy as np
 from .model import Model
 
 N_COEF = 5            # a, b, A, w, phi per model input
+RATE_TIME = 0.01      # [s] the unit of time of the accelerations in z of the sensitivities' form
 
 
 class SymbolicInput:
@@ -68,6 +70,38 @@ def coefficients(profile, t_mid: float) -> list[float]:
     return [vs[k] - slope * ts[k], slope, 0.0, 0.0, 0.0]
 
 
+def coefficients_at(profile, mids) -> np.ndarray:
+    """:func:`coefficients` at every entry of ``mids`` at once (N_COEF x len(mids))."""
+    mids = np.asarray(mids, dtype=float)
+    c = profile.coef
+    kind = profile.kind
+    out = np.zeros((N_COEF, len(mids)))
+    if kind == "constant":
+        out[0] = c[0]
+    elif kind == "step":
+        out[0] = np.where(mids < c[0], c[1], c[2])
+    elif kind == "ramp":
+        slope = (c[3] - c[2]) / (c[1] - c[0])
+        inside = (mids > c[0]) & (mids < c[1])
+        out[0] = np.where(mids <= c[0], c[2], np.where(mids >= c[1], c[3], c[2] - slope * c[0]))
+        out[1] = np.where(inside, slope, 0.0)
+    elif kind == "sine":
+        on = mids >= c[4]
+        out[0] = c[3]
+        out[2], out[3], out[4] = (np.where(on, v, 0.0) for v in (c[0], c[1], c[2] - c[1] * c[4]))
+    else:
+        ts, vs = np.asarray(profile.times, dtype=float), np.asarray(profile.values, dtype=float)
+        k = np.clip(np.searchsorted(ts, mids) - 1, 0, max(len(ts) - 2, 0))
+        if len(ts) > 1:
+            slope = (vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k])
+            inside = (mids > ts[0]) & (mids < ts[-1])
+            out[0] = np.where(inside, vs[k] - slope * ts[k], np.where(mids <= ts[0], vs[0], vs[-1]))
+            out[1] = np.where(inside, slope, 0.0)
+        else:
+            out[0] = vs[0]
+    return out
+
+
 def input_grid(profiles: list, times, breakpoints=()) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Integration grid (output times and breakpoints, sorted, from times[0]),
     the coefficient matrix ``U`` (N_COEF * n_inputs x grid intervals) and the
@@ -78,8 +112,9 @@ def input_grid(profiles: list, times, breakpoints=()) -> tuple[np.ndarray, np.nd
     pts = np.concatenate([times, [b for b in stops if t0 < b < t1]])
     grid = np.unique(np.round(pts, 12))
     mids = 0.5 * (grid[:-1] + grid[1:])
-    U = np.array([[v for prof in profiles for v in coefficients(prof, m)] for m in mids]).T
-    U = U.reshape(N_COEF * len(profiles), len(mids))
+    U = np.zeros((N_COEF * len(profiles), len(mids)))
+    for k, prof in enumerate(profiles):
+        U[N_COEF * k:N_COEF * (k + 1)] = coefficients_at(prof, mids)
     where = np.searchsorted(grid, np.round(times, 12))
     return grid, U, where
 
@@ -93,7 +128,13 @@ class SemiExplicit:
     xi: np.ndarray                    # state index of each entry of x (differential)
     z_state: np.ndarray               # state index of each entry of z: an algebraic state, or
     z_is_rate: np.ndarray             # (where True) a speed whose derivative the entry is
-    scale: np.ndarray
+    scale: np.ndarray                 # per state: one unit of its x (or algebraic z) entry
+    z_unit: np.ndarray | None = None  # per z entry: the physical size of one unit (default: the state's
+                                      # scale; for a rate, the speed's scale per second)
+
+    def __post_init__(self):
+        if self.z_unit is None:
+            self.z_unit = self.scale[self.z_state].astype(float)
 
     @property
     def nx(self) -> int:
@@ -106,7 +147,7 @@ class SemiExplicit:
     def pack(self, y, yp):
         s = self.scale
         zs = self.z_state
-        return y[self.xi] / s[self.xi], np.where(self.z_is_rate, yp[zs], y[zs]) / s[zs]
+        return y[self.xi] / s[self.xi], np.where(self.z_is_rate, yp[zs], y[zs]) / self.z_unit
 
     def states_at(self, sol: "IdasSolution", p, profiles, points) -> tuple[np.ndarray, np.ndarray]:
         """y and y' (n x len(points)) at grid indices ``points`` (>= 1) of a solution."""
@@ -123,8 +164,8 @@ class SemiExplicit:
         Z = np.atleast_2d(np.asarray(Z, dtype=float).T).T if np.ndim(Z) == 1 else np.asarray(Z, dtype=float)
         y = np.zeros((self.model.n, X.shape[1]))
         y[self.xi] = X * self.scale[self.xi, None]
-        alg = self.z_state[~self.z_is_rate]
-        y[alg] = Z[~self.z_is_rate] * self.scale[alg, None]
+        alg = ~self.z_is_rate
+        y[self.z_state[alg]] = Z[alg] * self.z_unit[alg, None]
         return y
 
 
@@ -142,11 +183,24 @@ def semi_explicit_dae(model: Model, sparse_lu: bool = False) -> SemiExplicit:
     accelerations, multipliers, and the accelerations of the independent
     speeds; equations: loop closure, velocity, dynamic and acceleration rows.
 
-    ``sparse_lu``: the same DAE with x, z and the algebraic equations ordered
-    for sparse LU factors of IDAS's iteration matrix (:func:`_fill_reducing_order`;
-    the sensitivities use it: they solve the iteration matrix for 1 + k
-    right-hand sides per Newton iteration).  The plain runs keep the natural
-    order, so that their numbers stay what they were to the last digit.
+    ``sparse_lu``: the form the sensitivities use (they solve the iteration
+    matrix for 1 + k right-hand sides per Newton iteration, so every Newton
+    iteration saved counts k + 1 times):
+
+    * x, z and the algebraic equations ordered for sparse LU factors of IDAS's
+      iteration matrix (:func:`_fill_reducing_order`);
+    * the accelerations of the independent speeds in z in units of the speed's
+      tolerance per :data:`RATE_TIME` (not per second).  They are not in the
+      error test (``suppress_algebraic``), only in the Newton convergence test,
+      where a unit of acceleration error makes a speed error of a unit per
+      second times the step (about 5 ms): per second, the test asked for
+      accelerations two orders of magnitude more converged than the speeds
+      they make, at an extra Newton iteration in about every fourth step
+      (headland_turn: 3,263 residual evaluations, 2,658 in these units, with
+      the same accuracy of the sensitivities; bench/calibration.py).
+
+    The plain runs keep the natural form, so that their numbers stay what
+    they were to the last digit.
     """
     return _semi_explicit_sparse_lu(model.name) if sparse_lu else _semi_explicit(model.name)
 
@@ -225,11 +279,14 @@ def _semi_explicit_sparse_lu(name: str) -> SemiExplicit:
     outs = f["outputs"].call([t, x, z, pp, uc])[0]
     y_all, yp_all = f["states"].call([t, x, z, pp, uc])
     ox, oz, oa = _fill_reducing_order(ode, alg, x, z)
+    z_unit = np.where(form.z_is_rate, form.z_unit / RATE_TIME, form.z_unit)
     xs, zs = ca.SX.sym("x", form.nx), ca.SX.sym("z", form.nz)
+    z_old = zs[list(np.argsort(oz))] * ca.DM(z_unit / form.z_unit)
     ode, alg, y_all, yp_all, outs = ca.substitute([ode[list(ox)], alg[list(oa)], y_all, yp_all, outs], [x, z],
-                                                  [xs[list(np.argsort(ox))], zs[list(np.argsort(oz))]])
-    functions = {**_functions([t, xs, zs, pp, uc], ode, alg, outs, y_all, yp_all), "layout": "sparse-lu"}
-    return SemiExplicit(form.model, functions, form.xi[ox], form.z_state[oz], form.z_is_rate[oz], form.scale)
+                                                  [xs[list(np.argsort(ox))], z_old])
+    functions = {**_functions([t, xs, zs, pp, uc], ode, alg, outs, y_all, yp_all), "layout": "sparse-lu-rates"}
+    return SemiExplicit(form.model, functions, form.xi[ox], form.z_state[oz], form.z_is_rate[oz], form.scale,
+                        z_unit[oz])
 
 
 def _functions(args, ode, alg, outs, y_all, yp_all) -> dict:
@@ -377,19 +434,47 @@ class IdasSolution:
     extra: dict = field(default_factory=dict)
 
 
+_AUGMENTED: OrderedDict = OrderedDict()    # the newest augmented integrators, by oracle, grid and options
+AUGMENTED_KEPT = 8
+
+
+def _augmented_integrator(oracle, t0: float, tout: list[float], options: dict, k: int):
+    """CasADi's integrator of the DAE and k forward directions (option nfwd),
+    kept for the next call with the same oracle, grid and options (building
+    it takes 20 ms for the tractor; a fit integrates the same tests again and
+    again)."""
+    import casadi as ca
+
+    key = (id(oracle), oracle.name(), float(t0), tuple(tout), repr(sorted(options.items())), k)
+    hit = _AUGMENTED.get(key)
+    if hit is not None and hit[0] is oracle:
+        _AUGMENTED.move_to_end(key)
+        return hit[1]
+    integ = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(t0), tout, {**options, "nfwd": k})
+    _AUGMENTED[key] = (oracle, integ)
+    while len(_AUGMENTED) > AUGMENTED_KEPT:
+        _AUGMENTED.popitem(last=False)
+    return integ
+
+
 def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compiled=None,
-              directions=None, dx0=None, dz0=None) -> IdasSolution:
+              directions=None, dx0=None, dz0=None, per_step: bool = True) -> IdasSolution:
     """IDAS over ``grid`` from (x0, z0).  With ``directions`` (n_params x k
     seeds of p) and ``dx0`` (nx x k, the initial states' derivatives along the
     same directions) also the forward sensitivities (IDAS's augmented system,
-    all in error control).  Raises RuntimeError when IDAS fails."""
+    all in error control), their equations linearised once per step
+    (``per_step``, see :mod:`dualsteer.runtime.casadi_fwd`) or at every Newton
+    iterate.  Raises RuntimeError when IDAS fails."""
     import casadi as ca
 
-    from .casadi_c import dae_function
+    from . import casadi_fwd
+    from .casadi_c import dae_function, sensitivity_library_path
 
     selected = None if directions is None else np.flatnonzero(np.any(np.asarray(directions) != 0, axis=1))
     oracle, is_compiled = dae_function(form.model, form.functions, compiled,
                                        "plain" if directions is None else "sensitivity", selected)
+    if directions is not None and is_compiled:
+        casadi_fwd.set_per_step(sensitivity_library_path(form.model, selected, form.functions), per_step)
     tic = time.perf_counter()
     tout = [float(g) for g in grid[1:]]
     x0 = np.asarray(x0, dtype=float).reshape(-1, 1)
@@ -413,8 +498,7 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
         # the augmented integrator itself (option nfwd: what Integrator::forward(k) builds, without
         # the wrapper that splits every input by grid point, 20 ms for 300 points and 10 directions);
         # inputs: [nominal, direction 1, ..., direction k] side by side, u interleaved per interval
-        aug = ca.integrator(f"fsens{k}_idas", "idas", oracle, float(grid[0]), tout,
-                            {**opts.casadi(), "nfwd": k})
+        aug = _augmented_integrator(oracle, float(grid[0]), tout, opts.casadi(), k)
         exact_used = False
         try:
             out = aug(**args)

@@ -81,6 +81,17 @@ def _newton(fun, jac, z0, tol=1e-13, max_iter=60, what="system"):
                                 f"(residual {np.linalg.norm(r):.3e})")
 
 
+_MASS_KEYS: dict = {}     # id(model) -> (model, the keys of its bodies' masses)
+
+
+def _mass_keys(model: Model) -> list[str]:
+    """The parameter keys of the bodies' masses (kept per model: a fit asks for many guesses)."""
+    hit = _MASS_KEYS.get(id(model))
+    if hit is None or hit[0] is not model:
+        hit = _MASS_KEYS[id(model)] = (model, [n for n in model.parameter_names if n.endswith(".mass")])
+    return hit[1]
+
+
 def initial_guess(model: Model, params, initial) -> np.ndarray:
     """State vector from the scenario's initial block (before settling)."""
     idx = model.state_index
@@ -95,8 +106,7 @@ def initial_guess(model: Model, params, initial) -> np.ndarray:
                 y[idx[f"spin_{w}_dot"]] = initial.speed / radius
         # start slightly pressed into the ground so that every tyre carries load
         k = params.get("tyre.vertical_stiffness")
-        weight = sum(params.values[n] for n in model.parameter_names if n.endswith(".mass")) * \
-            params.get("gravity")
+        weight = sum(params.values[n] for n in _mass_keys(model)) * params.get("gravity")
         y[idx["V1_z"]] = -weight / (4 * k) - params.get("tyre.contact_width")
         if "terrain.slope" in model.parameter_keys:
             _on_the_plane(y, idx, params, initial)

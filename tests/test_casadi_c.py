@@ -89,6 +89,50 @@ def test_the_sensitivity_library_forward_derivative_is_casadis_for_any_seed():
                 np.testing.assert_allclose(a, b, rtol=1e-10, atol=1e-12)
 
 
+def test_per_step_the_jacobian_is_kept_for_the_iterates_of_a_step():
+    """Per step (the default), fwd1_daeF answers every point at the same
+    (t, p, u) with the Jacobian of the first one (the Newton iterates of an
+    IDAS step share t); a new t, p or u, or per point, evaluates it afresh."""
+    import casadi as ca
+
+    from dualsteer.runtime import casadi_fwd
+
+    model = Model.load("toy")
+    form = idas.semi_explicit_dae(model, sparse_lu=True)
+    selected = [0, 3]
+    lib = casadi_c.sensitivity_functions(model, form.functions, selected)
+    fast, ref = ca.external("fwd1_daeF", str(lib["path"])), form.functions["fwd1_daeF"]
+    rng = np.random.default_rng(2)
+    n = [ref.size1_in(i) for i in range(ref.n_in())]
+    first = [rng.uniform(0.2, 1.2, n[i]) for i in range(7)]
+    iterate = list(first)
+    iterate[1] = first[1] * 1.1                          # another x, z at the same t, p, u
+    iterate[2] = first[2] * 0.9
+    later = list(iterate)
+    later[0] = first[0] + 1e-3                           # the next step
+    seeds = [0, rng.normal(size=n[8]), rng.normal(size=n[9]), np.zeros(n[10]), np.zeros(n[11])]
+
+    def call(f, point):
+        return np.concatenate([np.asarray(v).ravel() for v in f.call(point + seeds)])
+
+    def linear_part(point, at):
+        """J(at) times the seeds, with the outputs of ``point`` (the seeds are in x, z only)."""
+        return call(ref, at[:5] + point[5:7])
+
+    try:
+        casadi_fwd.set_per_step(lib["path"], True)
+        np.testing.assert_allclose(call(fast, first), call(ref, first), rtol=1e-10, atol=1e-12)
+        kept = call(fast, iterate)
+        np.testing.assert_allclose(kept, linear_part(iterate, first), rtol=1e-10, atol=1e-12)
+        assert not np.allclose(kept, call(ref, iterate), rtol=1e-6)
+        np.testing.assert_allclose(call(fast, later), call(ref, later), rtol=1e-10, atol=1e-12)
+        casadi_fwd.set_per_step(lib["path"], False)
+        call(fast, first)
+        np.testing.assert_allclose(call(fast, iterate), call(ref, iterate), rtol=1e-10, atol=1e-12)
+    finally:
+        casadi_fwd.set_per_step(lib["path"], True)
+
+
 def test_output_channels_at_many_points_in_one_call():
     from dualsteer.runtime import casadi_fwd
 

@@ -43,6 +43,26 @@ def test_profiles_agree_numpy_numba_casadi(tmp_path):
     assert profs[-1].value(1.75) == profs[-2].value(1.75) == pytest.approx(-0.5)
 
 
+def test_idas_input_coefficients_of_all_intervals_at_once_are_the_one_by_one_ones(tmp_path):
+    """The CasADi path's piecewise input coefficients (a + b t + A sin(w t + phi) per
+    grid interval), all intervals at once, bit for bit those of one interval at a
+    time, and the profile's value at every midpoint."""
+    from dualsteer.runtime import idas
+
+    csv = tmp_path / "u.csv"
+    csv.write_text("t,valve\n0,0\n1,1\n2.5,-2\n")
+    profs = [parse_profile(p, "x", tmp_path) for p in PROFILES]
+    profs.append(parse_profile({"kind": "csv", "file": "u.csv", "column": "valve"}, "x", tmp_path))
+    mids = np.concatenate([np.linspace(-0.5, 3.0, 71), [0.0, 0.2, 0.5, 1.0, 2.0, 2.5]])
+    for prof in profs:
+        at_once = idas.coefficients_at(prof, mids)
+        one_by_one = np.array([idas.coefficients(prof, m) for m in mids]).T
+        assert np.array_equal(at_once, one_by_one), prof.kind
+        a, b, amp, w, phi = at_once
+        np.testing.assert_allclose(a + b * mids + amp * np.sin(w * mids + phi), [prof.value(m) for m in mids],
+                                   atol=1e-12)
+
+
 @pytest.mark.parametrize("spec, fragment", [
     ({"kind": "square"}, "'kind'"),
     ({"kind": "sine"}, "'amplitude'"),

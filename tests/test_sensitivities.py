@@ -56,6 +56,28 @@ def test_nine_directions_at_once_agree_with_central_differences(joint):
             assert err < 1e-4, (d.name, ch, err)
 
 
+def test_linearised_once_per_step_as_accurate_as_at_every_iterate():
+    """The default linearises the sensitivity equations once per IDAS step (at
+    its prediction); per point is the exact forward derivative at every Newton
+    iterate.  They differ by the order of the local error, and both are as far
+    from a tighter answer as the tolerance allows (measured: 1.3e-9 apart at
+    rtol 1e-10, 2.0e-5 at rtol 1e-5)."""
+    keys = STRONG[:4]
+    ref = sensitivity(_swing(rtol=1e-11, atol=1e-10), keys, per_step=False)
+
+    def err(a, b):
+        return max(np.max(np.abs(a.channel(ch) - b.channel(ch))) / np.max(np.abs(b.channel(ch)))
+                   for ch in SMOOTH)
+
+    for rtol in (1e-10, 1e-5):
+        step = sensitivity(_swing(rtol=rtol, atol=10 * rtol), keys)
+        point = sensitivity(_swing(rtol=rtol, atol=10 * rtol), keys, per_step=False)
+        assert (step.stats["linearised"], point.stats["linearised"]) == ("per step", "per point")
+        assert err(step, point) < 30 * rtol
+        assert err(point, ref) < 30 * rtol
+        assert err(step, ref) < 3 * err(point, ref) + 10 * rtol
+
+
 def test_joint_directions_equal_one_at_a_time(joint):
     sc, sens = joint
     for key in ("bodies.V2.mass", "circuit.boom.pump_flow", "cylinders.P1.friction"):
