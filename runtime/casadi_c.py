@@ -66,9 +66,8 @@ CFLAGS = ("-O1", "-fno-semantic-interposition", "-fPIC", "-shared")
 OBJECT_CFLAGS = ("-O1", "-fno-semantic-interposition", "-fPIC", "-c")
 SET_CFLAGS = ("-O2", "-fno-semantic-interposition", "-fPIC", "-c")     # small: the set's columns and fwd1_daeF
 LINK_FLAGS = ("-shared", "-Wl,-Bsymbolic")
-LAYOUT = "dae-v3"          # bump when the set or signature of the compiled functions changes
+LAYOUT = "dae-v4"          # bump when the set or signature of the compiled functions changes
 KINDS = {"plain": ("dae", "daeF", "jacF"),
-         "sensitivity": ("dae", "daeF", "jacF", "fwd1_daeF_ad", "outputs", "fwd1_outputs", "states"),
          "exact": ("dae", "daeF", "jacF", "fwd1_daeF", "jtimesF", "fwd1_jtimesF")}
 SETS_KEPT = 16             # sensitivity libraries kept per model (one per set of parameters)
 _NOTICED: set[str] = set()
@@ -328,7 +327,7 @@ def build_sensitivity_library(model: Model, functions: dict, selected, path: Pat
     if not obj.exists():
         print(f"compiling the CasADi C code of model {model.name} with sensitivities (first use only, "
               "about a minute) ...", file=sys.stderr)
-        build_object(model, [functions[n] for n in KINDS["sensitivity"]], obj, cc, kind,
+        build_object(model, casadi_fwd.object_functions(functions), obj, cc, kind,
                      extra=casadi_fwd.points_source(functions["outputs"], functions["fwd1_outputs"],
                                                     functions["states"]))
     jac_sel = casadi_fwd.selected_jacobian(functions["daeF"], selected)

@@ -60,6 +60,44 @@ def _ccs(sp) -> tuple[list[int], list[int]]:
     return list(sp.colind()), list(sp.row())
 
 
+def _forwarders(name: str, raw: str) -> str:
+    """C: the external-function API of ``name`` (the wrapper defined with it)
+    answered by the generated function ``raw``."""
+    return f"""
+extern casadi_int {raw}_n_in(void);
+extern casadi_int {raw}_n_out(void);
+extern casadi_real {raw}_default_in(casadi_int i);
+extern const char* {raw}_name_in(casadi_int i);
+extern const char* {raw}_name_out(casadi_int i);
+extern const casadi_int* {raw}_sparsity_in(casadi_int i);
+extern const casadi_int* {raw}_sparsity_out(casadi_int i);
+CASADI_SYMBOL_EXPORT casadi_int {name}_n_in(void) {{ return {raw}_n_in(); }}
+CASADI_SYMBOL_EXPORT casadi_int {name}_n_out(void) {{ return {raw}_n_out(); }}
+CASADI_SYMBOL_EXPORT casadi_real {name}_default_in(casadi_int i) {{ return {raw}_default_in(i); }}
+CASADI_SYMBOL_EXPORT const char* {name}_name_in(casadi_int i) {{ return {raw}_name_in(i); }}
+CASADI_SYMBOL_EXPORT const char* {name}_name_out(casadi_int i) {{ return {raw}_name_out(i); }}
+CASADI_SYMBOL_EXPORT const casadi_int* {name}_sparsity_in(casadi_int i) {{ return {raw}_sparsity_in(i); }}
+CASADI_SYMBOL_EXPORT const casadi_int* {name}_sparsity_out(casadi_int i) {{ return {raw}_sparsity_out(i); }}
+CASADI_SYMBOL_EXPORT int {name}_checkout(void) {{ return 0; }}
+CASADI_SYMBOL_EXPORT void {name}_release(int mem) {{ }}
+CASADI_SYMBOL_EXPORT void {name}_incref(void) {{ }}
+CASADI_SYMBOL_EXPORT void {name}_decref(void) {{ }}
+"""
+
+
+def object_functions(functions: dict) -> list:
+    """The functions of a model's sensitivity object file: ``daeF`` and ``jacF``
+    as ``daeF_raw`` and ``jacF_raw`` (the set's library wraps them, see
+    :func:`forward_source`), ``daeF_jacF`` (both at once), and ``dae``,
+    ``fwd1_daeF_ad``, ``outputs``, ``fwd1_outputs``, ``states``."""
+    daeF = functions["daeF"]
+    names = [daeF.name_in(i) for i in range(daeF.n_in())]
+    blocks = ["jac:ode:x", "jac:alg:x", "jac:ode:z", "jac:alg:z"]
+    return [functions["dae"], daeF.factory("daeF_raw", names, ["ode", "alg"]),
+            daeF.factory("jacF_raw", names, blocks), daeF.factory("daeF_jacF", names, ["ode", "alg"] + blocks),
+            functions["fwd1_daeF_ad"], functions["outputs"], functions["fwd1_outputs"], functions["states"]]
+
+
 def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
     """C of ``fwd1_daeF`` (CasADi's external-function API) for a set of parameters
     ``selected`` (indices into p); it calls ``jacF`` and ``fwd1_daeF_ad`` (the
@@ -76,8 +114,9 @@ def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
          f"#define DS_NX {nx}\n#define DS_NZ {nz}\n#define DS_NP {n_p}\n#define DS_NU {nu}\n",
          f"#define DS_NS {len(selected)}\n",
          "#define DS_NKEY (1 + DS_NX + DS_NZ + DS_NP + DS_NU)\n",
-         "extern int jacF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, int mem);\n",
-         "extern int jacF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w);\n",
+         "".join(f"extern int {f}(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, "
+                 f"int mem);\nextern int {f}_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, "
+                 f"casadi_int* sz_w);\n" for f in ("jacF_raw", "daeF_raw", "daeF_jacF")),
          "extern int fwd1_daeF_ad(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w, "
          "int mem);\n",
          "extern int fwd1_daeF_ad_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, "
@@ -140,12 +179,12 @@ static int ds_per_step = 1;
 
 CASADI_SYMBOL_EXPORT void ds_set_per_step(int per_step) {{ ds_per_step = per_step; }}
 
-/* the point (t, x, z, p, u) is the one in the cache, bit for bit (a null argument is zero); per step,
-   (t, p, u) only */
-static int ds_same_point(const casadi_real** arg, const casadi_real* key) {{
+/* the point (t, x, z, p, u) is the one in the cache, bit for bit (a null argument is zero); unless
+   ``full``, per step (t, p, u) only */
+static int ds_same_point(const casadi_real** arg, const casadi_real* key, int full) {{
   casadi_int i, j, off = 0;
   for (i = 0; i < 5; ++i) {{
-    if (ds_per_step && (i == 1 || i == 2)) {{
+    if (!full && ds_per_step && (i == 1 || i == 2)) {{
       off += ds_key_size[i];
       continue;
     }}
@@ -170,14 +209,91 @@ static void ds_keep_point(const casadi_real** arg, casadi_real* key) {{
 
 static casadi_int ds_max(casadi_int a, casadi_int b) {{ return a > b ? a : b; }}
 
+static ds_cache_t* ds_cache(void) {{
+  if (!ds_cache_of_thread) ds_cache_of_thread = (ds_cache_t*) calloc(1, sizeof(ds_cache_t));
+  return ds_cache_of_thread;
+}}
+
+/* daeF's Jacobian at the point arg (and, where ode and alg are not null, daeF itself: one call of
+   daeF_jacF, the two with their common subexpressions) and the set's parameter columns, into the cache;
+   sarg, sres: scratch of 5 and 6 pointers */
+static int ds_fill(ds_cache_t* c, const casadi_real** arg, casadi_real* ode, casadi_real* alg,
+                   const casadi_real** sarg, casadi_real** sres, casadi_int* iw, casadi_real* w) {{
+  casadi_int i, k;
+  c->valid = 0;
+  for (i = 0; i < 5; ++i) sarg[i] = arg[i];
+  sres[0] = ode;
+  sres[1] = alg;
+  sres[2] = c->buf;
+  sres[3] = sres[2] + {len(_ccs(jacF.sparsity_out(0))[1])};
+  sres[4] = sres[3] + {len(_ccs(jacF.sparsity_out(1))[1])};
+  sres[5] = sres[4] + {len(_ccs(jacF.sparsity_out(2))[1])};
+  if (daeF_jacF(sarg, sres, iw, w, 0)) return 1;
+  for (k = 0; k < {n_jac}; ++k) c->j[k] = c->buf[ds_src[k]];
+  sres[0] = c->ps;
+  if (jac_p_selected(sarg, sres, iw, w, 0)) return 1;
+  ds_keep_point(arg, c->key);
+  c->valid = 1;
+  return 0;
+}}
+
+static void ds_work(const char* which, casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
+                    casadi_int* sz_w, casadi_int n_arg, casadi_int n_res, casadi_int w_own) {{
+  casadi_int a[4], r[4], iw[4], w[4], i, A = 0, R = 0, I = 0, W = w_own;
+  daeF_raw_work(&a[0], &r[0], &iw[0], &w[0]);
+  daeF_jacF_work(&a[1], &r[1], &iw[1], &w[1]);
+  jac_p_selected_work(&a[2], &r[2], &iw[2], &w[2]);
+  if (which[0] == 'f') fwd1_daeF_ad_work(&a[3], &r[3], &iw[3], &w[3]);
+  else jacF_raw_work(&a[3], &r[3], &iw[3], &w[3]);
+  for (i = 0; i < 4; ++i) {{
+    A = ds_max(A, a[i]); R = ds_max(R, r[i]); I = ds_max(I, iw[i]); W = ds_max(W, w[i]);
+  }}
+  if (sz_arg) *sz_arg = n_arg + ds_max(A, 5);
+  if (sz_res) *sz_res = n_res + ds_max(R, 6);
+  if (sz_iw) *sz_iw = I;
+  if (sz_w) *sz_w = W;
+}}
+
+/* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
+   together with the Jacobian, kept for fwd1_daeF and jacF; at the other iterates of a step alone */
+CASADI_SYMBOL_EXPORT int daeF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
+                              int mem) {{
+  ds_cache_t* c = ds_cache();
+  if (!c) return 1;
+  if (c->valid && ds_same_point(arg, c->key, 0)) return daeF_raw(arg, res, iw, w, 0);
+  return ds_fill(c, arg, res[0], res[1], arg + 5, res + 2, iw, w);
+}}
+
+CASADI_SYMBOL_EXPORT int daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
+  ds_work("d", sz_arg, sz_res, sz_iw, sz_w, 5, 2, 0);
+  return 0;
+}}
+
+/* jacF (IDAS's iteration matrix): the kept Jacobian if it is this point's, bit for bit */
+CASADI_SYMBOL_EXPORT int jacF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
+                              int mem) {{
+  ds_cache_t* c = ds_cache_of_thread;
+  static const casadi_int off[5] = {{0, {len(_ccs(jacF.sparsity_out(0))[1])}, {len(_ccs(jacF.sparsity_out(0))[1]) + len(_ccs(jacF.sparsity_out(1))[1])}, {len(_ccs(jacF.sparsity_out(0))[1]) + len(_ccs(jacF.sparsity_out(1))[1]) + len(_ccs(jacF.sparsity_out(2))[1])}, {n_jac}}};
+  casadi_int b;
+  if (c && c->valid && ds_same_point(arg, c->key, 1)) {{
+    for (b = 0; b < 4; ++b) if (res[b]) memcpy(res[b], c->buf + off[b], (off[b + 1] - off[b]) * sizeof(casadi_real));
+    return 0;
+  }}
+  return jacF_raw(arg, res, iw, w, 0);
+}}
+
+CASADI_SYMBOL_EXPORT int jacF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
+  return jacF_raw_work(sz_arg, sz_res, sz_iw, sz_w);
+}}
+
 CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
                                         casadi_int* sz_w) {{
   casadi_int a[3], r[3], iw[3], w[3];
-  jacF_work(&a[0], &r[0], &iw[0], &w[0]);
+  daeF_jacF_work(&a[0], &r[0], &iw[0], &w[0]);
   jac_p_selected_work(&a[1], &r[1], &iw[1], &w[1]);
   fwd1_daeF_ad_work(&a[2], &r[2], &iw[2], &w[2]);
-  if (sz_arg) *sz_arg = 12 + ds_max(ds_max(a[0], a[1]), a[2]);
-  if (sz_res) *sz_res = 2 + ds_max(ds_max(r[0], r[1]), r[2]);
+  if (sz_arg) *sz_arg = 12 + ds_max(ds_max(ds_max(a[0], a[1]), a[2]), 5);
+  if (sz_res) *sz_res = 2 + ds_max(ds_max(ds_max(r[0], r[1]), r[2]), 6);
   if (sz_iw) *sz_iw = ds_max(ds_max(iw[0], iw[1]), iw[2]);
   if (sz_w) *sz_w = ds_max(ds_max(w[0], w[1]), DS_NP + DS_NNZ_ODE + DS_NNZ_ALG + w[2]);
   return 0;
@@ -191,32 +307,26 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
   casadi_real** sres = res + 2;
   const casadi_real *ft = arg[7], *fx = arg[8], *fz = arg[9], *fp = arg[10], *fu = arg[11];
   casadi_int i, k, s, other = 0;
-  if (!c) {{
-    c = ds_cache_of_thread = (ds_cache_t*) calloc(1, sizeof(ds_cache_t));
-    if (!c) return 1;
-  }}
-  if (!c->valid || !ds_same_point(arg, c->key)) {{
-    c->valid = 0;
-    for (i = 0; i < 5; ++i) sarg[i] = arg[i];
-    sres[0] = c->buf;
-    sres[1] = sres[0] + {len(_ccs(jacF.sparsity_out(0))[1])};
-    sres[2] = sres[1] + {len(_ccs(jacF.sparsity_out(1))[1])};
-    sres[3] = sres[2] + {len(_ccs(jacF.sparsity_out(2))[1])};
-    if (jacF(sarg, sres, iw, w, 0)) return 1;
-    for (k = 0; k < {n_jac}; ++k) c->j[k] = c->buf[ds_src[k]];
-    sres[0] = c->ps;
-    if (jac_p_selected(sarg, sres, iw, w, 0)) return 1;
-    ds_keep_point(arg, c->key);
-    c->valid = 1;
+  if (!c && !(c = ds_cache())) return 1;
+  if (!c->valid || !ds_same_point(arg, c->key, 0)) {{
+    if (ds_fill(c, arg, 0, 0, sarg, sres, iw, w)) return 1;
   }}
   for (i = 0; i < DS_NX; ++i) sd[i] = fx ? fx[i] : 0;
   for (i = 0; i < DS_NZ; ++i) sd[DS_NX + i] = fz ? fz[i] : 0;
   {{
+    /* four partial sums per row: a single one is bound by the latency of its additions */
     const casadi_real* jv = c->j;
     for (i = 0; i < DS_NX + DS_NZ; ++i) {{
-      casadi_real acc = 0;
-      for (k = ds_rowptr[i]; k < ds_rowptr[i + 1]; ++k) acc += jv[k] * sd[ds_col[k]];
-      d[i] = acc;
+      casadi_real a0 = 0, a1 = 0, a2 = 0, a3 = 0;
+      const int end = ds_rowptr[i + 1];
+      for (k = ds_rowptr[i]; k + 3 < end; k += 4) {{
+        a0 += jv[k] * sd[ds_col[k]];
+        a1 += jv[k + 1] * sd[ds_col[k + 1]];
+        a2 += jv[k + 2] * sd[ds_col[k + 2]];
+        a3 += jv[k + 3] * sd[ds_col[k + 3]];
+      }}
+      for (; k < end; ++k) a0 += jv[k] * sd[ds_col[k]];
+      d[i] = (a0 + a1) + (a2 + a3);
     }}
   }}
   if (fp) {{
@@ -253,6 +363,7 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
   return 0;
 }}
 
+{_forwarders("daeF", "daeF_raw")}{_forwarders("jacF", "jacF_raw")}
 CASADI_SYMBOL_EXPORT casadi_int fwd1_daeF_n_in(void) {{ return 12; }}
 CASADI_SYMBOL_EXPORT casadi_int fwd1_daeF_n_out(void) {{ return 2; }}
 CASADI_SYMBOL_EXPORT casadi_real fwd1_daeF_default_in(casadi_int i) {{ return 0; }}
