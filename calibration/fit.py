@@ -148,9 +148,11 @@ def _dvalue_dphi(values, kinds, s):
     return np.array([v if k == "log" else si for v, k, si in zip(values, kinds, s)])
 
 
-def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active=None) -> Evaluation:
+def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active=None,
+             per_step: bool = True) -> Evaluation:
     """Residuals and their Jacobian at ``values`` (one IDAS run with sensitivities per
-    test, to the ``active`` directions only; the other columns are 0)."""
+    test, to the ``active`` directions only; the other columns are 0; ``per_step``:
+    see :func:`~dualsteer.calibration.sensitivities.simulate_sensitivities`)."""
     params = with_values(cal.params, dirs, values)
     active = np.ones(len(dirs), dtype=bool) if active is None else np.asarray(active, dtype=bool)
     sub = [d for d, a in zip(dirs, active) if a]
@@ -171,7 +173,7 @@ def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active
             if keep.any():
                 sampled[ch.name] = (ser.t[keep], ser.values[keep], ch)
         times = np.unique(np.concatenate([[0.0]] + [v[0] for v in sampled.values()]))
-        sens = simulate_sensitivities(test.scenario, params, sub, times)
+        sens = simulate_sensitivities(test.scenario, params, sub, times, per_step=per_step)
         test_rows = []
         for name, (t, y, ch) in sampled.items():
             j = np.searchsorted(sens.t, t)
@@ -260,6 +262,11 @@ def calibrate(config, progress: bool = True) -> Fit:
     lam = 1e-3
     history = [{"iteration": 0, "cost": cost, "step": 0.0, "lambda": lam, "accepted": True}]
     converged, gain = False, np.inf
+    # the sensitivities linearised once per step: as accurate as the integration, but near
+    # the optimum, where the gradient J^T r is small against J and r, their differences
+    # from the exact derivatives of the discrete run can turn Gauss-Newton's step the
+    # wrong way; the first line search that fails goes on with the exact ones
+    per_step = True
     try:
         for it in range(1, cal.max_iterations + 1):
             g = J.T @ r
@@ -284,7 +291,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                 trial[free_mask] = np.clip(phi[free_mask] + delta, lo[free_mask], hi[free_mask])
                 step = float(np.max(np.abs(trial - phi)))
                 try:
-                    ev_t = evaluate(cal, dirs, _to_values(trial, kinds, s), free_mask)
+                    ev_t = evaluate(cal, dirs, _to_values(trial, kinds, s), free_mask, per_step)
                     r_t, J_t, _ = _system(cal, dirs, trial, phi, free_mask, ev_t, kinds, s)
                     cost_t = 0.5 * float(r_t @ r_t)
                 except SimulationFailed:
@@ -301,6 +308,17 @@ def calibrate(config, progress: bool = True) -> Fit:
             if bar is not None:
                 bar.update(1)
                 bar.set_postfix(cost=f"{cost:.5g}", step=f"{step:.2e}")
+            if not accepted and per_step:
+                per_step = False
+                try:
+                    ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask, per_step)
+                except SimulationFailed:
+                    break
+                r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+                cost = 0.5 * float(r @ r)
+                notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
+                             "iterate (a line search with the ones linearised per step failed)")
+                continue
             if not accepted:
                 # the cost of a simulated run is only as smooth as its integration: when no step
                 # lowers it and Gauss-Newton promises less than NOISE_FLOOR_GAIN, the estimates

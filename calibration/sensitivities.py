@@ -3,14 +3,17 @@ named parameters, through IDAS (CasADi's augmented forward-sensitivity system,
 the sensitivities in the error control).
 
 The initial state depends on the parameters too (static settling on the tyres,
-consistent initial conditions): its derivatives follow from the implicit-function
-theorem on the same two Newton systems (:func:`dualsteer.runtime.initial.derivatives`,
-exact to round-off).  IDAS integrates the sensitivities with the model's
-compiled C, including the forward derivative that its sensitivity equations
-evaluate per direction (:mod:`dualsteer.runtime.casadi_fwd`: daeF's Jacobian,
-once per point, times the seeds; one small library per set of parameters,
-compiled on first use).  Output channels: the forward derivative of the model's
-output function along (dx, dz, dp) at every output time, in one compiled call.
+consistent initial conditions, on the numba backend like a plain run): its
+derivatives follow from the implicit-function theorem on the same two Newton
+systems (:func:`dualsteer.runtime.initial.derivatives`, exact to round-off).
+IDAS integrates the sensitivities with the model's compiled C, including the
+forward derivative that its sensitivity equations evaluate per direction
+(:mod:`dualsteer.runtime.casadi_fwd`: daeF's Jacobian, once per step at the
+step's prediction (or, ``per_step=False``, at every Newton iterate), times the
+seeds; one small library per set of parameters, compiled on first use), on
+the form of :func:`dualsteer.runtime.idas.semi_explicit_dae` made for it
+(``sparse_lu``).  Output channels: the forward derivative of the model's output
+function along (dx, dz, dp) at every output time, in one compiled call.
 
 CasADi 3.8 integrates forward sensitivities as extra states of an augmented
 DAE (``Integrator::get_forward``), so they are always in the error test; its

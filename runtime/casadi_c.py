@@ -16,11 +16,16 @@ the *sensitivity* libraries (built on first use of sensitivities, one per set
 of parameters differentiated, see :mod:`dualsteer.runtime.casadi_fwd`) also
 
 * ``fwd1_daeF``: the forward derivative that IDAS's sensitivity equations call
-  once per direction at every residual evaluation: daeF's Jacobian (``jacF``
-  and the set's parameter columns), evaluated once per point and kept for the
-  other directions, times the seed (seeds in t, u or on other parameters go
-  through CasADi's AD, ``fwd1_daeF_ad``); CasADi's own repeats its AD of
-  ``daeF`` for every direction, 3 x the cost at ten directions,
+  once per direction at every residual evaluation: daeF's Jacobian (and the
+  set's parameter columns), evaluated once per step (or point) and kept for the
+  other directions and iterates, times the seed (seeds in t, u or on other
+  parameters go through CasADi's AD, ``fwd1_daeF_ad``); CasADi's own repeats
+  its AD of ``daeF`` for every direction, 3 x the cost at ten directions,
+* ``daeF`` and ``jacF`` as wrappers of the object's ``daeF_raw`` and
+  ``jacF_raw``: at the first point of a step ``daeF`` evaluates ``daeF_jacF``
+  (both, sharing their common subexpressions) and keeps the Jacobian, and
+  ``jacF`` at a kept point copies it (IDAS's iteration matrix is evaluated at
+  the step's prediction too),
 * ``outputs``, ``fwd1_outputs``, ``states`` and ``ds_points`` (output channels,
   their forward derivative, y and y' from (x, z); all output times and
   directions in one call) for the output sensitivities;

@@ -79,7 +79,13 @@ def test_report_has_every_target_and_baseline(tmp_path):
                           "first_call_wall": 2.0, "set_library_compiled_in_first_call": True,
                           "sensitivity_integration_wall": 2.5, "sensitivity_residual_evaluations": 300,
                           "sensitivity_initial_conditions_wall": 0.1, "sensitivity_outputs_wall": 0.1,
-                          "ratio": 0.3, "ratio_casadi": 0.25}}
+                          "ratio": 0.3, "ratio_casadi": 0.25,
+                          "per_point": {"cpu": 3.5, "wall": 3.5, "steps": 110, "residual_evaluations": 350,
+                                        "ratio": 0.35},
+                          "accuracy": {"reference": "r", "pairs": 20,
+                                       **{k: {"median": 1e-4, "p99": 1e-2, "max": 3e-2}
+                                          for k in ("per_step", "per_point")},
+                                       "forward_differences": {"median": 2.0, "p99": 50.0, "max": 90.0}}}}
     timing = {"simulated": 8.0, "integration": 0.8, "real_time_factor": 10.0, "steps": 12000,
               "residual_evaluations": 20000, "jacobian_evaluations": 900}
     sample["hydraulics"] = {"scenarios": {n: {"numba": dict(timing), "casadi": dict(timing, real_time_factor=4.0)}
@@ -89,7 +95,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
     text = run.render(json.loads(json.dumps(sample)))
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert "| forward differences, 11 runs, numba + IDA | 10.000 | 10.000 | 11 x 90 |" in text
-    assert "faster backend (numba): **0.30** (goal <= 0.3); against CasADi + IDAS: 0.25" in text
+    assert "faster backend (numba): **0.30** (goal <= 0.3; per point 0.35); against CasADi + IDAS: 0.25" in text
+    assert "| forward differences (step 1e-6 x value, numba) | 2.0e+00 | 5.0e+01 | 9.0e+01 |" in text
     assert text.count("| yes |") + text.count("| **no** |") == len(run.TARGETS)
     assert "| numba residual evaluation | 2 us | < 3 us | yes |" in text
     assert "| circuit-only regeneration of the tractor (mechanics from the cache) | 2 s | < 5 s | yes |" in text
