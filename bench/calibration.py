@@ -123,9 +123,12 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
             "ratio_casadi": med["sensitivities"][0] / med["casadi"][0]}
 
 
+FD_STEPS = (1e-6, 3e-3)    # relative steps of forward differences: the timed one, and about sqrt(rtol)
+
+
 def _accuracy(sc, params, dirs, wrt, step, point) -> dict:
     """Errors of the sensitivities (per step, per point) and of one-sided forward
-    differences (relative step 1e-6, numba + IDA) at the scenario's tolerances,
+    differences (relative steps FD_STEPS, numba + IDA) at the scenario's tolerances,
     against sensitivities at rtol 1e-10: per output channel and direction, the
     largest error over time as a fraction of the channel's largest sensitivity
     to any of the directions (value x d channel / d value); median, 99th
@@ -144,14 +147,16 @@ def _accuracy(sc, params, dirs, wrt, step, point) -> dict:
     names = ref.result.model.output_names
     base = simulate(sc, params=params, backend="numba")
     fd = {}
-    for d in dirs:
-        h = 1e-6 * abs(d.value)
-        up = simulate(sc, params=with_values(params, [d], [d.value + h]), backend="numba")
-        fd[d.name] = (up.outputs - base.outputs) / h * d.value
-    out = {"reference": "IDAS sensitivities per point, rtol 1e-10", "pairs": 0}
+    for rel in FD_STEPS:
+        for d in dirs:
+            h = rel * abs(d.value)
+            up = simulate(sc, params=with_values(params, [d], [d.value + h]), backend="numba")
+            fd[rel, d.name] = (up.outputs - base.outputs) / h * d.value
+    out = {"reference": "IDAS sensitivities per point, rtol 1e-10", "pairs": 0, "fd_steps": list(FD_STEPS)}
     for label, get in (("per_step", lambda ch, k: step.relative(ch, k)),
                        ("per_point", lambda ch, k: point.relative(ch, k)),
-                       ("forward_differences", lambda ch, k: fd[k][:, names.index(ch)])):
+                       *((f"forward_differences_{rel:g}", lambda ch, k, rel=rel: fd[rel, k][:, names.index(ch)])
+                         for rel in FD_STEPS)):
         errs = []
         for ch in names:
             peak = max(np.max(np.abs(ref.relative(ch, d.name))) for d in dirs)
@@ -211,7 +216,9 @@ def render(c: dict) -> list[str]:
             f"| {label} | {acc[key]['median']:.1e} | {acc[key]['p99']:.1e} | {acc[key]['max']:.1e} |"
             for key, label in (("per_step", "sensitivities, linearised per step"),
                                ("per_point", "sensitivities, per point"),
-                               ("forward_differences", "forward differences (step 1e-6 x value, numba)"))] + ["",
+                               *((f"forward_differences_{rel:g}", f"forward differences, step {rel:g} x value "
+                                  f"(numba){' (the timed ones)' if i == 0 else ''}")
+                                 for i, rel in enumerate(acc.get("fd_steps", [])))) if key in acc] + ["",
             "Forward differences at the same tolerances are only accurate to about rtol / step; the "
             "sensitivities are accurate to the integration tolerance (tests/test_sensitivities.py checks 1e-4 "
             "against central differences at rtol 1e-10, and per step against per point)."]

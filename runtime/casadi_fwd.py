@@ -20,9 +20,9 @@ linearised at its first point, the step's prediction, instead of at each
 iterate: a change of the order of the step's corrector, which is of the order
 of its local error, so the sensitivities keep the accuracy of the integration
 (headland_turn at rtol 1e-5 against rtol 1e-10, errors as a fraction of each
-channel's largest sensitivity: median 1.3e-4 and 99th percentile 6.7e-3 per
-step, 6.5e-5 and 6.3e-3 per point), at one Jacobian per step instead of one
-per Newton iteration (a fifth of the sensitivity run).  At tight tolerances the
+channel's largest sensitivity: median 1.4e-4 and 99th percentile 5.8e-3 per
+step, 9.4e-5 and 5.9e-3 per point; docs/performance.md), at one Jacobian per
+step instead of one per Newton iteration (the run 14 % cheaper).  At tight tolerances the
 two agree to the tolerance (tests/test_sensitivities.py).  After a failed step
 IDAS tries again at another t; a retry at the same t starts again from the
 same prediction.

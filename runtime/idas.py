@@ -196,8 +196,9 @@ def semi_explicit_dae(model: Model, sparse_lu: bool = False) -> SemiExplicit:
       second times the step (about 5 ms): per second, the test asked for
       accelerations two orders of magnitude more converged than the speeds
       they make, at an extra Newton iteration in about every fourth step
-      (headland_turn: 3,263 residual evaluations, 2,658 in these units, with
-      the same accuracy of the sensitivities; bench/calibration.py).
+      (headland_turn, first 6 s, sensitivities to 10 parameters: 3,263
+      residual evaluations, 2,658 in these units, the sensitivities as
+      accurate: 99th percentile of their errors 6.3e-3 and 5.2e-3).
 
     The plain runs keep the natural form, so that their numbers stay what
     they were to the last digit.

@@ -85,7 +85,9 @@ def test_report_has_every_target_and_baseline(tmp_path):
                           "accuracy": {"reference": "r", "pairs": 20,
                                        **{k: {"median": 1e-4, "p99": 1e-2, "max": 3e-2}
                                           for k in ("per_step", "per_point")},
-                                       "forward_differences": {"median": 2.0, "p99": 50.0, "max": 90.0}}}}
+                                       "fd_steps": [1e-6, 3e-3],
+                                       "forward_differences_1e-06": {"median": 2.0, "p99": 50.0, "max": 90.0},
+                                       "forward_differences_0.003": {"median": 1e-2, "p99": 0.1, "max": 0.2}}}}
     timing = {"simulated": 8.0, "integration": 0.8, "real_time_factor": 10.0, "steps": 12000,
               "residual_evaluations": 20000, "jacobian_evaluations": 900}
     sample["hydraulics"] = {"scenarios": {n: {"numba": dict(timing), "casadi": dict(timing, real_time_factor=4.0)}
@@ -96,7 +98,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert "| forward differences, 11 runs, numba + IDA | 10.000 | 10.000 | 11 x 90 |" in text
     assert "faster backend (numba): **0.30** (goal <= 0.3; per point 0.35); against CasADi + IDAS: 0.25" in text
-    assert "| forward differences (step 1e-6 x value, numba) | 2.0e+00 | 5.0e+01 | 9.0e+01 |" in text
+    assert "| forward differences, step 1e-06 x value (numba) (the timed ones) | 2.0e+00 | 5.0e+01 | 9.0e+01 |" in text
+    assert "| forward differences, step 0.003 x value (numba) | 1.0e-02 | 1.0e-01 | 2.0e-01 |" in text
     assert text.count("| yes |") + text.count("| **no** |") == len(run.TARGETS)
     assert "| numba residual evaluation | 2 us | < 3 us | yes |" in text
     assert "| circuit-only regeneration of the tractor (mechanics from the cache) | 2 s | < 5 s | yes |" in text
