@@ -29,7 +29,10 @@ How (one bench run):
   smallest and the largest.  CPU figures (``process_time`` of the worker
   processes and of this process, which also holds the schedulers and
   nannies of both clusters) are far less sensitive to other users' load
-  than wall times.
+  than wall times.  A cross-check: the same two figures from the fastest
+  round of each step (other work on the machine only ever adds time).
+- The steps run in blocks (``bare`` with ``one``, ``pair`` with ``two``,
+  ``plain``) whose order rotates from round to round.
 - The machine is shared: before each round the bench waits (at most
   QUIET_WAIT s) for other users' load to drop below QUIET_LOAD cores, and it
   records that load during every step (/proc/stat less this process and the
