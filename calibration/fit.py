@@ -56,7 +56,8 @@ class Fit:
     samples: int
     wall_time: float
     analysis: Identifiability | None = None
-    notes: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)         # what the data cannot tell apart
+    run_notes: list[str] = field(default_factory=list)     # how the fit ran (solver, noise floor, weights)
 
     @property
     def keys(self) -> list[str]:
@@ -262,6 +263,7 @@ def calibrate(config, progress: bool = True) -> Fit:
     lam = 1e-3
     history = [{"iteration": 0, "cost": cost, "step": 0.0, "lambda": lam, "accepted": True}]
     converged, gain = False, np.inf
+    run_notes: list[str] = []
     # the sensitivities linearised once per step: as accurate as the integration, but near
     # the optimum, where the gradient J^T r is small against J and r, their differences
     # from the exact derivatives of the discrete run can turn Gauss-Newton's step the
@@ -316,7 +318,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                     break
                 r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
                 cost = 0.5 * float(r @ r)
-                notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
+                run_notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
                              "iterate (a line search with the ones linearised per step failed)")
                 continue
             if not accepted:
@@ -325,7 +327,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                 # are within a third of a standard deviation of the optimum
                 if gain < NOISE_FLOOR_GAIN:
                     converged = True
-                    notes.append(f"stopped at the simulation's noise floor: no step lowered the cost "
+                    run_notes.append(f"stopped at the simulation's noise floor: no step lowered the cost "
                                  f"and Gauss-Newton predicted {gain:.3g} more (0.5 chi^2 units)")
                 break
             if step < cal.tolerance or drop < 1e-9 * max(cost, 1.0):
@@ -352,7 +354,7 @@ def calibrate(config, progress: bool = True) -> Fit:
     sigma2 = 1.0
     if any(c.weighted for c in cal.channels):
         sigma2 = 2 * cost / max(m_data - n_par - len(labels), 1)
-        notes.append(f"noise levels from weights: covariance scaled by the residual variance {sigma2:.3g}")
+        run_notes.append(f"noise levels from weights: covariance scaled by the residual variance {sigma2:.3g}")
     cov = np.linalg.pinv(H) * sigma2
     keep = ok_free
     cov_id = cov[np.ix_(keep, keep)]
@@ -367,5 +369,6 @@ def calibrate(config, progress: bool = True) -> Fit:
         for (tname, ch, noise), c, v in zip(labels, coef, np.diag(BtB)):
             offsets[(tname, ch)] = (float(c * noise), float(np.sqrt(v) * noise))
     fit = Fit(cal, dirs, np.where(identifiable, values, [d.value for d in dirs]), identifiable, cov_id,
-              kinds, offsets, history, ev, cost, len(ev.r), time.perf_counter() - tic, start_info, notes)
+              kinds, offsets, history, ev, cost, len(ev.r), time.perf_counter() - tic, start_info, notes,
+              run_notes)
     return fit

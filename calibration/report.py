@@ -145,7 +145,8 @@ def report_md(fit, figures: list[str]) -> str:
               "|---" * (len(keys) + 1) + "|"]
         for i, k in enumerate(keys):
             L.append(f"| {i + 1} {k} | " + " | ".join(f"{x:+.2f}" for x in R[i]) + " |")
-    L += ["", "## Iterations", "", "| iteration | cost | largest step (scaled) | damping |", "|---|---|---|---|"]
+    L += ["", "## Iterations", ""] + [f"- {n}" for n in fit.run_notes] + [""] * bool(fit.run_notes) + [
+        "| iteration | cost | largest step (scaled) | damping |", "|---|---|---|---|"]
     for h in fit.iterations:
         L.append(f"| {h['iteration']} | {h['cost']:.6g} | {h['step']:.3g} | {h['lambda']:.2g} |")
     L += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]

@@ -112,6 +112,10 @@ def test_the_fit_recovers_seven_parameters_and_flags_the_unseen_one(measured, ca
         assert low <= true <= high, (key, low, true, high)
         assert abs(estimate - true) < 3 * sd[keys.index(key)] * 1.2, key
     assert "not identifiable" in report and UNSEEN in report
+    # how the fit ran (a switch to per-point sensitivities, a noise floor) is told with its iterations
+    for line in report.splitlines():
+        if "linearised at every Newton" in line or "noise floor" in line:
+            assert report.index(line) > report.index("## Iterations"), line
     for figure in ("fit_1_slalom.png", "fit_2_lockturn.png", "correlation.png"):
         assert (out / figure).stat().st_size > 5000
     print(f"fit: {fit['iterations']} iterations; {summary.strip()}")
