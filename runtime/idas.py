@@ -40,38 +40,10 @@ class SymbolicInput:
         return a + b * t + amp * ca.sin(w * t + phi)
 
 
-def coefficients(profile, t_mid: float) -> list[float]:
-    """The coefficients of ``profile`` on the grid interval around ``t_mid``
-    (an interval never contains a breakpoint of the profile)."""
-    c = profile.coef
-    kind = profile.kind
-    if kind == "constant":
-        return [c[0], 0.0, 0.0, 0.0, 0.0]
-    if kind == "step":
-        return [c[1] if t_mid < c[0] else c[2], 0.0, 0.0, 0.0, 0.0]
-    if kind == "ramp":
-        if t_mid <= c[0]:
-            return [c[2], 0.0, 0.0, 0.0, 0.0]
-        if t_mid >= c[1]:
-            return [c[3], 0.0, 0.0, 0.0, 0.0]
-        slope = (c[3] - c[2]) / (c[1] - c[0])
-        return [c[2] - slope * c[0], slope, 0.0, 0.0, 0.0]
-    if kind == "sine":
-        if t_mid < c[4]:
-            return [c[3], 0.0, 0.0, 0.0, 0.0]
-        return [c[3], 0.0, c[0], c[1], c[2] - c[1] * c[4]]
-    ts, vs = profile.times, profile.values
-    if t_mid <= ts[0]:
-        return [vs[0], 0.0, 0.0, 0.0, 0.0]
-    if t_mid >= ts[-1]:
-        return [vs[-1], 0.0, 0.0, 0.0, 0.0]
-    k = int(np.searchsorted(ts, t_mid)) - 1
-    slope = (vs[k + 1] - vs[k]) / (ts[k + 1] - ts[k])
-    return [vs[k] - slope * ts[k], slope, 0.0, 0.0, 0.0]
-
-
-def coefficients_at(profile, mids) -> np.ndarray:
-    """:func:`coefficients` at every entry of ``mids`` at once (N_COEF x len(mids))."""
+def coefficients(profile, mids) -> np.ndarray:
+    """The coefficients (a, b, A, w, phi) of ``profile`` on the grid intervals
+    around the times ``mids`` (N_COEF x len(mids); an interval never contains a
+    breakpoint of the profile)."""
     mids = np.asarray(mids, dtype=float)
     c = profile.coef
     kind = profile.kind
@@ -114,7 +86,7 @@ def input_grid(profiles: list, times, breakpoints=()) -> tuple[np.ndarray, np.nd
     mids = 0.5 * (grid[:-1] + grid[1:])
     U = np.zeros((N_COEF * len(profiles), len(mids)))
     for k, prof in enumerate(profiles):
-        U[N_COEF * k:N_COEF * (k + 1)] = coefficients_at(prof, mids)
+        U[N_COEF * k:N_COEF * (k + 1)] = coefficients(prof, mids)
     where = np.searchsorted(grid, np.round(times, 12))
     return grid, U, where
 

@@ -43,10 +43,11 @@ def test_profiles_agree_numpy_numba_casadi(tmp_path):
     assert profs[-1].value(1.75) == profs[-2].value(1.75) == pytest.approx(-0.5)
 
 
-def test_idas_input_coefficients_of_all_intervals_at_once_are_the_one_by_one_ones(tmp_path):
+def test_idas_input_coefficients_give_the_profile_on_every_interval(tmp_path):
     """The CasADi path's piecewise input coefficients (a + b t + A sin(w t + phi) per
-    grid interval), all intervals at once, bit for bit those of one interval at a
-    time, and the profile's value at every midpoint."""
+    grid interval) are the profile's value at every midpoint, for every kind, and
+    the right form: a ramp or a table is linear only between its ends, a sine
+    oscillates only from its start."""
     from dualsteer.runtime import idas
 
     csv = tmp_path / "u.csv"
@@ -55,12 +56,18 @@ def test_idas_input_coefficients_of_all_intervals_at_once_are_the_one_by_one_one
     profs.append(parse_profile({"kind": "csv", "file": "u.csv", "column": "valve"}, "x", tmp_path))
     mids = np.concatenate([np.linspace(-0.5, 3.0, 71), [0.0, 0.2, 0.5, 1.0, 2.0, 2.5]])
     for prof in profs:
-        at_once = idas.coefficients_at(prof, mids)
-        one_by_one = np.array([idas.coefficients(prof, m) for m in mids]).T
-        assert np.array_equal(at_once, one_by_one), prof.kind
-        a, b, amp, w, phi = at_once
+        a, b, amp, w, phi = idas.coefficients(prof, mids)
         np.testing.assert_allclose(a + b * mids + amp * np.sin(w * mids + phi), [prof.value(m) for m in mids],
-                                   atol=1e-12)
+                                   atol=1e-12, err_msg=prof.kind)
+        if prof.kind == "ramp":
+            outside = (mids <= prof.coef[0]) | (mids >= prof.coef[1])
+        elif prof.kind == "sine":
+            outside = mids < prof.coef[4]
+        elif prof.times:                   # a table, from a file or not
+            outside = (mids <= prof.times[0]) | (mids >= prof.times[-1])
+        else:                              # constant, step
+            outside = np.ones(len(mids), dtype=bool)
+        assert np.all(b[outside] == 0) and np.all(amp[outside] == 0), prof.kind
 
 
 @pytest.mark.parametrize("spec, fragment", [
