@@ -319,7 +319,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                 r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
                 cost = 0.5 * float(r @ r)
                 run_notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
-                             "iterate (a line search with the ones linearised per step failed)")
+                                 "iterate (a line search with the ones linearised per step failed)")
                 continue
             if not accepted:
                 # the cost of a simulated run is only as smooth as its integration: when no step
@@ -328,7 +328,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                 if gain < NOISE_FLOOR_GAIN:
                     converged = True
                     run_notes.append(f"stopped at the simulation's noise floor: no step lowered the cost "
-                                 f"and Gauss-Newton predicted {gain:.3g} more (0.5 chi^2 units)")
+                                     f"and Gauss-Newton predicted {gain:.3g} more (0.5 chi^2 units)")
                 break
             if step < cal.tolerance or drop < 1e-9 * max(cost, 1.0):
                 converged = True

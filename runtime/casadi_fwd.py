@@ -126,14 +126,15 @@ def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
     # jacF's four blocks (ode, x), (alg, x), (ode, z), (alg, z), written one after the other into a
     # buffer, as one matrix d(ode, alg)/d(x, z) by rows (CSR): column indices and, per nonzero, its
     # place in the buffer
-    triplets, offset = [], 0
+    triplets, block_off = [], [0]
     for k, (row_off, col_off) in enumerate(((0, 0), (nx, 0), (0, nx), (nx, nx))):
         colind, row = _ccs(jacF.sparsity_out(k))
         for col in range(len(colind) - 1):
             for q in range(colind[col], colind[col + 1]):
-                triplets.append((row[q] + row_off, col + col_off, offset + q))
-        offset += len(row)
-    n_jac = offset
+                triplets.append((row[q] + row_off, col + col_off, block_off[-1] + q))
+        block_off.append(block_off[-1] + len(row))
+    n_jac = block_off[-1]
+    c.append(_array("ds_block_off", block_off))    # where the four blocks start in the buffer
     triplets.sort()
     rowptr = np.searchsorted([t[0] for t in triplets], np.arange(nx + nz + 1))
     c.append(_array("ds_rowptr", rowptr, "int"))
@@ -224,10 +225,7 @@ static int ds_fill(ds_cache_t* c, const casadi_real** arg, casadi_real* ode, cas
   for (i = 0; i < 5; ++i) sarg[i] = arg[i];
   sres[0] = ode;
   sres[1] = alg;
-  sres[2] = c->buf;
-  sres[3] = sres[2] + {len(_ccs(jacF.sparsity_out(0))[1])};
-  sres[4] = sres[3] + {len(_ccs(jacF.sparsity_out(1))[1])};
-  sres[5] = sres[4] + {len(_ccs(jacF.sparsity_out(2))[1])};
+  for (i = 0; i < 4; ++i) sres[2 + i] = c->buf + ds_block_off[i];
   if (daeF_jacF(sarg, sres, iw, w, 0)) return 1;
   for (k = 0; k < {n_jac}; ++k) c->j[k] = c->buf[ds_src[k]];
   sres[0] = c->ps;
@@ -235,23 +233,6 @@ static int ds_fill(ds_cache_t* c, const casadi_real** arg, casadi_real* ode, cas
   ds_keep_point(arg, c->key);
   c->valid = 1;
   return 0;
-}}
-
-static void ds_work(const char* which, casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
-                    casadi_int* sz_w, casadi_int n_arg, casadi_int n_res, casadi_int w_own) {{
-  casadi_int a[4], r[4], iw[4], w[4], i, A = 0, R = 0, I = 0, W = w_own;
-  daeF_raw_work(&a[0], &r[0], &iw[0], &w[0]);
-  daeF_jacF_work(&a[1], &r[1], &iw[1], &w[1]);
-  jac_p_selected_work(&a[2], &r[2], &iw[2], &w[2]);
-  if (which[0] == 'f') fwd1_daeF_ad_work(&a[3], &r[3], &iw[3], &w[3]);
-  else jacF_raw_work(&a[3], &r[3], &iw[3], &w[3]);
-  for (i = 0; i < 4; ++i) {{
-    A = ds_max(A, a[i]); R = ds_max(R, r[i]); I = ds_max(I, iw[i]); W = ds_max(W, w[i]);
-  }}
-  if (sz_arg) *sz_arg = n_arg + ds_max(A, 5);
-  if (sz_res) *sz_res = n_res + ds_max(R, 6);
-  if (sz_iw) *sz_iw = I;
-  if (sz_w) *sz_w = W;
 }}
 
 /* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
@@ -265,7 +246,18 @@ CASADI_SYMBOL_EXPORT int daeF(const casadi_real** arg, casadi_real** res, casadi
 }}
 
 CASADI_SYMBOL_EXPORT int daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
-  ds_work("d", sz_arg, sz_res, sz_iw, sz_w, 5, 2, 0);
+  /* its 5 inputs and 2 outputs, then the scratch of ds_fill (5 and 6 pointers) or of daeF_raw */
+  casadi_int a[3], r[3], iw[3], w[3], i, A = 5, R = 6, I = 0, W = 0;
+  daeF_raw_work(&a[0], &r[0], &iw[0], &w[0]);
+  daeF_jacF_work(&a[1], &r[1], &iw[1], &w[1]);
+  jac_p_selected_work(&a[2], &r[2], &iw[2], &w[2]);
+  for (i = 0; i < 3; ++i) {{
+    A = ds_max(A, a[i]); R = ds_max(R, r[i]); I = ds_max(I, iw[i]); W = ds_max(W, w[i]);
+  }}
+  if (sz_arg) *sz_arg = 5 + A;
+  if (sz_res) *sz_res = 2 + R;
+  if (sz_iw) *sz_iw = I;
+  if (sz_w) *sz_w = W;
   return 0;
 }}
 
@@ -273,10 +265,11 @@ CASADI_SYMBOL_EXPORT int daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casad
 CASADI_SYMBOL_EXPORT int jacF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
                               int mem) {{
   ds_cache_t* c = ds_cache_of_thread;
-  static const casadi_int off[5] = {{0, {len(_ccs(jacF.sparsity_out(0))[1])}, {len(_ccs(jacF.sparsity_out(0))[1]) + len(_ccs(jacF.sparsity_out(1))[1])}, {len(_ccs(jacF.sparsity_out(0))[1]) + len(_ccs(jacF.sparsity_out(1))[1]) + len(_ccs(jacF.sparsity_out(2))[1])}, {n_jac}}};
   casadi_int b;
   if (c && c->valid && ds_same_point(arg, c->key, 1)) {{
-    for (b = 0; b < 4; ++b) if (res[b]) memcpy(res[b], c->buf + off[b], (off[b + 1] - off[b]) * sizeof(casadi_real));
+    for (b = 0; b < 4; ++b) {{
+      if (res[b]) memcpy(res[b], c->buf + ds_block_off[b], (ds_block_off[b + 1] - ds_block_off[b]) * sizeof(casadi_real));
+    }}
     return 0;
   }}
   return jacF_raw(arg, res, iw, w, 0);
@@ -301,13 +294,13 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, 
 
 CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
                                    int mem) {{
-  ds_cache_t* c = ds_cache_of_thread;
+  ds_cache_t* c = ds_cache();
   casadi_real d[DS_NX + DS_NZ], sd[DS_NX + DS_NZ];
   const casadi_real** sarg = arg + 12;
   casadi_real** sres = res + 2;
   const casadi_real *ft = arg[7], *fx = arg[8], *fz = arg[9], *fp = arg[10], *fu = arg[11];
   casadi_int i, k, s, other = 0;
-  if (!c && !(c = ds_cache())) return 1;
+  if (!c) return 1;
   if (!c->valid || !ds_same_point(arg, c->key, 0)) {{
     if (ds_fill(c, arg, 0, 0, sarg, sres, iw, w)) return 1;
   }}
