@@ -56,12 +56,11 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
     measured in turn, ``repeats`` times, medians reported."""
     from dualsteer.calibration.parameters import directions, parse_wrt, with_values
     from dualsteer.calibration.sensitivities import sensitivity
-    from dualsteer.runtime import casadi_c
-    from dualsteer.runtime.idas import semi_explicit_dae
+    from dualsteer.runtime.files import load_parameters, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.params import load_parameters
-    from dualsteer.runtime.scenario import load_scenario
     from dualsteer.runtime.simulation import default_parameters, simulate
+    from dualsteer.runtime.solvers import casadi_c
+    from dualsteer.runtime.solvers.idas import semi_explicit_dae
 
     sc = load_scenario(HEADLAND)
     sc.duration = duration
@@ -136,7 +135,6 @@ def _accuracy(sc, params, dirs, wrt, step, point) -> dict:
     import copy
 
     import numpy as np
-
     from dualsteer.calibration.parameters import with_values
     from dualsteer.calibration.sensitivities import sensitivity
     from dualsteer.runtime.simulation import simulate

@@ -41,8 +41,7 @@ def numba_times(model, state) -> dict:
 
 def casadi_times(model, state, library: str | None) -> dict:
     import casadi as ca
-
-    from dualsteer.runtime.backends import CasadiBackend
+    from dualsteer.runtime.solvers.backends import CasadiBackend
     be = CasadiBackend(model)
     t, y, yp, p, u = state
     f, fj = be.functions["residual"], be.functions["iteration_matrix"]
@@ -65,7 +64,6 @@ def lambdify_times(model, state) -> dict:
     import time
 
     import sympy as sm
-
     from dualsteer.derive import smooth
     from dualsteer.derive.formulation import formulate
     from dualsteer.derive.models import MODELS
@@ -104,8 +102,8 @@ def lambdify_times(model, state) -> dict:
 
 
 def run(library: str | None) -> dict:
+    from dualsteer.runtime.files import load_parameters
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.params import load_parameters
     model = Model.load("tractor")
     params = load_parameters(ROOT / "params" / "vega85.toml", model)
     state = random_state(model, params)

@@ -56,15 +56,12 @@ def solve_ivp_baseline(method: str, horizon: float = 2.0, budget: float = 60.0) 
     """solve_ivp on x' = f(t, x, z(t, x)) over the first ``horizon`` seconds of
     figure8, stopped after ``budget`` seconds of wall time."""
     import casadi as ca
-    from scipy.integrate import solve_ivp
-
-    from dualsteer.runtime import initial as ic
-    from dualsteer.runtime.backends import backend as make_backend
+    from dualsteer.runtime.files import PackedInputs, load_parameters, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.params import load_parameters
-    from dualsteer.runtime.profiles import PackedInputs
-    from dualsteer.runtime.scenario import load_scenario
-    from dualsteer.runtime.solver import semi_explicit_dae
+    from dualsteer.runtime.solvers import initial as ic
+    from dualsteer.runtime.solvers.backends import backend as make_backend
+    from dualsteer.runtime.solvers.integrate import semi_explicit_dae
+    from scipy.integrate import solve_ivp
 
     scen = load_scenario(FIGURE8)
     model = Model.load(scen.model)

@@ -30,7 +30,7 @@ def standing_still(pumps_at_relief: bool = True, repeats: int = 3) -> dict:
     start where a running pump against closed valves sits (the relief valve
     passing the pump flow, 170 bar); without, they start at tank pressure and
     the run includes their pressurisation."""
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     states = {"gamma": STANDING_GAMMA}
     if pumps_at_relief:
@@ -66,13 +66,11 @@ def step_record(path=FIGURE8, params=None, changes=None, solver=None) -> dict:
     size, order and each state's share of IDA's local error test (``params``,
     ``changes``, ``solver``: another parameter file, parameter values, solver
     settings)."""
-    from dualsteer.runtime import initial as ic
-    from dualsteer.runtime.backends import backend as make_backend
+    from dualsteer.runtime.files import PackedInputs, load_parameters, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.params import load_parameters
-    from dualsteer.runtime.profiles import PackedInputs
-    from dualsteer.runtime.scenario import load_scenario
-    from dualsteer.runtime.solver import integrate_ida
+    from dualsteer.runtime.solvers import initial as ic
+    from dualsteer.runtime.solvers.backends import backend as make_backend
+    from dualsteer.runtime.solvers.integrate import integrate_ida
 
     from .ida_probe import IdaProbe
 
@@ -140,8 +138,7 @@ REVERTED = (
 
 
 def reverted() -> list[dict]:
-    from dualsteer.runtime.params import load_parameters
-    from dualsteer.runtime.scenario import load_scenario
+    from dualsteer.runtime.files import load_parameters, load_scenario
     from dualsteer.runtime.simulation import simulate
     rows = []
     for label, path, changes, solver in REVERTED:
@@ -182,8 +179,7 @@ def light_modes(model, be, p, u, t, y, yp, max_damping=0.2, min_frequency=5.0) -
     finite generalised eigenvalues of dF/dy v = -lambda dF/dy' v, each with
     the differential states that move most in it (relative to their tolerances)."""
     import scipy.linalg as sl
-
-    from dualsteer.runtime.solver import state_tolerances
+    from dualsteer.runtime.solvers.integrate import state_tolerances
     J0 = be.iteration_matrix(t, y, yp, p, u, 0.0)
     B = be.iteration_matrix(t, y, yp, p, u, 1.0) - J0
     lam, vecs = sl.eig(J0, -B)

@@ -75,8 +75,7 @@ def spec_of(case: dict, runs: int) -> dict:
 
 def bare_sets(spec: dict):
     """The scenario and the ParameterSet of every run of the sweep, made beforehand."""
-    from dualsteer.studies.design import build_design
-    from dualsteer.studies.spec import load_sweep
+    from dualsteer.studies.sweep import build_design, load_sweep
 
     s = load_sweep(spec)
     design = build_design(s)
@@ -113,7 +112,7 @@ def bare_on_workers(client, scenario, sets) -> dict:
 
 
 def swept(spec: dict, address: str) -> dict:
-    from dualsteer.studies.engine import sweep
+    from dualsteer.studies.sweep import sweep
     with tempfile.TemporaryDirectory(prefix="bench-sweep-") as tmp:
         res = sweep(spec, Path(tmp) / "out", scheduler=address, progress=False, plots=False)
         summary = json.loads((res.path / "summary.json").read_text())
@@ -180,9 +179,7 @@ def cluster_block(workers: int, steps: list[str], spec: dict, scenario, sets, lo
     ``steps`` ("bare"/"pair": the bare loops on its workers, "one"/"two": the
     sweep) one after the other; the cluster is closed again, so that only
     this cluster's scheduler and nannies share this process with the client."""
-    from dualsteer.studies import runner
-    from dualsteer.studies.engine import connect
-    from dualsteer.studies.spec import load_sweep
+    from dualsteer.studies.sweep import connect, load_sweep, runner
 
     out = {}
     tic = time.perf_counter()

@@ -8,7 +8,6 @@ import tempfile
 import time
 from pathlib import Path
 
-
 PRINT_BUDGET = 30.0      # [s] printing the un-CSE'd residual stops here (the rest extrapolated)
 
 
@@ -29,7 +28,6 @@ def derive_naive(model: str = "tractor") -> dict:
     into the residual (the expression tree a plain derivation prints), its
     size, and the time to print it as Python (what lambdify without cse does)."""
     import sympy as sm
-
     from dualsteer.derive.formulation import formulate
     from dualsteer.derive.models import MODELS
 
@@ -80,8 +78,8 @@ def casadi_build(model: str = "tractor") -> dict:
     tic = time.perf_counter()
     import casadi  # noqa: F401
     t_import = time.perf_counter() - tic
-    from dualsteer.runtime.backends import CasadiBackend
     from dualsteer.runtime.model import Model
+    from dualsteer.runtime.solvers.backends import CasadiBackend
     tic = time.perf_counter()
     CasadiBackend(Model.load(model))
     construct = time.perf_counter() - tic
@@ -93,9 +91,8 @@ def casadi_c(model: str, folder: str) -> dict:
     import subprocess
 
     import casadi as ca
-
-    from dualsteer.runtime.backends import CasadiBackend
     from dualsteer.runtime.model import Model
+    from dualsteer.runtime.solvers.backends import CasadiBackend
     be = CasadiBackend(Model.load(model))
     folder = Path(folder)
     tic = time.perf_counter()
@@ -120,7 +117,6 @@ def chain(units: str) -> dict:
     import importlib.util
 
     import numpy as np
-
     from dualsteer.derive.chain import build_chain
     from dualsteer.derive.emit.casadi_module import casadi_source
     from dualsteer.derive.emit.numba_module import numba_source

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.run import check_output_folder
+from dualsteer.runtime.files import check_output_folder
 
 EXIT_BAD_INPUT = 2
 EXIT_FAILED = 1
@@ -29,7 +29,7 @@ def _error(msg) -> int:
 
 
 def _sensitivity(args) -> int:
-    from dualsteer.runtime.scenario import load_scenario
+    from dualsteer.runtime.files import load_scenario
 
     from .parameters import parse_wrt
     from .sensitivities import SimulationFailed, sensitivity
@@ -77,9 +77,8 @@ def _identifiability(args) -> int:
 
 
 def _measure(args) -> int:
+    from dualsteer.runtime.files import load_run, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.run import load_run
-    from dualsteer.runtime.scenario import load_scenario
 
     from .sensors import load_sensors, measure, write_measurement
 

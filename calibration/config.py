@@ -34,11 +34,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dualsteer.runtime.data import resolve
 from dualsteer.runtime.errors import InputError, finite_number
+from dualsteer.runtime.files import ParameterSet, Scenario, load_parameters, load_scenario, resolve
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.params import ParameterSet, load_parameters
-from dualsteer.runtime.scenario import Scenario, load_scenario
 
 from .data import Measurement, load_measurement
 from .parameters import Direction, directions

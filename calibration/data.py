@@ -26,10 +26,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
 from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.files import Profile
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.profiles import Profile
 
 
 class DataError(InputError):

@@ -170,8 +170,8 @@ def identifiability(scenarios, wrt, sensors=None, params=None, max_relative: flo
     ``scenarios`` (one or several: files or bundled names) observed by
     ``sensors`` (a sensor-set file; default: the bundled logger), at the
     parameter set ``params`` (default: each scenario's)."""
+    from dualsteer.runtime.files import Scenario, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.scenario import Scenario, load_scenario
 
     from .parameters import directions as make_directions
     from .sensitivities import _parameters, simulate_sensitivities

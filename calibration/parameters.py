@@ -13,9 +13,8 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-
 from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.params import NON_NEGATIVE, POSITIVE, ParameterSet
+from dualsteer.runtime.files import NON_NEGATIVE, POSITIVE, ParameterSet
 
 _ELEMENT = re.compile(r"^(?P<key>[A-Za-z0-9_.]+)\[(?P<index>\d+)\]$")
 

@@ -10,15 +10,13 @@ import os
 from pathlib import Path
 
 import numpy as np
-
-from dualsteer.runtime.run import RUN_MARKER, output_folder
+from dualsteer.runtime.files import RUN_MARKER, output_folder
 
 
 def fit_figure(fit, test: int = 0):
     """Measured (dots) and simulated (line) per fitted channel of one test, residuals beside."""
+    from dualsteer.runtime.viewing import plots  # noqa: F401  (shows Figures inline in Jupyter)
     from matplotlib.figure import Figure
-
-    from dualsteer.runtime import plots  # noqa: F401  (shows Figures inline in Jupyter)
     rows = fit.evaluation.rows[test]
     units = fit.evaluation.runs[test].result.units()
     fig = Figure(figsize=(10, 2.0 * len(rows) + 0.8))
@@ -41,9 +39,8 @@ def fit_figure(fit, test: int = 0):
 
 
 def correlation_figure(fit):
+    from dualsteer.runtime.viewing import plots  # noqa: F401  (shows Figures inline in Jupyter)
     from matplotlib.figure import Figure
-
-    from dualsteer.runtime import plots  # noqa: F401  (shows Figures inline in Jupyter)
     keys, R = fit.correlation()
     fig = Figure(figsize=(1.0 + 0.7 * len(keys), 0.6 + 0.6 * len(keys)))
     ax = fig.subplots()
@@ -155,7 +152,7 @@ def report_md(fit, figures: list[str]) -> str:
 
 def write_fit(fit, out_dir, force: bool = False) -> Path:
     """Write fitted.toml, report.md, fit.json and the figures into ``out_dir``,
-    all or nothing, by the rules of run folders (:func:`runtime.run.output_folder`)."""
+    all or nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
     out = Path(out_dir)
     with output_folder(out, force) as (tmp, marker):
         figures = []

@@ -5,13 +5,13 @@ the sensitivities in the error control).
 The initial state depends on the parameters too (static settling on the tyres,
 consistent initial conditions, on the numba backend like a plain run): its
 derivatives follow from the implicit-function theorem on the same two Newton
-systems (:func:`dualsteer.runtime.initial.derivatives`, exact to round-off).
+systems (:func:`dualsteer.runtime.solvers.initial.derivatives`, exact to round-off).
 IDAS integrates the sensitivities with the model's compiled C, including the
 forward derivative that its sensitivity equations evaluate per direction
-(:mod:`dualsteer.runtime.casadi_fwd`: daeF's Jacobian, once per step at the
+(:mod:`dualsteer.runtime.solvers.casadi_fwd`: daeF's Jacobian, once per step at the
 step's prediction (or, ``per_step=False``, at every Newton iterate), times the
 seeds; one small library per set of parameters, compiled on first use), on
-the form of :func:`dualsteer.runtime.idas.semi_explicit_dae` made for it
+the form of :func:`dualsteer.runtime.solvers.idas.semi_explicit_dae` made for it
 (``sparse_lu``).  Output channels: the forward derivative of the model's output
 function along (dx, dz, dp) at every output time, in one compiled call.
 
@@ -37,18 +37,23 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
-
-from dualsteer.runtime import casadi_c, casadi_fwd, idas
-from dualsteer.runtime import initial as ic
-from dualsteer.runtime.backends import backend as make_backend
+from dualsteer.runtime.files import (
+    RUN_MARKER,
+    PackedInputs,
+    ParameterSet,
+    Scenario,
+    load_parameters,
+    load_scenario,
+    output_folder,
+)
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.params import ParameterSet, load_parameters
-from dualsteer.runtime.profiles import PackedInputs
-from dualsteer.runtime.run import RUN_MARKER, output_folder
-from dualsteer.runtime.scenario import Scenario, load_scenario
 from dualsteer.runtime.simulation import Result, default_parameters
+from dualsteer.runtime.solvers import casadi_c, casadi_fwd, idas
+from dualsteer.runtime.solvers import initial as ic
+from dualsteer.runtime.solvers.backends import backend as make_backend
 
-from .parameters import Direction, directions as make_directions
+from .parameters import Direction
+from .parameters import directions as make_directions
 
 
 class SimulationFailed(RuntimeError):
@@ -84,7 +89,7 @@ def _residual_along_p(name: str, k: int):
 
 def _initial_derivatives(model, be, params: ParameterSet, scenario, profiles, dirs, state):
     """d y0 / d value and d y0' / d value (n x k): the implicit-function theorem on
-    the settling and consistency systems (:func:`dualsteer.runtime.initial.derivatives`);
+    the settling and consistency systems (:func:`dualsteer.runtime.solvers.initial.derivatives`);
     the states the scenario fixes follow the initial guess (e.g. wheel spin =
     speed / tyre radius), whose derivatives are central differences of that
     closed-form guess."""
@@ -165,7 +170,7 @@ class Sensitivity:
         """sensitivity.csv (``t``, then ``d(channel)/d(key)`` for every channel and
         direction), units.json, sensitivity.json (directions, values, solver
         statistics) and, with ``plots``, sensitivity.png; into ``out_dir``, all or
-        nothing, by the rules of run folders (:func:`runtime.run.output_folder`)."""
+        nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
         out_dir = Path(out_dir)
         with output_folder(out_dir, force) as (tmp, marker):
             cols = self.columns()
@@ -194,9 +199,8 @@ class Sensitivity:
 
     def plot(self, channels: list[str] | None = None):
         """One panel per channel: value * d channel / d value of every direction."""
+        from dualsteer.runtime.viewing import plots  # noqa: F401  (shows Figures inline in Jupyter)
         from matplotlib.figure import Figure
-
-        from dualsteer.runtime import plots  # noqa: F401  (shows Figures inline in Jupyter)
         channels = channels or self.default_channels()
         units = self.result.units()
         fig = Figure(figsize=(9, 2.2 * len(channels) + 0.6))
@@ -219,7 +223,7 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
     """The run of ``scenario`` with ``params`` and its sensitivities at ``times``
     (default: the scenario's output times).  ``per_step``: the sensitivity
     equations linearised once per IDAS step (at its prediction, the default) or
-    at every Newton iterate (:mod:`dualsteer.runtime.casadi_fwd`).  Raises
+    at every Newton iterate (:mod:`dualsteer.runtime.solvers.casadi_fwd`).  Raises
     :class:`SimulationFailed`."""
     model = Model.load(scenario.model)
     params = params.for_model(model)

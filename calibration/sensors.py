@@ -25,10 +25,9 @@ from importlib import resources
 from pathlib import Path
 
 import numpy as np
-
 from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.files import RUN_MARKER, output_folder
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.run import RUN_MARKER, output_folder
 
 from .data import Measurement, Series, channel_names, write_mdf
 
@@ -146,7 +145,7 @@ def write_measurement(m: Measurement, sensors: SensorSet, out_dir: str | Path, s
                       force: bool = False) -> Path:
     """measured.csv, measured.mf4 + mapping.toml (for reading the MDF back) and
     sensors.json (what was applied) into ``out_dir``, all or nothing, by the rules
-    of run folders (:func:`runtime.run.output_folder`)."""
+    of run folders (:func:`runtime.files.run.output_folder`)."""
     out = Path(out_dir)
     with output_folder(out, force) as (tmp, marker):
         m.write_csv(tmp / "measured.csv")

@@ -17,7 +17,7 @@ Public API (everything else is an implementation detail of a stage):
 * :mod:`plots` - the figures, for one run or several overlaid.
 * :func:`data_path` - where a bundled parameter set or scenario lies.
 * :func:`sweep` - a parameter sweep or Monte Carlo study on Dask from a sweep file ->
-  :class:`~dualsteer.studies.engine.SweepResult` (``.runs`` table, ``.series()``,
+  :class:`~dualsteer.studies.sweep.engine.SweepResult` (``.runs`` table, ``.series()``,
   ``.influence``, ``.figures()``); see docs/sweeps.md.
 * :class:`InputError` - every rejection of bad input (one line naming file, key and what is allowed).
 * :func:`sensitivity` - forward sensitivities (IDAS) of every channel to named parameters
@@ -29,7 +29,7 @@ Public API (everything else is an implementation detail of a stage):
 * :func:`calibrate` - fit parameters to measured data (a calib.toml) -> :class:`Fit`
   (``.table()``, ``.parameters()``, ``.plot()``, ``.write(folder)``); :func:`load_calibration`.
 * :func:`stability` - root locus against speed (straight running or on a circle): named modes,
-  least damping, critical speed -> :class:`~dualsteer.studies.stability.StabilityResult`;
+  least damping, critical speed -> :class:`~dualsteer.studies.stability.locus.StabilityResult`;
   see docs/stability.md.
 * :func:`steady_state` - a steady motion (straight running, steady turn) of the tractor;
   :func:`linearise` - the linear model about it; :func:`modes` - its eigenvalues and named modes.
@@ -55,14 +55,14 @@ except metadata.PackageNotFoundError:     # a source tree that is not installed
 # public name -> (module, attribute in it; None: the module itself)
 _API = {
     "simulate": ("dualsteer.runtime.simulation", "simulate"),
-    "load_scenario": ("dualsteer.runtime.scenario", "load_scenario"),
-    "load_parameters": ("dualsteer.runtime.params", "load_parameters"),
-    "load_run": ("dualsteer.runtime.run", "load_run"),
+    "load_scenario": ("dualsteer.runtime.files.scenario", "load_scenario"),
+    "load_parameters": ("dualsteer.runtime.files.params", "load_parameters"),
+    "load_run": ("dualsteer.runtime.files.run", "load_run"),
     "Model": ("dualsteer.runtime.model", "Model"),
-    "plots": ("dualsteer.runtime.plots", None),
-    "data_path": ("dualsteer.runtime.data", "data_path"),
+    "plots": ("dualsteer.runtime.viewing.plots", None),
+    "data_path": ("dualsteer.runtime.files.data", "data_path"),
     "InputError": ("dualsteer.runtime.errors", "InputError"),
-    "sweep": ("dualsteer.studies.engine", "sweep"),
+    "sweep": ("dualsteer.studies.sweep.engine", "sweep"),
     "sensitivity": ("dualsteer.calibration.sensitivities", "sensitivity"),
     "identifiability": ("dualsteer.calibration.identifiability", "identifiability"),
     "measure": ("dualsteer.calibration.sensors", "measure"),
@@ -71,10 +71,10 @@ _API = {
     "calibrate": ("dualsteer.calibration.fit", "calibrate"),
     "load_calibration": ("dualsteer.calibration.config", "load_calibration"),
     "Fit": ("dualsteer.calibration.fit", "Fit"),
-    "stability": ("dualsteer.studies.stability", "stability"),
-    "steady_state": ("dualsteer.studies.stability_steady", "steady_state"),
-    "linearise": ("dualsteer.studies.stability_linearise", "linearise"),
-    "modes": ("dualsteer.studies.stability_modes", "modes"),
+    "stability": ("dualsteer.studies.stability.locus", "stability"),
+    "steady_state": ("dualsteer.studies.stability.steady", "steady_state"),
+    "linearise": ("dualsteer.studies.stability.linearise", "linearise"),
+    "modes": ("dualsteer.studies.stability.modes", "modes"),
     "tipover": ("dualsteer.studies.tipover", "tipover"),
 }
 

@@ -25,9 +25,9 @@ COMMANDS = {
     "measure": ("dualsteer.calibration.cli", "synthetic sensor data from a run (CSV and MDF4)"),
     "calibrate": ("dualsteer.calibration.cli", "fit parameters to measured data (calib.toml): fitted set, "
                                                "report.md, fit.json"),
-    "sweep": ("dualsteer.studies.cli", "parameter sweep / Monte Carlo of scenarios on Dask (local or a "
+    "sweep": ("dualsteer.studies.sweep.cli", "parameter sweep / Monte Carlo of scenarios on Dask (local or a "
                                        "cluster); results in Parquet, --resume continues"),
-    "stability": ("dualsteer.studies.stability", "root locus against speed: steady motion, linearisation, "
+    "stability": ("dualsteer.studies.stability.locus", "root locus against speed: steady motion, linearisation, "
                                                  "named modes, least damping, critical speed"),
     "tipover": ("dualsteer.studies.tipover", "quasi-static side-slope limit: the slope at which the uphill "
                                              "wheels unload, against the articulation angle"),

@@ -23,11 +23,10 @@ def _bad_input(exc: Exception) -> int:
 
 
 def _simulate(args) -> int:
-    from .initial import InitialConditionError
+    from .files import check_output_folder, load_scenario
     from .model import Model
-    from .run import check_output_folder
-    from .scenario import load_scenario
     from .simulation import simulate
+    from .solvers.initial import InitialConditionError
 
     try:
         scenario = load_scenario(args.scenario)
@@ -72,8 +71,8 @@ def _simulate(args) -> int:
 
 
 def _plot(args) -> int:
-    from . import plots
-    from .run import load_run
+    from .files import load_run
+    from .viewing import plots
 
     try:
         runs = [load_run(d) for d in args.runs]
@@ -96,8 +95,8 @@ def _plot(args) -> int:
 
 
 def _animate(args) -> int:
-    from .animation import animate
-    from .run import load_run
+    from .files import load_run
+    from .viewing import animate
 
     try:
         run = load_run(args.run)

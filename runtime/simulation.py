@@ -11,17 +11,22 @@ from pathlib import Path
 
 import numpy as np
 
-from . import initial as ic
 from . import tipping
-from .backends import backend as make_backend
-from .data import data_path
+from .files import (
+    RUN_MARKER,
+    PackedInputs,
+    ParameterSet,
+    Scenario,
+    data_path,
+    load_parameters,
+    load_scenario,
+    output_folder,
+)
 from .model import Model
-from .params import ParameterSet, load_parameters
-from .profiles import PackedInputs
-from .run import RUN_MARKER, output_folder
-from .scenario import Scenario, load_scenario
-from .solver import integrate_ida, integrate_idas
-from .view import RunViews
+from .solvers import initial as ic
+from .solvers.backends import backend as make_backend
+from .solvers.integrate import integrate_ida, integrate_idas
+from .viewing import RunViews
 
 DEFAULT_PARAMS = {"tractor": "vega85.toml", "toy": "toy.toml"}
 
@@ -115,7 +120,7 @@ class Result(RunViews):
         """trajectory.csv, units.json, summary.json, parameters.json (every value
         used, by file key) and the PNG plots into ``out_dir``: a new or empty
         folder, or an earlier run folder, which is replaced as a whole; a folder
-        holding other files only with ``force=True`` (see :mod:`runtime.run`).
+        holding other files only with ``force=True`` (see :mod:`runtime.files.run`).
         Everything is written to a temporary folder next to it first and then
         moved into place, so an interrupted write leaves no half-written run."""
         out_dir = Path(out_dir)
@@ -130,7 +135,7 @@ class Result(RunViews):
             (tmp / "parameters.json").write_text(json.dumps(
                 {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
             if plots:
-                from .plots import standard_plots
+                from .viewing import standard_plots
                 standard_plots(self, tmp)
         return out_dir
 

@@ -37,18 +37,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
-from dualsteer.runtime import initial as ic
-from dualsteer.runtime.backends import backend as make_backend
 from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.files import RUN_MARKER, Initial, ParameterSet, check_output_folder, output_folder
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.params import ParameterSet
-from dualsteer.runtime.run import RUN_MARKER, check_output_folder, output_folder
-from dualsteer.runtime.scenario import Initial
+from dualsteer.runtime.solvers import initial as ic
+from dualsteer.runtime.solvers.backends import backend as make_backend
 
+from .equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_parameters, steering_systems
 from .option_range import option_range
-from .stability_newton import NotConverged, gauss_newton
-from .stability_source import DEFAULT_PRELOAD, resolve_parameters, steering_systems
 
 MODEL = "tractor_terrain"
 WHEELS = ("FL", "FR", "BL", "BR")

@@ -35,31 +35,31 @@ def tractor():
 
 @pytest.fixture(scope="session")
 def toy_params(toy):
-    from dualsteer.runtime.params import load_parameters
+    from dualsteer.runtime.files.params import load_parameters
     return load_parameters(ROOT / "params" / "toy.toml", toy)
 
 
 @pytest.fixture(scope="session")
 def vega85(tractor):
-    from dualsteer.runtime.params import load_parameters
+    from dualsteer.runtime.files.params import load_parameters
     return load_parameters(ROOT / "params" / "vega85.toml", tractor)
 
 
 @pytest.fixture(scope="session")
 def toy_numba(toy):
-    from dualsteer.runtime.backends import NumbaBackend
+    from dualsteer.runtime.solvers.backends import NumbaBackend
     return NumbaBackend(toy)
 
 
 @pytest.fixture(scope="session")
 def tractor_numba(tractor):
-    from dualsteer.runtime.backends import NumbaBackend
+    from dualsteer.runtime.solvers.backends import NumbaBackend
     return NumbaBackend(tractor)
 
 
 @pytest.fixture(scope="session")
 def tractor_casadi(tractor):
-    from dualsteer.runtime.backends import CasadiBackend
+    from dualsteer.runtime.solvers.backends import CasadiBackend
     return CasadiBackend(tractor)
 
 
@@ -88,7 +88,8 @@ def tractor_dae():
 def short_tractor_result(root):
     """The first 4 s of figure8 (steering, driving; about 1 s warm)."""
     import tomllib
-    from dualsteer.runtime.scenario import scenario_from_table
+
+    from dualsteer.runtime.files.scenario import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     path = root / "scenarios" / "figure8.toml"
     table = tomllib.loads(path.read_text())
@@ -99,6 +100,6 @@ def short_tractor_result(root):
 @pytest.fixture(scope="session")
 def short_tractor_run(short_tractor_result, tmp_path_factory):
     """The same run written to a folder and read back (what `dualsteer plot` sees)."""
-    from dualsteer.runtime.run import load_run
+    from dualsteer.runtime.files.run import load_run
     out = short_tractor_result.write(tmp_path_factory.mktemp("runs") / "figure8-4s")
     return load_run(out)

@@ -8,9 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
-from dualsteer.runtime.animation import Animation, AnimationError, animate
-from dualsteer.runtime.scene import scene, shapes
+from dualsteer.runtime.viewing.animation import Animation, AnimationError, animate
+from dualsteer.runtime.viewing.scene import scene, shapes
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -118,8 +117,9 @@ def test_cli_bad_input_is_one_line(short_tractor_run, tmp_path, args, message):
 
 
 def _render(scene_dict, tmp_path, name):
-    from dualsteer.runtime.animation import html_document
-    from dualsteer.runtime.browser import screenshot
+    from dualsteer.runtime.viewing.animation import html_document
+
+    from tests.browser import screenshot
     page = tmp_path / f"{name}.html"
     page.write_text(html_document(scene_dict))
     from PIL import Image
@@ -131,8 +131,9 @@ def test_html_in_headless_chromium_shows_the_tractor(short_tractor_run, tmp_path
     """Rendered with and without the two frame boxes: the pixels that differ are
     tinted towards the boxes' colours (red front frame, blue rear frame), and
     the page is a real picture, not a blank canvas."""
-    from dualsteer.runtime.browser import find_chromium
-    from dualsteer.runtime.scene import COLOURS
+    from dualsteer.runtime.viewing.scene import COLOURS
+
+    from tests.browser import find_chromium
     if find_chromium() is None:
         pytest.skip("no Chromium found: install Debian's chromium package (.ci/run does) to run this test")
     full = scene(short_tractor_run, fps=10)

@@ -79,7 +79,7 @@ def test_calibration_builds_on_the_runtime_one_way():
 def test_relative_imports_resolve_as_expected():
     """The resolver above is right (or the two tests before it prove nothing)."""
     found = dict.fromkeys(m for p, m in _imports("runtime") if p.name == "simulation.py")
-    assert "dualsteer.runtime.backends" in found and "numpy" in found
+    assert "dualsteer.runtime.solvers.backends" in found and "numpy" in found
 
 
 def test_stage_folders_are_only_imported_through_dualsteer():
@@ -99,7 +99,7 @@ def test_a_simulation_does_not_load_sympy():
         "import dualsteer as ds\n"
         "r = ds.simulate('toy_lift')\n"
         "r.write(sys.argv[1])\n"
-        "import dualsteer.runtime.cli, dualsteer.runtime.plots, dualsteer.cli\n"
+        "import dualsteer.runtime.cli, dualsteer.runtime.viewing.plots, dualsteer.cli\n"
         "assert 'sympy' not in sys.modules, sorted(m for m in sys.modules if 'sympy' in m)[:5]\n"
         "assert 'dualsteer.derive' not in sys.modules\n"
         "print('ok')\n")
@@ -118,3 +118,33 @@ def test_import_dualsteer_is_cheap():
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip() == "[]"
+
+
+# Rooms: subpackages with a public API in their __init__.  Code outside a room imports
+# the room's package, never one of its modules (the tests may look inside).
+ROOMS = ("dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
+         "dualsteer.studies.stability", "dualsteer.studies.equilibrium")
+PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "dualsteer", "bench", "validation", "tools")
+
+
+def _room_of(module: str) -> str | None:
+    return next((r for r in ROOMS if _under(module, r)), None)
+
+
+def test_rooms_are_entered_through_their_public_api():
+    bad = []
+    for folder in PACKAGE_CODE:
+        for path, module in _imports(folder):
+            room = _room_of(module)
+            if room and module != room and _room_of(_module_of(path)) != room:
+                bad.append((str(path.relative_to(ROOT)), module))
+    assert bad == []
+
+
+def test_every_public_name_of_a_room_resolves():
+    """A room's lazy API names only what its modules define (a typo would fail on first use)."""
+    import importlib
+    for room in ROOMS:
+        package = importlib.import_module(room)
+        for name in package.__all__:
+            assert getattr(package, name) is not None, (room, name)

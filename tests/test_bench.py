@@ -130,13 +130,13 @@ def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):
     """IDAGetErrWeights through bench/ida_probe.py: after each step IDA's weights
     are 1 / (rtol |y| + atol) of the solution the step started from."""
     import numpy as np
+    from dualsteer.runtime.files.profiles import PackedInputs
+    from dualsteer.runtime.files.scenario import load_scenario
+    from dualsteer.runtime.solvers import initial as ic
+    from dualsteer.runtime.solvers.backends import NumbaBackend
+    from dualsteer.runtime.solvers.integrate import absolute_tolerances, integrate_ida
 
     from bench.ida_probe import IdaProbe
-    from dualsteer.runtime import initial as ic
-    from dualsteer.runtime.backends import NumbaBackend
-    from dualsteer.runtime.profiles import PackedInputs
-    from dualsteer.runtime.scenario import load_scenario
-    from dualsteer.runtime.solver import absolute_tolerances, integrate_ida
     scen = load_scenario("toy_lift")
     be, p = NumbaBackend(toy), toy_params.vector()
     packed = PackedInputs.pack([scen.inputs[n] for n in toy.input_names])

@@ -5,10 +5,10 @@ bad input is a one-line error with exit status 2."""
 import json
 
 import pytest
+from dualsteer.runtime.files.run import RUN_MARKER, output_folder_state
 
 import dualsteer as ds
 from dualsteer.cli import main
-from dualsteer.runtime.run import RUN_MARKER, output_folder_state
 
 
 def _err_line(capsys) -> str:

@@ -3,10 +3,9 @@ same numbers as CasADi's virtual machine, never a stale or foreign library,
 and a one-line notice where no C compiler works."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime import casadi_c, idas
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import simulate
+from dualsteer.runtime.solvers import casadi_c, idas
 
 
 @pytest.fixture()
@@ -94,8 +93,7 @@ def test_per_step_the_jacobian_is_kept_for_the_iterates_of_a_step():
     (t, p, u) with the Jacobian of the first one (the Newton iterates of an
     IDAS step share t); a new t, p or u, or per point, evaluates it afresh."""
     import casadi as ca
-
-    from dualsteer.runtime import casadi_fwd
+    from dualsteer.runtime.solvers import casadi_fwd
 
     model = Model.load("toy")
     form = idas.semi_explicit_dae(model, sparse_lu=True)
@@ -134,7 +132,7 @@ def test_per_step_the_jacobian_is_kept_for_the_iterates_of_a_step():
 
 
 def test_output_channels_at_many_points_in_one_call():
-    from dualsteer.runtime import casadi_fwd
+    from dualsteer.runtime.solvers import casadi_fwd
 
     model = Model.load("toy")
     form = idas.semi_explicit_dae(model, sparse_lu=True)

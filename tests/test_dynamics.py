@@ -4,9 +4,8 @@ and constraint Jacobian).  Conservation laws: validation/conservation.py."""
 import numpy as np
 import pytest
 import sympy as sm
-
+from dualsteer.runtime.solvers import initial as ic
 from helpers import mass_matrix, smooth_namespace
-from dualsteer.runtime import initial as ic
 
 
 def random_configuration(model, rng, scale=0.3):

@@ -9,13 +9,11 @@ import tomllib
 
 import numpy as np
 import pytest
-
+from dualsteer.runtime.files.params import load_parameters
+from dualsteer.runtime.files.profiles import PackedInputs
+from dualsteer.runtime.files.run import load_run
+from dualsteer.runtime.files.scenario import load_scenario
 from fuzzing import fuzz_loader
-
-from dualsteer.runtime.params import load_parameters
-from dualsteer.runtime.profiles import PackedInputs
-from dualsteer.runtime.run import load_run
-from dualsteer.runtime.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")
@@ -124,7 +122,7 @@ def test_fuzz_input_profile_csv():
 
 @pytest.fixture(scope="module")
 def run_files(root, tmp_path_factory):
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files.scenario import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     path = root / "scenarios" / "toy_lift.toml"
     table = tomllib.loads(path.read_text())

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import sympy as sm
-
 from dualsteer.derive import smooth
 from dualsteer.derive.formulation import formulate
 from dualsteer.derive.models import MODELS
@@ -113,7 +112,7 @@ def test_tractor_generated_equals_lambdify(tractor, vega85, tractor_numba, tract
 def _python_equals_jitted(model, mod, state, c=37.0):
     """The jitted functions give bit for bit what CPython gives running their
     plain-Python bodies (the module's own straight-line lowering, end to end)."""
-    from dualsteer.runtime.backends import readonly
+    from dualsteer.runtime.solvers.backends import readonly
     t, *arrays = state
     args = [t] + [readonly(a) for a in arrays]
     for name, size in (("residual", model.n), ("outputs", len(model.output_names))):
@@ -168,7 +167,7 @@ def _jacobian_checks(model, params, numba_be, casadi_be, rng, states=3):
 
 
 def test_toy_backends_and_jacobian(toy, toy_params, toy_numba, rng):
-    from dualsteer.runtime.backends import CasadiBackend
+    from dualsteer.runtime.solvers.backends import CasadiBackend
     _jacobian_checks(toy, toy_params, toy_numba, CasadiBackend(toy), rng, states=5)
 
 

@@ -1,10 +1,10 @@
 """The IMU channels against the IMU point's path (from the body poses and the
 mount point) and the body rates."""
 import numpy as np
+from dualsteer.runtime.viewing.pose import rotation
 from scipy.integrate import cumulative_trapezoid
 
 import dualsteer as ds
-from dualsteer.runtime.pose import rotation
 
 
 def test_accelerometer_and_gyro_follow_the_imu_point_and_the_frame():

@@ -1,12 +1,11 @@
-"""Newton of the initial conditions (runtime/initial.py): it stops at the
+"""Newton of the initial conditions (runtime/solvers/initial.py): it stops at the
 residual's round-off floor even where a nearly singular direction keeps its
 steps from shrinking, and still fails where the residual is not small; the
 derivatives of the settled, consistent state with respect to parameters agree
 with central differences of the whole solve."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime import initial as ic
+from dualsteer.runtime.solvers import initial as ic
 
 
 def _system(floor):
@@ -41,7 +40,7 @@ def test_derivatives_of_the_settled_state_agree_with_central_differences(tractor
     the wheel spin the scenario fixes)."""
     import dataclasses
 
-    from dualsteer.runtime.scenario import load_scenario
+    from dualsteer.runtime.files.scenario import load_scenario
 
     sc = load_scenario("headland_turn")
     u0 = np.zeros(len(tractor.input_names))

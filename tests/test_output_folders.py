@@ -8,14 +8,18 @@ import sys
 import tomllib
 
 import pytest
-
-from dualsteer.runtime.run import (RUN_MARKER, OutputFolderError, check_output_folder, load_run,
-                                   output_folder_state)
+from dualsteer.runtime.files.run import (
+    RUN_MARKER,
+    OutputFolderError,
+    check_output_folder,
+    load_run,
+    output_folder_state,
+)
 
 
 @pytest.fixture(scope="module")
 def toy_result(root):
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files.scenario import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     path = root / "scenarios" / "toy_lift.toml"
     table = tomllib.loads(path.read_text())
@@ -79,7 +83,7 @@ def test_an_earlier_run_is_replaced_as_a_whole(toy_result, tmp_path):
 def test_an_interrupted_write_leaves_the_earlier_run(toy_result, tmp_path, monkeypatch):
     out = toy_result.write(tmp_path / "run", plots=False)
     before = listing(out)
-    import dualsteer.runtime.plots as plots
+    import dualsteer.runtime.viewing.plots as plots
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt

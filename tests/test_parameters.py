@@ -4,8 +4,7 @@ import re
 
 import numpy as np
 import pytest
-
-from dualsteer.runtime.params import ParameterError, load_parameters
+from dualsteer.runtime.files.params import ParameterError, load_parameters
 
 
 def write(tmp_path, text, name="p.toml"):

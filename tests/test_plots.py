@@ -2,8 +2,7 @@
 one line per run when runs are overlaid."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime import plots
+from dualsteer.runtime.viewing import plots
 
 
 def _lines(ax):

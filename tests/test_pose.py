@@ -2,9 +2,8 @@
 model (points fixed in one body stay where the joints put them)."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime.pose import body_point, contact_point, quaternion, rotation
-from dualsteer.runtime.video import rotations
+from dualsteer.runtime.viewing.pose import body_point, contact_point, quaternion, rotation
+from dualsteer.runtime.viewing.video import rotations
 
 
 def test_rotation_is_z_y_x_and_orthonormal(rng):

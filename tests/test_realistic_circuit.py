@@ -126,7 +126,7 @@ def test_both_backends_agree_on_the_realistic_circuit(runs, casadi_runs):
 
 @pytest.mark.slow
 def test_the_circuit_figures_are_drawn(runs):
-    from dualsteer.runtime.plots import declared_figures
+    from dualsteer.runtime.viewing.plots import declared_figures
     made = declared_figures(runs["step_steer"])
     assert set(made) == {"circuit_pressures", "chamber_pressures", "circuit_flows", "spools", "priority_spool",
                          "strokes", "steering"}

@@ -4,8 +4,7 @@ import json
 
 import numpy as np
 import pytest
-
-from dualsteer.runtime.run import RunError, load_run
+from dualsteer.runtime.files.run import RunError, load_run
 
 
 def test_run_folder_round_trip(short_tractor_result, short_tractor_run):

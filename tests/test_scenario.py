@@ -3,9 +3,8 @@ import math
 
 import numpy as np
 import pytest
-
-from dualsteer.runtime.profiles import PackedInputs, ProfileError, parse_profile
-from dualsteer.runtime.scenario import ScenarioError, load_scenario, scenario_from_table
+from dualsteer.runtime.files.profiles import PackedInputs, ProfileError, parse_profile
+from dualsteer.runtime.files.scenario import ScenarioError, load_scenario, scenario_from_table
 
 
 def test_figure8_scenario(root):
@@ -48,7 +47,7 @@ def test_idas_input_coefficients_give_the_profile_on_every_interval(tmp_path):
     grid interval) are the profile's value at every midpoint, for every kind, and
     the right form: a ramp or a table is linear only between its ends, a sine
     oscillates only from its start."""
-    from dualsteer.runtime import idas
+    from dualsteer.runtime.solvers import idas
 
     csv = tmp_path / "u.csv"
     csv.write_text("t,valve\n0,0\n1,1\n2.5,-2\n")
@@ -133,8 +132,8 @@ def test_huge_output_grid_is_refused_before_anything_is_allocated(tmp_path):
 
 
 def test_output_grid_limit_is_what_fits_in_memory(tmp_path):
+    from dualsteer.runtime.files.scenario import MAX_RESULT_BYTES, check_output_grid
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.scenario import MAX_RESULT_BYTES, check_output_grid
     toy = Model.load("toy")
     per_point = 8 * (1 + 4 * toy.n + len(toy.output_names)) + 2 * 112
     limit = MAX_RESULT_BYTES // per_point

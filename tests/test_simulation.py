@@ -3,8 +3,7 @@ import json
 
 import numpy as np
 import pytest
-
-from dualsteer.runtime.scenario import load_scenario
+from dualsteer.runtime.files.scenario import load_scenario
 from dualsteer.runtime.simulation import simulate
 
 

@@ -8,9 +8,9 @@ import sys
 
 import numpy as np
 import pytest
+from dualsteer.studies.stability.perturbation import perturbed_run
 
 import dualsteer as ds
-from dualsteer.studies.stability_perturbation import perturbed_run
 
 
 @pytest.mark.slow

@@ -2,10 +2,9 @@
 import numpy as np
 import pandas as pd
 import pytest
-
-from dualsteer.studies.analysis import influence, ranking_text, src
-from dualsteer.studies.design import build_design
-from dualsteer.studies.spec import sweep_from_table
+from dualsteer.studies.sweep.analysis import influence, ranking_text, src
+from dualsteer.studies.sweep.design import build_design
+from dualsteer.studies.sweep.spec import sweep_from_table
 
 BORE, FLOW = "cylinders.P1.bore", "circuit.boom.pump_flow"
 

@@ -64,8 +64,7 @@ def dask_cluster(tmp_path):
 
 def test_a_sweep_through_a_separate_scheduler_and_two_workers(dask_cluster, tmp_path):
     from distributed import Client
-
-    from dualsteer.studies import runner
+    from dualsteer.studies.sweep import runner
     assert dask_cluster.startswith("tcp://127.0.0.1:")
     path = tmp_path / "cluster.toml"
     path.write_text(SWEEP)

@@ -1,9 +1,8 @@
 """The sweep's scalar results against closed-form cases."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime.profiles import parse_profile
-from dualsteer.studies import metrics as M
+from dualsteer.runtime.files.profiles import parse_profile
+from dualsteer.studies.sweep import metrics as M
 
 
 def test_circle_radius_of_points_on_a_circle():

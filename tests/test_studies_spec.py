@@ -5,11 +5,10 @@ import tomllib
 
 import numpy as np
 import pytest
-
 from dualsteer.runtime.errors import InputError
-from dualsteer.studies.design import build_design
-from dualsteer.studies.fitfile import load_fit
-from dualsteer.studies.spec import load_sweep
+from dualsteer.studies.sweep.design import build_design
+from dualsteer.studies.sweep.fitfile import load_fit
+from dualsteer.studies.sweep.spec import load_sweep
 
 BORE, FLOW = "cylinders.P1.bore", "circuit.boom.pump_flow"
 

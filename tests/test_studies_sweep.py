@@ -17,9 +17,9 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 from distributed.diagnostics.plugin import WorkerPlugin
+from dualsteer.runtime.files.scenario import scenario_from_table
 
 import dualsteer as ds
-from dualsteer.runtime.scenario import scenario_from_table
 
 ROOT = Path(__file__).resolve().parent.parent
 BORE, FLOW = "cylinders.P1.bore", "circuit.boom.pump_flow"
@@ -325,7 +325,7 @@ class _KillsItsWorker(WorkerPlugin):
         self.run = run
 
     def setup(self, worker):
-        from dualsteer.studies import runner
+        from dualsteer.studies.sweep import runner
         original = runner.run_one
         doomed = self.run
 
@@ -364,7 +364,7 @@ def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_completes(tmp_path
 def test_the_local_cluster_workers_get_the_sweeps_dask_settings():
     """Less housekeeping than Dask's defaults (engine.LOCAL_CLUSTER_CONFIG), in the
     spawned worker processes too, where it would otherwise take CPU from the runs."""
-    from dualsteer.studies.engine import LOCAL_CLUSTER_CONFIG, connect
+    from dualsteer.studies.sweep.engine import LOCAL_CLUSTER_CONFIG, connect
 
     def settings(keys):
         import dask

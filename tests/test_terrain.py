@@ -30,7 +30,7 @@ def test_flat_ground_stays_the_default_model():
     defaults of vega85.toml) has the same residual and iteration matrix as tractor
     (to rounding) along the first 2 s of headland_turn, and runs it alike (the
     two runs part at rounding level only: 1e-6 of each channel)."""
-    from dualsteer.runtime.backends import backend
+    from dualsteer.runtime.solvers.backends import backend
     assert not [k for k in ds.Model.load("tractor").parameter_keys if k.startswith("terrain.")]
     assert _table("headland_turn")["model"] == "tractor"
     flat = ds.simulate(ds.load_scenario({**_table("headland_turn"), "duration": 2.0}))

@@ -1,8 +1,7 @@
 """The other structures from the same builders: oscillation joint, seed tyre."""
 import numpy as np
 import pytest
-
-from dualsteer.runtime.scenario import scenario_from_table
+from dualsteer.runtime.files.scenario import scenario_from_table
 from dualsteer.runtime.simulation import simulate
 
 STEER = {

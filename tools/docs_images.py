@@ -6,11 +6,10 @@ import sys
 import tempfile
 from pathlib import Path
 
-from dualsteer.runtime import plots
-from dualsteer.runtime.animation import animate
-from dualsteer.runtime.browser import find_chromium, screenshot
 from dualsteer.runtime.simulation import simulate
-from dualsteer.runtime.video import Renderer
+from dualsteer.runtime.viewing import Renderer, animate, plots
+
+from tests.browser import find_chromium, screenshot
 
 ROOT = Path(__file__).resolve().parent.parent
 IMG = ROOT / "docs" / "img"

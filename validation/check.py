@@ -58,12 +58,12 @@ class Context:
 
     @cached_property
     def params(self):
-        from dualsteer.runtime.params import load_parameters
+        from dualsteer.runtime.files import load_parameters
         return load_parameters(ROOT / "params" / "vega85.toml", self.model)
 
     @cached_property
     def numba(self):
-        from dualsteer.runtime.backends import NumbaBackend
+        from dualsteer.runtime.solvers.backends import NumbaBackend
         return NumbaBackend(self.model)
 
     def run(self, key: str, make: Callable):

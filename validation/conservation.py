@@ -30,7 +30,7 @@ def lossless(params):
 
 
 def lifted_run(ctx, states, duration=5.0, params=None):
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     table = {"model": "tractor", "duration": duration, "output_rate": 20.0, "solver": dict(TIGHT),
              "initial": {"settle": False, "pressure": 5.0e6, "states": dict(states)}}

@@ -34,7 +34,7 @@ def figure8_table(**changes) -> dict:
 
 
 def simulate_table(table, backend="numba"):
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     return simulate(scenario_from_table(table, FIGURE8), backend=backend)
 
@@ -145,8 +145,8 @@ def output_rate_independence(ctx) -> list[Check]:
 
 def constraint_residuals(run, mask) -> tuple[float, float]:
     """Largest position and velocity constraint residuals at the output points in ``mask``."""
-    from dualsteer.runtime.backends import backend
-    from dualsteer.runtime.profiles import PackedInputs
+    from dualsteer.runtime.files import PackedInputs
+    from dualsteer.runtime.solvers.backends import backend
     model = run.model
     be = backend(model, run.backend)
     p = run.params.vector()

@@ -21,8 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 import pinocchio as pin
-
-from dualsteer.runtime.pose import rotation
+from dualsteer.runtime.viewing import rotation
 
 CYLINDERS = ("P1", "P2", "P3", "P4")
 CYL_POINTS = {c: (f"{c}_barrel", f"{c}_rod") for c in CYLINDERS}   # barrel pin on A, rod pin on B

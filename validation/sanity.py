@@ -12,7 +12,7 @@ from .turning import measure, turning_run
 
 @check("Sanity", slow=True)
 def goes_straight(ctx) -> list[Check]:
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     table = {"model": "tractor", "duration": 10.0, "output_rate": 20.0,
              "initial": {"pressure": 5.0e6}, "inputs": {"T_FL": 100.0, "T_FR": 100.0}}

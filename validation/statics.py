@@ -13,8 +13,7 @@ so that the tyre forces are vertical."""
 from __future__ import annotations
 
 import numpy as np
-
-from dualsteer.runtime.pose import rotation
+from dualsteer.runtime.viewing import rotation
 
 from .check import Check, check
 
@@ -102,8 +101,8 @@ def without_camber_thrust(params):
 
 def settled(model, backend, params, gamma: float = 0.0):
     """Outputs (name -> value) of the tractor settled on its tyres at rest."""
-    from dualsteer.runtime import initial as ic
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
+    from dualsteer.runtime.solvers import initial as ic
     scen = scenario_from_table({"model": model.name, "duration": 1.0,
                                 "initial": {"states": {"gamma": gamma}}})
     p = params.vector()

@@ -15,7 +15,7 @@ LOCK_PRESSURE = 5.0e6     # [Pa] closed valves with pre-loaded oil hold the angl
 
 
 def turning_run(ctx, gamma_deg, delta_deg, params=None, label=""):
-    from dualsteer.runtime.scenario import scenario_from_table
+    from dualsteer.runtime.files import scenario_from_table
     from dualsteer.runtime.simulation import simulate
     table = {"name": f"turn g{gamma_deg:g} d{delta_deg:g}", "model": "tractor", "duration": DURATION,
              "output_rate": 10.0,

@@ -70,7 +70,7 @@ def paper_mz(alpha, fz, gamma=0.0):
 def camber_deg(run, wheel_body):
     """Camber from the wheel pose: the axle's world z component a_z > 0 leans
     the top to the right, so camber = -asin(a_z)."""
-    from dualsteer.runtime.pose import body_pose
+    from dualsteer.runtime.viewing import body_pose
     _, R = body_pose(run, wheel_body)
     return -np.degrees(np.arcsin(np.clip(R[:, 2, 1], -1, 1)))
 

@@ -1,0 +1,19 @@
+"""The files a user writes or a command reads back (``dualsteer.runtime.files``):
+scenarios, parameter sets, input profiles, bundled data, run folders and the
+rules for output folders, text files read with one-line errors."""
+from dualsteer._exports import lazy_exports
+
+_API = {
+    "load_scenario": ".scenario", "scenario_from_table": ".scenario", "Scenario": ".scenario",
+    "SolverOptions": ".scenario", "Initial": ".scenario", "ScenarioError": ".scenario",
+    "load_parameters": ".params", "ParameterSet": ".params", "ParameterError": ".params",
+    "POSITIVE": ".params", "NON_NEGATIVE": ".params",
+    "Profile": ".profiles", "PackedInputs": ".profiles", "ProfileError": ".profiles",
+    "parse_profile": ".profiles",
+    "data_path": ".data", "bundled": ".data", "resolve": ".data",
+    "load_run": ".run", "RunData": ".run", "RunError": ".run", "RUN_MARKER": ".run",
+    "output_folder": ".run", "check_output_folder": ".run", "OutputFolderError": ".run",
+    "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile",
+}
+__getattr__, __dir__ = lazy_exports(__name__, _API)
+__all__ = sorted(_API)

@@ -1,0 +1,88 @@
+"""The two backends behind one small interface: residual, iteration matrix and
+outputs of a generated model, evaluated by numba or by CasADi."""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..model import Model
+
+
+def readonly(a) -> np.ndarray:
+    """A read-only C-contiguous float64 view (the numba signatures take read-only
+    arrays, which is also what scikit-sundae passes)."""
+    v = np.ascontiguousarray(a, dtype=float).view()
+    v.flags.writeable = False
+    return v
+
+
+class NumbaBackend:
+    name = "numba"
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.module = model.numba()
+        self.n = model.n
+
+    def residual(self, t, y, yp, p, u, out=None):
+        out = np.empty(self.n) if out is None else out
+        self.module.residual(float(t), readonly(y), readonly(yp), readonly(p), readonly(u), out)
+        return out
+
+    def iteration_matrix(self, t, y, yp, p, u, c, out=None):
+        out = np.empty((self.n, self.n)) if out is None else out
+        self.module.iteration_matrix(float(t), readonly(y), readonly(yp), readonly(p), readonly(u),
+                                     float(c), out)
+        return out
+
+    def outputs(self, t, y, yp, p, u, out=None):
+        out = np.empty(len(self.model.output_names)) if out is None else out
+        self.module.outputs(float(t), readonly(y), readonly(yp), readonly(p), readonly(u), out)
+        return out
+
+
+class CasadiBackend:
+    name = "casadi"
+
+    def __init__(self, model: Model):
+        self.model = model
+        self.module = model.casadi()
+        self.functions = _casadi_functions(model.name)
+        self.n = model.n
+
+    def residual(self, t, y, yp, p, u, out=None):
+        r = np.asarray(self.functions["residual"](t, y, yp, p, u)).ravel()
+        if out is not None:
+            out[:] = r
+            return out
+        return r
+
+    def iteration_matrix(self, t, y, yp, p, u, c, out=None):
+        J = np.asarray(self.functions["iteration_matrix"](t, y, yp, p, u, c))
+        if out is not None:
+            out[:, :] = J
+            return out
+        return J
+
+    def outputs(self, t, y, yp, p, u, out=None):
+        r = np.asarray(self.functions["outputs"](t, y, yp, p, u)).ravel()
+        if out is not None:
+            out[:] = r
+            return out
+        return r
+
+
+@lru_cache(maxsize=None)
+def _casadi_functions(name: str) -> dict:
+    """The SX functions of a model's CasADi module, built once per process."""
+    return Model.load(name).casadi().build()
+
+
+BACKENDS = {"numba": NumbaBackend, "casadi": CasadiBackend}
+
+
+def backend(model: Model, name: str = "numba"):
+    if name not in BACKENDS:
+        raise ValueError(f"backend {name!r}: allowed {', '.join(BACKENDS)}")
+    return BACKENDS[name](model)

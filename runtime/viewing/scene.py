@@ -1,0 +1,186 @@
+"""What the 3D animation and the vehicle outlines draw: simple shapes fixed in
+the bodies (boxes for the frames, wheels, tubes for hubs, tie bar and
+cylinders), sized from the run's parameter set, plus every body's pose per
+frame.  The drawing is not physics: its only free choices (frame width and
+height, tyre width, tube radii) are the constants below."""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+from .pose import body_pose, contact_point, quaternion
+
+# Drawing constants [m] and colours.
+FRAME_HALF_HEIGHT = 0.22
+FRAME_WIDTH_OF_TRACK = 0.55     # frame box width as a fraction of the kingpin track
+TYRE_WIDTH = 0.28
+LINK_RADIUS = 0.018
+PIN_RADIUS = 0.03
+BARREL_WALL = 0.008
+EYE = 0.04                      # rod eye / barrel bottom beyond the pins
+COLOURS = {"V1": "#d62728", "V2": "#1f5fbf", "wheel": "#262626", "hub": "#7f7f7f",
+           "link": "#e3b505", "barrel": "#404040", "rod": "#c8c8c8", "pin": "#111111"}
+
+
+@dataclass(frozen=True)
+class Drawing:
+    """Which parameter points each body of a model family carries."""
+    frames: dict[str, tuple[str, ...]]             # frame body -> point keys it spans
+    wheels: dict[str, str] = field(default_factory=dict)   # wheel body -> wheel name (FL ...)
+    hubs: dict[str, tuple[str, ...]] = field(default_factory=dict)  # hub body -> kingpin, arm points
+    links: dict[str, tuple[str, str]] = field(default_factory=dict)  # link body -> its two pins
+    follow: str = "V1"
+
+
+DRAWINGS = {
+    "tractor": Drawing(
+        frames={"V1": ("articulation", "kingpin_FL", "kingpin_FR", "P1_barrel", "P2_barrel",
+                       "P3_barrel", "P4_barrel"),
+                "V2": ("articulation", "P1_rod", "P2_rod")},
+        wheels={"VFL": "FL", "VFR": "FR", "VBL": "BL", "VBR": "BR"},
+        hubs={"VAL": ("kingpin_FL", "tiebar_FL", "P4_rod"), "VAR": ("kingpin_FR", "tiebar_FR", "P3_rod")},
+        links={"BD": ("tiebar_FL", "tiebar_FR")},
+        follow="V1"),
+    "toy": Drawing(frames={"V2": ("pivot", "P1_rod")}, follow="V2"),
+}
+
+
+class SceneError(InputError):
+    pass
+
+
+def drawing_for(run) -> Drawing:
+    family = "tractor" if run.model_name.startswith("tractor") else run.model_name
+    try:
+        return DRAWINGS[family]
+    except KeyError:
+        raise SceneError(f"model {run.model_name!r} has no 3D drawing (known: "
+                         f"{', '.join(DRAWINGS)})") from None
+
+
+def _local(run, body, point):
+    return (np.asarray(point, dtype=float) - run.param(f"bodies.{body}.cm")).tolist()
+
+
+def frame_box(run, body: str, points: tuple[str, ...]) -> dict:
+    """A box centred on the frame's mass centre, long enough to reach all its
+    joints, as wide as a fraction of the kingpin track (or the joints' spread)."""
+    cm = run.param(f"bodies.{body}.cm")
+    pts = np.array([run.param(f"points.{k}") for k in points] + [cm])
+    half = np.max(np.abs(pts - cm), axis=0)
+    track = _track(run)
+    width = max(FRAME_WIDTH_OF_TRACK * track, 2 * half[1], 0.2)
+    return {"body": body, "kind": "box", "center": [0.0, 0.0, 0.0],
+            "size": [max(2 * half[0], 0.3), width, 2 * FRAME_HALF_HEIGHT],
+            "color": COLOURS.get(body, "#9467bd"), "opacity": 0.35}
+
+
+def _track(run) -> float:
+    try:
+        return float(abs(run.param("points.kingpin_FL")[1] - run.param("points.kingpin_FR")[1]))
+    except KeyError:
+        return 0.4
+
+
+def _tube(body, a, b, radius, colour, opacity=1.0):
+    return {"body": body, "kind": "tube", "from": a, "to": b, "radius": radius, "color": colour,
+            "opacity": opacity}
+
+
+def _cylinder_names(run) -> list[str]:
+    return [name[4:] for name in run.channels if name.startswith("cyl_")]
+
+
+def shapes(run) -> list[dict]:
+    """Every shape of the drawing, in body coordinates relative to the mass centre."""
+    drawing = drawing_for(run)
+    out = []
+    for body, points in drawing.frames.items():
+        out.append(frame_box(run, body, points))
+        for key in points:
+            out.append({"body": body, "kind": "sphere", "center": _local(run, body, run.param(f"points.{key}")),
+                        "radius": PIN_RADIUS, "color": COLOURS["pin"]})
+    radius = run.param("tyre.radius") if drawing.wheels else 0.0
+    for body in drawing.wheels:
+        out.append({"body": body, "kind": "wheel", "center": [0.0, 0.0, 0.0], "radius": radius,
+                    "width": TYRE_WIDTH, "color": COLOURS["wheel"]})
+    for body, (kingpin, *arms) in drawing.hubs.items():
+        k = np.asarray(run.param(f"points.{kingpin}"), dtype=float)
+        top, bottom = _local(run, body, k + [0, 0, 0.12]), _local(run, body, k - [0, 0, 0.12])
+        out.append(_tube(body, bottom, top, 1.5 * LINK_RADIUS, COLOURS["hub"]))
+        out.append(_tube(body, _local(run, body, k), [0.0, 0.0, 0.0], LINK_RADIUS, COLOURS["hub"]))
+        for arm in arms:
+            out.append(_tube(body, _local(run, body, k), _local(run, body, run.param(f"points.{arm}")),
+                             LINK_RADIUS, COLOURS["hub"]))
+    for body, (a, b) in drawing.links.items():
+        out.append(_tube(body, _local(run, body, run.param(f"points.{a}")),
+                         _local(run, body, run.param(f"points.{b}")), LINK_RADIUS, COLOURS["link"]))
+    for c in _cylinder_names(run):
+        out.extend(cylinder_shapes(run, c))
+    return out
+
+
+def cylinder_shapes(run, c: str) -> list[dict]:
+    """Barrel (body ``<c>A``) from its pin towards the rod pin, rod (body
+    ``<c>B``) from its pin into the barrel: they telescope with the stroke."""
+    pa = np.asarray(run.param(f"points.{c}_barrel"), dtype=float)
+    pb = np.asarray(run.param(f"points.{c}_rod"), dtype=float)
+    axis = (pb - pa) / np.linalg.norm(pb - pa)
+    closed, stroke = run.param(f"cylinders.{c}.closed_length"), run.param(f"cylinders.{c}.stroke")
+    barrel_len = max(closed - EYE, 0.5 * closed)
+    rod_len = stroke + EYE
+    bore, rod = run.param(f"cylinders.{c}.bore"), run.param(f"cylinders.{c}.rod_diameter")
+    return [_tube(f"{c}A", _local(run, f"{c}A", pa), _local(run, f"{c}A", pa + barrel_len * axis),
+                  bore / 2 + BARREL_WALL, COLOURS["barrel"]),
+            _tube(f"{c}B", _local(run, f"{c}B", pb), _local(run, f"{c}B", pb - rod_len * axis),
+                  rod / 2, COLOURS["rod"])]
+
+
+def bodies_drawn(shape_list) -> list[str]:
+    return sorted({s["body"] for s in shape_list})
+
+
+def wheel_tracks(run) -> dict[str, np.ndarray]:
+    """Contact-point traces (N, 3) of the wheels, by wheel name."""
+    drawing = drawing_for(run)
+    if not drawing.wheels:
+        return {}
+    radius = run.param("tyre.radius")
+    return {name: contact_point(run, body, radius) for body, name in drawing.wheels.items()}
+
+
+def sample(run, fps: float | None, start: float = 0.0, end: float | None = None) -> np.ndarray:
+    """Indices of the run's output points used as animation frames."""
+    t = run.t
+    end = t[-1] if end is None else min(end, t[-1])
+    idx = np.flatnonzero((t >= start - 1e-12) & (t <= end + 1e-12))
+    if fps is None or len(idx) < 2:
+        return idx
+    times = np.arange(t[idx[0]], t[idx[-1]] + 1e-9, 1.0 / fps)
+    return np.unique(np.clip(np.searchsorted(t, times - 1e-9), idx[0], idx[-1]))
+
+
+def scene(run, fps: float | None = 20.0, start: float = 0.0, end: float | None = None,
+          title: str | None = None) -> dict:
+    """The animation's data (the JSON the HTML player and the video writer read)."""
+    drawing = drawing_for(run)
+    shape_list = shapes(run)
+    idx = sample(run, fps, start, end)
+    bodies = {}
+    for body in bodies_drawn(shape_list):
+        pos, _ = body_pose(run, body)
+        q = quaternion(run.channel(f"{body}.yaw"), run.channel(f"{body}.pitch"), run.channel(f"{body}.roll"))
+        bodies[body] = {"p": np.round(pos[idx], 5).ravel().tolist(),
+                        "q": np.round(q[idx], 6).ravel().tolist()}
+    tracks = {name: np.round(c[idx, :2], 4).ravel().tolist() for name, c in wheel_tracks(run).items()}
+    hud = {}
+    for name, label, scale in (("gamma", "gamma [deg]", 180 / np.pi), ("delta_FL", "delta_FL [deg]", 180 / np.pi),
+                               ("speed", "speed [m/s]", 1.0)):
+        if run.has(name):
+            hud[label] = np.round(run.channel(name)[idx] * scale, 4).tolist()
+    status = "" if getattr(run, "complete", True) else " - INCOMPLETE (solver failed)"
+    return {"title": (title or f"{run.label} - model {run.model_name}") + status, "t": np.round(run.t[idx], 6).tolist(),
+            "bodies": bodies, "shapes": shape_list, "tracks": tracks, "follow": drawing.follow,
+            "ground_z": 0.0, "hud": hud}

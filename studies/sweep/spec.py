@@ -1,0 +1,611 @@
+"""Sweep files (TOML): the parameter set, the scenarios, what to vary, the
+results to keep.  Validated completely before anything runs; every rejection
+is one line naming the file, the key and what is allowed (a
+:class:`SweepError`, an :class:`~dualsteer.runtime.errors.InputError`).
+
+::
+
+    name = "bore_x_flow"
+    params = "vega85"                     # file or bundled set; default: each scenario's
+    backend = "numba"                     # or "casadi"
+    scenarios = ["headland_turn", { file = "figure8", duration = 5.0 }]
+
+    [vary]
+    method = "grid"                       # grid | list | lhs | sobol | covariance
+    [vary.parameters]
+    "cylinders.P1.bore" = { values = [0.045, 0.050, 0.055], tied = ["cylinders.P2.bore"] }
+    "circuit.central.pump_flow" = { min = 1.5e-4, max = 2.5e-4, count = 3 }
+
+    [set]                                 # the same change in every run
+    "circuit.central.relief_gain" = 2e-10
+
+    [solver]                              # overrides of every scenario's solver table
+    max_steps = 20000                     # the effort limit of one output interval
+
+    [results]
+    metrics = ["peak_pressure", "time_to_90_articulation"]
+    channels = { gamma = ["max", "final"] }
+    keep = ["gamma", "p_P1_A"]            # full time series
+    reference = "nominal"                 # lateral_deviation: the nominal run, or a CSV of x, y [m]
+
+    [execution]
+    runs_per_task = "auto"                # or a number of runs per Dask task
+    workers = 2                           # size of the local cluster (default: the cores)
+"""
+from __future__ import annotations
+
+import csv
+import difflib
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+from dualsteer.runtime.errors import InputError, finite_number
+from dualsteer.runtime.files import ParameterSet, Scenario, bundled, load_parameters, scenario_from_table
+from dualsteer.runtime.model import Model
+from dualsteer.runtime.simulation import default_parameters
+
+from . import metrics as M
+from .fitfile import FitFile, load_fit
+
+TOP_KEYS = {"name", "description", "params", "backend", "scenarios", "vary", "set", "solver",
+            "results", "execution"}
+SCENARIO_KEYS = {"file", "name", "duration", "output_rate", "solver"}
+METHODS = ("grid", "list", "lhs", "sobol", "covariance")
+VARY_KEYS = {"method", "parameters", "samples", "seed", "sobol_indices", "fit"}
+PARAM_FIELDS = {"values", "min", "max", "count", "log", "tied"}
+RESULT_KEYS = {"metrics", "channels", "keep", "reference"}
+EXECUTION_KEYS = {"runs_per_task", "workers", "flush_seconds"}
+BACKENDS = ("numba", "casadi")
+
+
+class SweepError(InputError):
+    """A bad sweep file or option (one line: file, key, what is allowed)."""
+
+
+@dataclass(frozen=True)
+class ScenarioEntry:
+    name: str                     # unique label of the scenario in the results
+    scenario: Scenario            # loaded, with the sweep's overrides
+    params: ParameterSet          # the nominal parameter set of this scenario ([set], fit estimates)
+
+
+@dataclass(frozen=True)
+class Varied:
+    key: str
+    unit: str
+    values: tuple[float, ...] | None = None     # grid / list
+    low: float | None = None                   # grid (with count), lhs, sobol
+    high: float | None = None
+    count: int | None = None
+    log: bool = False
+    tied: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Variation:
+    method: str
+    parameters: tuple[Varied, ...]
+    samples: int | None = None
+    seed: int = 0
+    sobol_indices: bool = False
+    fit: FitFile | None = None
+
+
+@dataclass(frozen=True)
+class Results:
+    metrics: tuple[str, ...] = ()
+    channels: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    keep: tuple[str, ...] = ()
+    reference: dict[str, object] = field(default_factory=dict)   # scenario -> "nominal" | (N, 2) array
+
+    def columns(self) -> list[str]:
+        return list(self.metrics) + [M.statistic_column(c, w) for c, ws in self.channels.items() for w in ws]
+
+
+@dataclass(frozen=True)
+class Execution:
+    runs_per_task: int | None = None     # None: chosen from the measured run time
+    workers: int | None = None
+    flush_seconds: float = 1.0
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    path: Path | None
+    name: str
+    description: str
+    backend: str
+    scenarios: tuple[ScenarioEntry, ...]
+    vary: Variation
+    fixed: dict                          # [set]: key -> value, in every run
+    results: Results
+    execution: Execution
+    table: dict                          # the file as read (stored with the results)
+    digest: str = ""                     # what a resumed sweep must match
+
+    @property
+    def where(self) -> str:
+        return str(self.path) if self.path else "<sweep>"
+
+    def units(self) -> dict[str, str]:
+        """Column -> unit of the parameter and result columns."""
+        model = self.scenarios[0].params.model
+        out = {}
+        for v in self.vary.parameters:
+            for k in (v.key, *v.tied):
+                out[k] = model.parameter_keys[k][0]["unit"]
+        for name in self.results.metrics:
+            out[name] = M.METRICS[name].unit
+        units = {**model.state_units, **model.output_units}
+        for c, ws in self.results.channels.items():
+            for w in ws:
+                out[M.statistic_column(c, w)] = units.get(c, "")
+        for c in self.results.keep:
+            out[c] = units.get(c, "")
+        return out
+
+
+# ---------------------------------------------------------------- small checks
+
+def _reason(exc: Exception) -> str:
+    """Another loader's one-line message without its file: "<key>: <what is allowed>"."""
+    text = str(exc)
+    marker = text.find(": key ")
+    if marker >= 0:
+        rest = text[marker + 6:]
+        colon = rest.find(": ")
+        if colon >= 0:
+            return f"{rest[:colon].strip(chr(39))}: {rest[colon + 2:]}"
+    return text
+
+
+class _Checker:
+    def __init__(self, where: str):
+        self.where = where
+
+    def fail(self, key: str, what: str):
+        raise SweepError(f"{self.where}: key {key!r}: {what}")
+
+    def table(self, value, key: str, allowed: set | None = None) -> dict:
+        if not isinstance(value, dict):
+            self.fail(key, "must be a table")
+        if allowed is not None:
+            bad = sorted(set(value) - allowed)
+            if bad:
+                self.fail(f"{key}.{bad[0]}" if key else bad[0], f"unknown (allowed: {', '.join(sorted(allowed))})")
+        return value
+
+    def number(self, value, key: str, positive: bool = False) -> float:
+        if not finite_number(value):
+            self.fail(key, f"must be a finite number, got {value!r}")
+        if positive and value <= 0:
+            self.fail(key, f"must be > 0, got {value!r}")
+        return float(value)
+
+    def integer(self, value, key: str, minimum: int = 1) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+            self.fail(key, f"must be an integer >= {minimum}, got {value!r}")
+        return value
+
+    def string_list(self, value, key: str) -> list[str]:
+        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+            self.fail(key, f"must be a list of names, got {value!r}")
+        if len(set(value)) != len(value):
+            self.fail(key, "lists a name twice")
+        return value
+
+
+def locate(base: Path, name: str, kind: str | None = None) -> Path:
+    """A file named in a sweep file: relative to the sweep file's folder, or
+    (``kind`` "scenarios" / "params") a bundled file by name."""
+    path = Path(name)
+    if path.is_absolute():
+        return path
+    if (base / path).exists() or kind is None or path.parent != Path("."):
+        return base / path
+    stem = path.stem if path.suffix == ".toml" else path.name
+    return bundled(kind).get(stem, base / path)
+
+
+def _flat(table: dict, prefix: str = "", leaf=None) -> dict:
+    """Dotted keys of a nested table; ``leaf(d)`` says which tables are values."""
+    out = {}
+    for k, v in table.items():
+        full = f"{prefix}{k}"
+        if isinstance(v, dict) and not (leaf and leaf(v)):
+            out.update(_flat(v, full + ".", leaf))
+        else:
+            out[full] = v
+    return out
+
+
+# ---------------------------------------------------------------- loading
+
+def load_sweep(source: str | Path | dict) -> SweepSpec:
+    """Load and validate a sweep file (or a table with its keys; relative file
+    names are then relative to the current folder)."""
+    if isinstance(source, dict):
+        return sweep_from_table(source, None)
+    path = Path(source)
+    try:
+        with path.open("rb") as fh:
+            table = tomllib.load(fh)
+    except FileNotFoundError:
+        raise SweepError(f"{path}: file not found") from None
+    except IsADirectoryError:
+        raise SweepError(f"{path}: is a folder, not a sweep file") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise SweepError(f"{path}: not valid TOML ({exc})") from None
+    return sweep_from_table(table, path)
+
+
+def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
+    where = str(path) if path else "<sweep>"
+    base = path.parent if path else Path.cwd()
+    ck = _Checker(where)
+    ck.table(table, "", TOP_KEYS)
+    name = table.get("name", path.stem if path else "sweep")
+    if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
+        ck.fail("name", f"must be a non-empty name without slashes, got {name!r}")
+    description = table.get("description", "")
+    if not isinstance(description, str):
+        ck.fail("description", "must be a string")
+    backend = table.get("backend", "numba")
+    if backend not in BACKENDS:
+        ck.fail("backend", f"allowed {', '.join(BACKENDS)}, got {backend!r}")
+
+    solver_all = ck.table(table.get("solver", {}), "solver")
+    scenarios = _scenarios(ck, table, base, solver_all)
+    models = {e.model for e in scenarios}
+    families = {Model.load(m).family for m in models}
+    if len(families) > 1:
+        ck.fail("scenarios", f"the scenarios use models of different families ({', '.join(sorted(families))}); "
+                             "a sweep varies one family's parameters")
+    params = _base_parameters(ck, table, base, scenarios)
+
+    fixed = _fixed(ck, table, params)
+    vary = _variation(ck, table.get("vary"), base, params, fixed)
+    nominal_changes = dict(fixed)
+    if vary.fit is not None:
+        nominal_changes.update(vary.fit.changes())
+    entries = []
+    for sc, ps in zip(scenarios, params):
+        try:
+            nominal = ps.replace(nominal_changes) if nominal_changes else ps
+        except InputError as exc:
+            source = "the fit's estimates" if vary.fit is not None else "[set]"
+            ck.fail("set", f"{source} make an invalid parameter set: {_reason(exc)}")
+        entries.append((sc, nominal))
+    results = _results(ck, table.get("results", {}), base, [sc for sc, _ in entries], vary)
+    execution = _execution(ck, table.get("execution", {}))
+    spec = SweepSpec(path, name, description, backend,
+                     tuple(ScenarioEntry(label, sc, ps) for (sc, ps), label in
+                           zip(entries, [s.name for s in scenarios])),
+                     vary, fixed, results, execution, table)
+    return _with_digest(spec)
+
+
+def _scenarios(ck: _Checker, table, base: Path, solver_all: dict) -> list[Scenario]:
+    items = table.get("scenarios")
+    if items is None:
+        ck.fail("scenarios", "required: a list of scenario files or bundled names (e.g. [\"headland_turn\"])")
+    if isinstance(items, (str, dict)):
+        items = [items]
+    if not isinstance(items, list) or not items:
+        ck.fail("scenarios", "must be a non-empty list of scenario files, names or tables {file = ...}")
+    out, names = [], set()
+    for i, item in enumerate(items):
+        key = f"scenarios[{i}]"
+        entry = {"file": item} if isinstance(item, str) else item
+        ck.table(entry, key, SCENARIO_KEYS)
+        file = entry.get("file")
+        if not isinstance(file, str):
+            ck.fail(f"{key}.file", "required: a scenario file or the name of a bundled scenario")
+        spath = locate(base, file, "scenarios")
+        try:
+            with spath.open("rb") as fh:
+                stable = tomllib.load(fh)
+        except FileNotFoundError:
+            ck.fail(f"{key}.file", f"scenario {file!r} not found (a file, relative to the sweep file, "
+                                   "or a bundled scenario name)")
+        except tomllib.TOMLDecodeError as exc:
+            ck.fail(f"{key}.file", f"{spath}: not valid TOML ({exc})")
+        for k in ("duration", "output_rate"):
+            if k in entry:
+                stable[k] = ck.number(entry[k], f"{key}.{k}", positive=True)
+        solver = {**stable.get("solver", {}), **solver_all,
+                  **ck.table(entry.get("solver", {}), f"{key}.solver")}
+        if solver:
+            stable["solver"] = solver
+        try:
+            scenario = scenario_from_table(stable, spath)
+        except InputError as exc:
+            changed = sorted(set(entry) - {"file"}) + (["solver"] if solver_all else [])
+            what = f" (with the sweep's {', '.join(changed)})" if changed else ""
+            ck.fail(key, f"{spath}{what}: {_reason(exc)}")
+        label = entry.get("name", scenario.name)
+        if not isinstance(label, str) or not label or any(c in label for c in "/\\="):
+            ck.fail(f"{key}.name", f"must be a name without '/', '\\' or '=', got {label!r}")
+        if label in names:
+            ck.fail(f"{key}.name", f"two scenarios are called {label!r}; give one a different name")
+        names.add(label)
+        out.append(replace(scenario, name=label))
+    return out
+
+
+def _base_parameters(ck: _Checker, table, base: Path, scenarios) -> list[ParameterSet]:
+    given = table.get("params")
+    if given is not None and not isinstance(given, str):
+        ck.fail("params", "must be a parameter file or the name of a bundled set (string)")
+    loaded = {}
+    out = []
+    for sc in scenarios:
+        model = Model.load(sc.model)
+        if given is not None:
+            source = locate(base, given, "params")
+        else:
+            source = sc.params or default_parameters(model)
+        cache_key = (str(source), model.name)
+        if cache_key not in loaded:
+            try:
+                loaded[cache_key] = load_parameters(source, model)
+            except InputError as exc:
+                ck.fail("params" if given is not None else "scenarios", str(exc))
+        out.append(loaded[cache_key])
+    return out
+
+
+def _check_key(ck: _Checker, key: str, where: str, params: list[ParameterSet], scalar: bool = True) -> str:
+    for ps in params:
+        entries = ps.model.parameter_keys.get(key)
+        if entries is None:
+            close = difflib.get_close_matches(key, list(ps.model.parameter_keys), n=3)
+            hint = f" (did you mean {', '.join(close)}?)" if close else ""
+            ck.fail(where, f"{key!r} is not a parameter of model {ps.model.name}{hint}")
+        if scalar and entries[0]["index"] is not None:
+            ck.fail(where, f"{key!r} is a point or vector ({len(entries)} values); only scalar parameters "
+                           "can be varied")
+    return params[0].model.parameter_keys[key][0]["unit"]
+
+
+def _fixed(ck: _Checker, table, params) -> dict:
+    fixed_t = ck.table(table.get("set", {}), "set")
+    fixed = _flat(fixed_t)
+    for key, value in fixed.items():
+        _check_key(ck, key, f"set.{key}", params, scalar=False)
+        for ps in params:
+            try:
+                ps.replace({key: value})
+            except InputError as exc:
+                ck.fail(f"set.{key}", _reason(exc))
+    return fixed
+
+
+def _is_param_leaf(d: dict) -> bool:
+    return bool({"values", "min", "max"} & set(d))
+
+
+def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
+    if vary_t is None:
+        ck.fail("vary", "required: a table with method and parameters (or fit)")
+    ck.table(vary_t, "vary", VARY_KEYS)
+    method = vary_t.get("method")
+    if method not in METHODS:
+        ck.fail("vary.method", f"allowed {', '.join(METHODS)}, got {method!r}")
+    seed = ck.integer(vary_t.get("seed", 0), "vary.seed", minimum=0)
+    samples = vary_t.get("samples")
+    sampled = method in ("lhs", "sobol", "covariance")
+    if sampled:
+        if samples is None:
+            ck.fail("vary.samples", f"required for method {method!r}: the number of samples")
+        samples = ck.integer(samples, "vary.samples", minimum=2)
+        if method == "sobol" and samples & (samples - 1):
+            ck.fail("vary.samples", f"must be a power of 2 for Sobol sequences (e.g. {1 << samples.bit_length()}), "
+                                    f"got {samples}")
+    elif samples is not None:
+        ck.fail("vary.samples", f"only for lhs, sobol and covariance (method {method!r} makes "
+                                "its points from the parameters' values)")
+    sobol_indices = vary_t.get("sobol_indices", False)
+    if not isinstance(sobol_indices, bool):
+        ck.fail("vary.sobol_indices", "must be true or false")
+    if sobol_indices and method != "sobol":
+        ck.fail("vary.sobol_indices", "needs method = \"sobol\" (the Saltelli design of Sobol samples)")
+
+    if method == "covariance":
+        if "parameters" in vary_t:
+            ck.fail("vary.parameters", "not used with method \"covariance\": the fit's covariance keys are varied")
+        fit_name = vary_t.get("fit")
+        if not isinstance(fit_name, str):
+            ck.fail("vary.fit", "required for method \"covariance\": a fit.json written by a calibration")
+        fit = load_fit(locate(base, fit_name))
+        tied_to = {k: first for first, ks in fit.ties.items() for k in ks}
+        varied = []
+        for key in fit.all_keys():
+            unit = _check_key(ck, key, "vary.fit", params)
+            if key in fixed:
+                ck.fail(f"set.{key}", "is also set by the fit; remove it from [set]")
+            if key in fit.keys:
+                varied.append(Varied(key, unit, tied=fit.ties.get(key, ())))
+            elif key not in tied_to and key not in fit.estimates:
+                ck.fail("vary.fit", f"{key!r} has neither an estimate nor a tie")
+        return Variation(method, tuple(varied), samples, seed, False, fit)
+    if "fit" in vary_t:
+        ck.fail("vary.fit", "only for method \"covariance\"")
+
+    raw = ck.table(vary_t.get("parameters"), "vary.parameters") if "parameters" in vary_t else None
+    if not raw:
+        ck.fail("vary.parameters", "required: a table of parameter key -> {values = [...]} or {min, max}")
+    flat = _flat(raw, leaf=_is_param_leaf)
+    varied, seen = [], set()
+    for key, spec in flat.items():
+        k = f"vary.parameters.{key}"
+        if not isinstance(spec, dict):
+            ck.fail(k, "must be a table: {values = [...]}, {min = ..., max = ...} (, count, log, tied)")
+        ck.table(spec, k, PARAM_FIELDS)
+        unit = _check_key(ck, key, k, params)
+        tied = tuple(ck.string_list(spec.get("tied", []), f"{k}.tied"))
+        for t in (key, *tied):
+            if t in seen:
+                ck.fail(k, f"{t!r} is varied (or tied) twice")
+            if t in fixed:
+                ck.fail(f"set.{t}", "is also varied; remove it from [set] or from [vary]")
+            seen.add(t)
+        for t in tied:
+            tunit = _check_key(ck, t, f"{k}.tied", params)
+            if tunit != unit:
+                ck.fail(f"{k}.tied", f"{t!r} is in {tunit}, {key!r} in {unit}: a tie needs the same unit")
+        log = spec.get("log", False)
+        if not isinstance(log, bool):
+            ck.fail(f"{k}.log", "must be true or false")
+        values = low = high = count = None
+        if "values" in spec:
+            if method not in ("grid", "list"):
+                ck.fail(f"{k}.values", f"method {method!r} samples within bounds: give min and max")
+            if {"min", "max", "count"} & set(spec):
+                ck.fail(k, "give either values or min, max (and count), not both")
+            vals = spec["values"]
+            if not isinstance(vals, list) or not vals or not all(finite_number(v) for v in vals):
+                ck.fail(f"{k}.values", f"must be a non-empty list of finite numbers [{unit}], got {vals!r}")
+            values = tuple(float(v) for v in vals)
+            if len(set(values)) != len(values) and method == "grid":
+                ck.fail(f"{k}.values", "lists a value twice")
+            probe = values
+        else:
+            if method == "list":
+                ck.fail(f"{k}.values", "required for method \"list\" (the runs are the values, in order)")
+            for b in ("min", "max"):
+                if b not in spec:
+                    ck.fail(f"{k}.{b}", f"required [{unit}]")
+            low, high = ck.number(spec["min"], f"{k}.min"), ck.number(spec["max"], f"{k}.max")
+            if not high > low:
+                ck.fail(f"{k}.max", f"must be > min ({low}), got {high}")
+            if log and low <= 0:
+                ck.fail(f"{k}.min", f"must be > 0 for log = true, got {low}")
+            if method == "grid":
+                if "count" not in spec:
+                    ck.fail(f"{k}.count", "required for a grid from min and max (the number of values)")
+                count = ck.integer(spec["count"], f"{k}.count", minimum=2)
+            elif "count" in spec:
+                ck.fail(f"{k}.count", f"only for grids; method {method!r} uses vary.samples")
+            probe = (low, high)
+        for value in probe:
+            for ps in params:
+                try:
+                    ps.replace({**fixed, **{t: value for t in (key, *tied)}})
+                except InputError as exc:
+                    ck.fail(k, f"{value:g} is not allowed: {_reason(exc)}")
+        varied.append(Varied(key, unit, values, low, high, count, log, tied))
+    if method == "list":
+        lengths = {len(v.values) for v in varied}
+        if len(lengths) > 1:
+            ck.fail("vary.parameters", f"method \"list\" needs the same number of values for every parameter, "
+                                       f"got {', '.join(f'{v.key}: {len(v.values)}' for v in varied)}")
+    return Variation(method, tuple(varied), samples, seed, sobol_indices, None)
+
+
+def _read_path(ck: _Checker, key: str, file: Path) -> np.ndarray:
+    try:
+        with file.open(newline="") as fh:
+            rows = list(csv.reader(fh))
+    except (FileNotFoundError, IsADirectoryError):
+        ck.fail(key, f"reference path {file} not found (a CSV with columns x, y [m], or \"nominal\")")
+    if not rows or [c.strip() for c in rows[0][:2]] != ["x", "y"]:
+        ck.fail(key, f"{file}: the first line must be the header x,y")
+    try:
+        data = np.array([[float(r[0]), float(r[1])] for r in rows[1:] if r], dtype=float)
+    except (ValueError, IndexError):
+        ck.fail(key, f"{file}: every line after the header must hold two numbers x, y [m]")
+    if len(data) < 1 or not np.all(np.isfinite(data)):
+        ck.fail(key, f"{file}: needs at least one point of finite numbers")
+    return data
+
+
+def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Results:
+    ck.table(res_t, "results", RESULT_KEYS)
+    metrics = ck.string_list(res_t.get("metrics", []), "results.metrics")
+    models = {sc.model: Model.load(sc.model) for sc in scenarios}
+    for name in metrics:
+        if name not in M.METRICS:
+            ck.fail("results.metrics", f"unknown metric {name!r} (allowed: {', '.join(M.METRICS)})")
+        for model in models.values():
+            why = M.unavailable(name, model)
+            if why:
+                ck.fail("results.metrics", f"{name}: {why}")
+
+    def channel_exists(key, channel):
+        for model in models.values():
+            if channel not in model.output_names and channel not in model.state_index:
+                ck.fail(key, f"{channel!r} is not a channel of model {model.name} (channels: outputs and "
+                             "states, as in trajectory.csv)")
+
+    channels_t = ck.table(res_t.get("channels", {}), "results.channels")
+    channels = {}
+    for channel, which in _flat(channels_t).items():
+        key = f"results.channels.{channel}"
+        channel_exists(key, channel)
+        if isinstance(which, str):
+            which = [which]
+        ck.string_list(which, key)
+        for w in which:
+            if w not in M.STATISTICS:
+                ck.fail(key, f"unknown statistic {w!r} (allowed: {', '.join(M.STATISTICS)})")
+        if not which:
+            ck.fail(key, f"needs at least one of {', '.join(M.STATISTICS)}")
+        channels[channel] = tuple(which)
+    keep = ck.string_list(res_t.get("keep", []), "results.keep")
+    for c in keep:
+        channel_exists("results.keep", c)
+    if not metrics and not channels and not keep:
+        ck.fail("results", "nothing to keep: give metrics, channels (statistics) or keep (time series)")
+
+    reference = {}
+    ref_t = res_t.get("reference")
+    if ref_t is not None and "lateral_deviation" not in metrics:
+        ck.fail("results.reference", "only used by the metric lateral_deviation")
+    if "lateral_deviation" in metrics:
+        ref_t = "nominal" if ref_t is None else ref_t
+        per = ref_t if isinstance(ref_t, dict) else {sc.name: ref_t for sc in scenarios}
+        for label in per:
+            if label not in {sc.name for sc in scenarios}:
+                ck.fail(f"results.reference.{label}", f"not a scenario of this sweep "
+                                                      f"({', '.join(sc.name for sc in scenarios)})")
+        for sc in scenarios:
+            value = per.get(sc.name, "nominal")
+            key = f"results.reference.{sc.name}" if isinstance(ref_t, dict) else "results.reference"
+            if not isinstance(value, str):
+                ck.fail(key, "must be \"nominal\" or a CSV file with columns x, y [m]")
+            reference[sc.name] = "nominal" if value == "nominal" else _read_path(ck, key, locate(base, value))
+    return Results(tuple(metrics), channels, tuple(keep), reference)
+
+
+def _execution(ck: _Checker, ex_t) -> Execution:
+    ck.table(ex_t, "execution", EXECUTION_KEYS)
+    rpt = ex_t.get("runs_per_task", "auto")
+    if rpt != "auto":
+        rpt = ck.integer(rpt, "execution.runs_per_task")
+    workers = ex_t.get("workers")
+    if workers is not None:
+        workers = ck.integer(workers, "execution.workers")
+    flush = ck.number(ex_t.get("flush_seconds", 1.0), "execution.flush_seconds", positive=True)
+    return Execution(None if rpt == "auto" else rpt, workers, flush)
+
+
+def _with_digest(spec: SweepSpec) -> SweepSpec:
+    """A hash of everything the results depend on: the sweep table, each
+    scenario as loaded and each nominal parameter set's values."""
+    blob = {
+        "sweep": spec.table,
+        "scenarios": [repr(e.scenario).replace(str(e.scenario.path), e.scenario.path.name
+                                               if e.scenario.path else "") for e in spec.scenarios],
+        "params": [e.params.raw() for e in spec.scenarios],
+        "fit": None if spec.vary.fit is None else
+        [spec.vary.fit.estimates, spec.vary.fit.covariance.tolist(), spec.vary.fit.ties],
+        "reference": {k: (v if isinstance(v, str) else np.asarray(v).tolist())
+                      for k, v in spec.results.reference.items()},
+    }
+    text = json.dumps(blob, sort_keys=True, default=str)
+    return replace(spec, digest=hashlib.sha256(text.encode()).hexdigest()[:16])
