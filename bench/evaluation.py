@@ -67,9 +67,8 @@ def lambdify_times(model, state) -> dict:
     from dualsteer.derive import smooth
     from dualsteer.derive.formulation import formulate
     from dualsteer.derive.models import MODELS
-    builder, options = MODELS[model.name]
     tic = time.perf_counter()
-    dae = formulate(builder(options))
+    dae = formulate(MODELS[model.name].build())
     flat = flat_residual(dae)
     args = [dae.t] + dae.y + dae.yp + dae.p + dae.inputs
     f = sm.lambdify(args, flat, [smooth.python_functions(), "numpy"], cse=True)

@@ -33,8 +33,7 @@ def derive_naive(model: str = "tractor") -> dict:
 
     from .common import flat_residual
     tic = time.perf_counter()
-    builder, options = MODELS[model]
-    dae = formulate(builder(options))
+    dae = formulate(MODELS[model].build())
     t_formulate = time.perf_counter() - tic
     tic = time.perf_counter()
     flat = flat_residual(dae)

@@ -193,9 +193,9 @@ class Sensitivity:
         return out_dir
 
     def default_channels(self) -> list[str]:
-        names = self.result.model.output_names
-        preferred = [c for c in ("gamma", "delta_FL", "V1.yaw", "V1.x", "V1.y", "p_P1_A", "theta") if c in names]
-        return preferred or names[:4]
+        """The vehicle's key channels (model.vehicle.channels), else the first four outputs."""
+        model = self.result.model
+        return list(model.vehicle.channels) or model.output_names[:4]
 
     def plot(self, channels: list[str] | None = None):
         """One panel per channel: value * d channel / d value of every direction."""

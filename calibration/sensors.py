@@ -63,13 +63,18 @@ class SensorSet:
         return None
 
 
-def bundled_sensors(family: str) -> Path:
-    return Path(str(resources.files("dualsteer.calibration").joinpath(f"{family}_sensors.toml")))
+def bundled_sensors(model: Model) -> Path:
+    """The model's default sensor set (its vehicle section): a file in the model's
+    folder, or one of calibration/."""
+    name = model.vehicle.sensors
+    if not name:
+        raise SensorError(f"model {model.name} names no default sensor set (regenerate it: `dualsteer derive`)")
+    return model.own_file(name) or Path(str(resources.files("dualsteer.calibration").joinpath(name)))
 
 
 def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
     """A sensor set file, or (``None``) the bundled logger of the model's family."""
-    path = bundled_sensors(model.family) if path is None else Path(path)
+    path = bundled_sensors(model) if path is None else Path(path)
     try:
         with path.open("rb") as fh:
             table = tomllib.load(fh)

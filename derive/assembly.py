@@ -12,7 +12,9 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from .bodies import Body, ground
+from .joints import FreeJoint, free_joint
 from .parameters import Parameters
+from .vehicle import VehicleSketch
 
 
 @dataclass
@@ -63,6 +65,7 @@ class Cylinder:
     rate: sm.Expr          # d length / dt [m/s]
     params: dict           # closed_length, stroke, bore, rod_diameter, dead_volume, friction, viscous
     force: sm.Symbol       # axial (expansile) force placeholder, filled in by the circuit [N]
+    bodies: tuple[str, ...] = ()   # its bodies (barrel, rod, yoke): what moves with it
 
 
 class Assembly:
@@ -89,8 +92,9 @@ class Assembly:
         self.cylinder_pins: dict[str, tuple[str, str]] = {}   # cylinder -> (barrel, rod) point keys
         self.plots: dict[str, dict] = {}       # figure name -> {"title", "unit", "channels"} (manifest)
         # Static settling: these states are solved for so that the dynamic
-        # equations of these speeds hold at rest (see runtime.initial).
+        # equations of these speeds hold at rest (see runtime.solvers.initial).
         self.settle: dict[str, list[str]] = {"unknowns": [], "speeds": []}
+        self.vehicle = VehicleSketch()         # what the runtime needs to know (derive/vehicle.py)
 
     @property
     def N(self) -> me.ReferenceFrame:
@@ -105,6 +109,17 @@ class Assembly:
         if body.rigid not in self.system.bodies:
             self.system.add_bodies(body.rigid)
         return body
+
+    def add_free_body(self, body: Body) -> FreeJoint:
+        """Add ``body`` free in space (six coordinates and speeds, :func:`joints.free_joint`):
+        the vehicle's base, whose pose and speed start a run."""
+        self.add_body(body)
+        fj = free_joint(self.ground, body)
+        self.system.add_coordinates(*fj.coordinates)
+        self.system.add_speeds(*fj.speeds)
+        self.system.add_kdes(*fj.kdes)
+        self.vehicle.set_base(body.name, fj.coordinates, fj.speeds)
+        return fj
 
     def add_joint(self, joint, dependent: bool = False):
         self.system.add_joints(joint)

@@ -52,6 +52,7 @@ class Layout:
     settle: dict
     speed_order: list[str]
     plots: dict
+    vehicle: dict
 
 
 def layout(mech: MechanicsPart, circuit: CircuitPart) -> Layout:
@@ -63,7 +64,8 @@ def layout(mech: MechanicsPart, circuit: CircuitPart) -> Layout:
         output_units={**mech.output_units, **circuit.output_units, "E": "J"},
         parameter_infos=shell.params.infos(), input_docs=dict(shell.input_docs),
         checks=mech.checks + list(shell.checks), cylinder_pins=dict(mech.cylinder_pins),
-        settle=dict(shell.settle), speed_order=list(mech.speed_order), plots=dict(shell.plots))
+        settle=dict(shell.settle), speed_order=list(mech.speed_order), plots=dict(shell.plots),
+        vehicle=mech.vehicle)
 
 
 def in_order(assignments: list[tuple[str, str]]) -> list[tuple[str, str]]:

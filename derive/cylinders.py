@@ -125,7 +125,8 @@ def hydraulic_cylinder(asm: Assembly, name: str, body_a: Body, mount_a: sm.Matri
     if not spatial:
         asm.add_check(f"same_{axis}", keys,
                       f"cylinder {name} (a planar mounting needs its axis perpendicular to the pins)")
-    cyl = Cylinder(name, length, rate, cp, force)
+    bodies = (barrel.name, rod.name) + ((f"{name}_yoke",) if spatial else ())
+    cyl = Cylinder(name, length, rate, cp, force, bodies)
     asm.cylinders[name] = cyl
     return cyl
 

@@ -100,6 +100,113 @@ class DAE:
         return self.outputs["E"]
 
 
+@dataclass
+class _Unknowns:
+    """The state vector's blocks (dynamicsymbols, in the module docstring's order)
+    and their plain symbols."""
+
+    ind_q: list
+    dep_q: list
+    ind_u: list
+    dep_u: list
+    acc: list
+    lam: list
+    x: list
+
+    def __post_init__(self):
+        self.dynamic = self.ind_q + self.dep_q + self.ind_u + self.dep_u + self.acc + self.lam + self.x
+        self.y = [sm.Symbol(s.name, real=True) for s in self.dynamic]
+        self.yp = [sm.Symbol(f"{s.name}__dot", real=True) for s in self.dynamic]
+        self.plain = dict(zip(self.dynamic, self.y))
+
+    @property
+    def speed_order(self) -> list:
+        return self.ind_u + self.dep_u
+
+
+def _unknowns(asm: Assembly) -> _Unknowns:
+    system = asm.system
+    speed_of = {}
+    for joint in system.joints:
+        for qi, ui in zip(joint.coordinates, joint.speeds):
+            speed_of[qi] = ui
+    dep_q = list(asm.dependent)
+    dep_u = [speed_of[q] for q in dep_q]
+    if len(asm.constraints) != len(dep_q):
+        raise ValueError(f"{asm.name}: {len(asm.constraints)} loop-closure equations "
+                         f"for {len(dep_q)} dependent coordinates")
+    return _Unknowns(ind_q=[q for q in system.q if q not in dep_q], dep_q=dep_q,
+                     ind_u=[u for u in system.u if u not in dep_u], dep_u=dep_u,
+                     acc=[me.dynamicsymbols(f"{u.name}_acc") for u in dep_u],
+                     lam=[me.dynamicsymbols(f"lambda_{c.name}") for c in asm.constraints],
+                     x=[s.state for s in asm.states])
+
+
+def _plain_map(unknowns: _Unknowns, qdot_map: dict, plain_t) -> dict:
+    """dynamicsymbols -> plain symbols, q' -> its expression in u, x' -> y'.
+
+    One substitution instead of four passes: xreplace matches whole subtrees
+    first, so x'(t) and q'(t) are replaced before the q(t) inside them, and the
+    values are already in plain symbols."""
+    t = me.dynamicsymbols._t
+    plain = unknowns.plain
+    state_rates = {s.diff(t): d for s, d in zip(unknowns.x, unknowns.yp[len(unknowns.y) - len(unknowns.x):])}
+    to_plain_map = {**plain, t: plain_t}
+    for k, v in {**qdot_map, **state_rates}.items():
+        to_plain_map[k] = sm.sympify(v).xreplace(plain).xreplace({t: plain_t})
+    return to_plain_map
+
+
+def _loop_rows(asm: Assembly, unknowns: _Unknowns, qdot_map: dict, M, f, to_plain):
+    """Position, velocity, dynamic and acceleration rows (module docstring) and G."""
+    t = me.dynamicsymbols._t
+    plain = unknowns.plain
+    q_all = list(asm.system.q)
+    qs = [plain[qi] for qi in q_all]
+    us = [plain[ui] for ui in unknowns.speed_order]
+    qdot = sm.Matrix([qdot_map[qi.diff(t)] for qi in q_all]).xreplace(plain)
+    g = sm.Matrix([to_plain(c.expr) for c in asm.constraints])
+    gdot = g.jacobian(qs) * qdot
+    G = gdot.jacobian(us)
+    first = len(unknowns.ind_q) + len(unknowns.dep_q)
+    accel = sm.Matrix(unknowns.yp[first:first + len(unknowns.ind_u)] + [plain[a] for a in unknowns.acc])
+    lam_vec = sm.Matrix([plain[lv] for lv in unknowns.lam])
+    gddot = G * accel + gdot.jacobian(qs) * qdot
+    dyn = M * accel - f - (G.T * lam_vec if unknowns.lam else sm.zeros(len(us), 1))
+    return g, gdot, dyn, gddot, G
+
+
+def _kinematic_rows(asm: Assembly, unknowns: _Unknowns) -> list:
+    """Kinematic rows of the independent coordinates (dependent ones obey g = 0)."""
+    t = me.dynamicsymbols._t
+    ind_rates = {q.diff(t) for q in unknowns.ind_q}
+    rows = []
+    qdot_plain = {qi.diff(t): ypi for qi, ypi in zip(unknowns.dynamic, unknowns.yp) if qi in unknowns.ind_q}
+    for kde in asm.system.kdes:
+        rates = set(kde.atoms(sm.Derivative))
+        if rates and rates <= ind_rates:
+            rows.append(kde.xreplace(qdot_plain).xreplace(unknowns.plain))
+        elif rates & ind_rates:
+            raise ValueError(f"kinematic equation mixes dependent and independent rates: {kde}")
+    if len(rows) != len(unknowns.ind_q):
+        raise ValueError(f"{asm.name}: {len(rows)} kinematic equations for {len(unknowns.ind_q)} coordinates")
+    return rows
+
+
+def _states(asm: Assembly, unknowns: _Unknowns) -> list[State]:
+    extra = {s.state: (s.unit, s.doc, s.scale, s.atol) for s in asm.states}
+    u = unknowns
+    blocks = ([(s, "q", False) for s in u.ind_q] + [(s, "q_dep", True) for s in u.dep_q]
+              + [(s, "u", False) for s in u.ind_u] + [(s, "u_dep", True) for s in u.dep_u]
+              + [(s, "a_dep", True) for s in u.acc] + [(s, "lambda", True) for s in u.lam]
+              + [(s, "x", False) for s in u.x])
+    states = []
+    for s, block, alg in blocks:
+        unit, doc, scale, atol = extra[s] if block == "x" else _mechanical_unit(s.name, block)
+        states.append(State(s.name, block, unit, doc, alg, scale, atol))
+    return states
+
+
 def formulate(asm: Assembly) -> DAE:
     """The DAE of ``asm``.  The cylinder forces of ``asm.cylinder_forces`` (set by a
     circuit) are substituted for their symbols ``F_<cylinder>``; an assembly
@@ -108,48 +215,19 @@ def formulate(asm: Assembly) -> DAE:
     tic = time.perf_counter()
     t = me.dynamicsymbols._t
     system = asm.system
-    q_all = list(system.q)
-    u_all = list(system.u)
-    speed_of = {}
-    for joint in system.joints:
-        for qi, ui in zip(joint.coordinates, joint.speeds):
-            speed_of[qi] = ui
-    dep_q = list(asm.dependent)
-    dep_u = [speed_of[q] for q in dep_q]
-    ind_q = [q for q in q_all if q not in dep_q]
-    ind_u = [u for u in u_all if u not in dep_u]
-    if len(asm.constraints) != len(dep_q):
-        raise ValueError(f"{asm.name}: {len(asm.constraints)} loop-closure equations "
-                         f"for {len(dep_q)} dependent coordinates")
-    speed_order = ind_u + dep_u
-
-    # Names and plain symbols of the state vector.
-    acc = [me.dynamicsymbols(f"{u.name}_acc") for u in dep_u]
-    lam = [me.dynamicsymbols(f"lambda_{c.name}") for c in asm.constraints]
-    x_states = [s.state for s in asm.states]
-    y_dyn = ind_q + dep_q + ind_u + dep_u + acc + lam + x_states
-    y = [sm.Symbol(s.name, real=True) for s in y_dyn]
-    yp = [sm.Symbol(f"{s.name}__dot", real=True) for s in y_dyn]
-    plain = dict(zip(y_dyn, y))
+    unknowns = _unknowns(asm)
+    plain, y, yp = unknowns.plain, unknowns.y, unknowns.yp
     plain_t = sm.Symbol("t", real=True)
-    state_rates = {s.diff(t): d for s, d in zip(x_states, yp[len(y) - len(x_states):])}
 
     # Kane's equations of the tree.
     kane_tic = time.perf_counter()
-    qdot_map = kane.qdot_map(list(system.kdes), q_all)
+    qdot_map = kane.qdot_map(list(system.kdes), list(system.q))
     loads = list(system.loads) + [load for act in system.actuators for load in act.to_loads()]
-    M, f = kane.kane_tree(asm.N, system.bodies, loads, q_all, speed_order, qdot_map, plain)
+    M, f = kane.kane_tree(asm.N, system.bodies, loads, unknowns.speed_order, qdot_map, plain)
     timings["kane"] = time.perf_counter() - kane_tic
 
     conv_tic = time.perf_counter()
-
-    # One substitution instead of four passes: xreplace matches whole subtrees
-    # first, so x'(t) and q'(t) are replaced before the q(t) inside them, and
-    # the values are already in plain symbols.
-    to_plain_map = {**plain, t: plain_t}
-    for k, v in {**qdot_map, **state_rates}.items():
-        to_plain_map[k] = sm.sympify(v).xreplace(plain).xreplace({t: plain_t})
-
+    to_plain_map = _plain_map(unknowns, qdot_map, plain_t)
     plain_substitution = Substitution(to_plain_map)
 
     def to_plain(expr):
@@ -165,32 +243,8 @@ def formulate(asm: Assembly) -> DAE:
               for n, e in getattr(asm, "cylinder_forces", {}).items()}
     with_forces = Substitution(forces)
     f = with_forces(f)
-
-    qs = [plain[qi] for qi in q_all]
-    us = [plain[ui] for ui in speed_order]
-    qdot = sm.Matrix([qdot_map[qi.diff(t)] for qi in q_all]).xreplace(plain)
-    g = sm.Matrix([to_plain(c.expr) for c in asm.constraints])
-    gdot = g.jacobian(qs) * qdot
-    G = gdot.jacobian(us)
-    n_ind = len(ind_u)
-    accel = sm.Matrix(yp[len(ind_q) + len(dep_q):len(ind_q) + len(dep_q) + n_ind]
-                      + [plain[a] for a in acc])
-    lam_vec = sm.Matrix([plain[lv] for lv in lam])
-    gddot = G * accel + gdot.jacobian(qs) * qdot
-    dyn = M * accel - f - (G.T * lam_vec if lam else sm.zeros(len(us), 1))
-
-    # Kinematic rows of the independent coordinates (dependent ones obey g = 0).
-    ind_rates = {q.diff(t) for q in ind_q}
-    kin_rows = []
-    qdot_plain = {qi.diff(t): ypi for qi, ypi in zip(y_dyn, yp) if qi in ind_q}
-    for kde in system.kdes:
-        rates = set(kde.atoms(sm.Derivative))
-        if rates and rates <= ind_rates:
-            kin_rows.append(kde.xreplace(qdot_plain).xreplace(plain))
-        elif rates & ind_rates:
-            raise ValueError(f"kinematic equation mixes dependent and independent rates: {kde}")
-    if len(kin_rows) != len(ind_q):
-        raise ValueError(f"{asm.name}: {len(kin_rows)} kinematic equations for {len(ind_q)} coordinates")
+    g, gdot, dyn, gddot, G = _loop_rows(asm, unknowns, qdot_map, M, f, to_plain)
+    kin_rows = _kinematic_rows(asm, unknowns)
 
     residual, kinds = [], []
     for rows, kind in ((kin_rows, "kinematic"), (list(g), "position"), (list(gdot), "velocity"),
@@ -203,8 +257,8 @@ def formulate(asm: Assembly) -> DAE:
     units = {**_body_output_units(asm), **{name: asm.output_units[name] for name in asm.outputs}, "E": "J"}
     # Outputs may use the rates of the speeds (accelerometers): u' is y' of an
     # independent speed and the acceleration state of a dependent one.
-    speed_rates = {ui.diff(t): ypi for ui, ypi in zip(y_dyn, yp) if ui in ind_u}
-    speed_rates.update({ui.diff(t): plain[a] for ui, a in zip(dep_u, acc)})
+    speed_rates = {ui.diff(t): ypi for ui, ypi in zip(unknowns.dynamic, yp) if ui in unknowns.ind_u}
+    speed_rates.update({ui.diff(t): plain[a] for ui, a in zip(unknowns.dep_u, unknowns.acc)})
 
     def output_expressions() -> dict:
         outputs = {**_body_outputs(asm), **asm.outputs, "E": _energy(asm)}
@@ -212,26 +266,15 @@ def formulate(asm: Assembly) -> DAE:
         return {k: with_forces(to_plain(with_rates(v))) for k, v in outputs.items()}
 
     timings["to_symbols"] = time.perf_counter() - conv_tic
-
-    states = []
-    extra = {s.state: (s.unit, s.doc, s.scale, s.atol) for s in asm.states}
-    blocks = ([(s, "q", False) for s in ind_q] + [(s, "q_dep", True) for s in dep_q]
-              + [(s, "u", False) for s in ind_u] + [(s, "u_dep", True) for s in dep_u]
-              + [(s, "a_dep", True) for s in acc] + [(s, "lambda", True) for s in lam]
-              + [(s, "x", False) for s in x_states])
-    for s, block, alg in blocks:
-        unit, doc, scale, atol = extra[s] if block == "x" else _mechanical_unit(s.name, block)
-        states.append(State(s.name, block, unit, doc, alg, scale, atol))
-
     dae = DAE(
-        name=asm.name, options=dict(asm.options), states=states, residual=residual, row_kinds=kinds,
-        t=plain_t, y=y, yp=yp, p=asm.params.symbols, inputs=list(asm.inputs.values()),
+        name=asm.name, options=dict(asm.options), states=_states(asm, unknowns), residual=residual,
+        row_kinds=kinds, t=plain_t, y=y, yp=yp, p=asm.params.symbols, inputs=list(asm.inputs.values()),
         output_units=units, parameter_infos=asm.params.infos(),
         input_docs=dict(asm.input_docs), checks=list(asm.checks), definitions=definitions,
         cylinder_pins=dict(asm.cylinder_pins), settle=dict(asm.settle),
         mass_matrix=M, forcing=f, constraint_jacobian=G, constraints=list(g),
-        speed_order=[s.name for s in speed_order], output_expressions=output_expressions, timings=timings,
-        plain_map=to_plain_map, speed_rates=speed_rates, plots=dict(asm.plots))
+        speed_order=[s.name for s in unknowns.speed_order], output_expressions=output_expressions,
+        timings=timings, plain_map=to_plain_map, speed_rates=speed_rates, plots=dict(asm.plots))
     timings["formulate"] = time.perf_counter() - tic
     return dae
 

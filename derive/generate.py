@@ -18,39 +18,47 @@ from pathlib import Path
 
 import sympy as sm
 
+from . import sources
 from .builder import StagedBuilder
 from .circuit_part import derive_circuit
 from .compose import compose
 from .hydraulics.circuit_data import check_plots
 from .mechanics_cache import MechanicsCache, decode, mechanics_key
 from .mechanics_part import derive_mechanics
-from .models import DESCRIPTIONS, FAMILIES, MODELS
+from .models import DEFAULT, MODELS, ModelSpec
+from .sources import DERIVE_DIR, function_file, used
+from .vehicle import section
 
-DERIVE_DIR = Path(__file__).resolve().parent
 FILES = ("numba_model.py", "casadi_model.py", "manifest.json")
 MARKER = "# dualsteer-generated"
-SOURCE_SUFFIXES = (".py", ".toml")
 
 
-def source_hash(model: str) -> str:
-    """Hash of the derive sources (every .py and .toml file: the circuits' too), the
-    model's options and the sympy version."""
+def spec_of(model: str | ModelSpec) -> ModelSpec:
+    """A model's spec: given, or by name from derive/models.py."""
+    return model if isinstance(model, ModelSpec) else MODELS[model]
+
+
+def source_hash(model: str | ModelSpec, root: Path = DERIVE_DIR) -> str:
+    """Hash of what the model's generated files are made from (derive/sources.py):
+    the derive modules the derivation uses (syntax trees without docstrings), the
+    circuit files it may read (parsed), the model's spec and the sympy version.
+    ``root``: the derive folder (a copy of it, in the tests)."""
+    spec = spec_of(model)
     h = hashlib.sha256()
-    for path in sorted(DERIVE_DIR.rglob("*")):
-        if path.suffix not in SOURCE_SUFFIXES or not path.is_file() or "__pycache__" in path.parts:
-            continue
-        h.update(path.relative_to(DERIVE_DIR).as_posix().encode())
-        h.update(path.read_bytes())
-    builder, options = MODELS[model]
-    h.update(json.dumps({"model": model, "options": options}, sort_keys=True).encode())
+    builder = spec.builder
+    roots = [root / "generate.py", function_file(builder.mechanics, root), function_file(builder.circuit, root)]
+    sources.digest(h, used(roots, root), root)
+    circuit = spec.options.get("circuit")
+    sources.digest(h, sorted(root.glob(f"circuits/*/{circuit}.toml" if circuit else "circuits/*/*.toml")), root)
+    h.update(json.dumps(spec.data(), sort_keys=True).encode())
     h.update(sm.__version__.encode())
     return h.hexdigest()[:20]
 
 
-def header(model: str, digest: str) -> str:
-    return (f"{MARKER} model={model} source-hash={digest} sympy={sm.__version__}\n"
+def header(spec: ModelSpec, digest: str) -> str:
+    return (f"{MARKER} model={spec.name} source-hash={digest} sympy={sm.__version__}\n"
             "# GENERATED FILE - do not edit. Made by derive/ from the model structure in\n"
-            f"# derive/models.py ({DESCRIPTIONS[model]}).\n"
+            f"# derive/models.py ({spec.description}).\n"
             "# Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`\n"
             "# fails when this file is stale.")
 
@@ -64,13 +72,16 @@ class Report:
     mechanics: str = ""          # the mechanics cache: "hit", "miss", "off", "corrupt (...)"
 
 
-def manifest(dae, digest: str, pattern: list[list[int]], counts: dict) -> dict:
+def manifest(spec: ModelSpec, dae, digest: str, pattern: list[list[int]], counts: dict) -> dict:
+    """The manifest of a model (``dae``: its composed layout, derive/compose.py)."""
+    inputs = [s.name for s in dae.inputs]
+    channels = set(dae.output_units) | {s.name for s in dae.states}
     return {
-        "model": dae.name,
+        "model": spec.name,
         "source_hash": digest,
         "sympy": sm.__version__,
-        "description": DESCRIPTIONS[dae.name],
-        "family": FAMILIES[dae.name],
+        "description": spec.description,
+        "family": spec.family,
         "options": dae.options,
         "states": [{"name": s.name, "block": s.block, "unit": s.unit, "doc": s.doc,
                     "algebraic": s.algebraic, "scale": s.scale, "atol": s.atol} for s in dae.states],
@@ -85,7 +96,8 @@ def manifest(dae, digest: str, pattern: list[list[int]], counts: dict) -> dict:
                    for c in dae.checks],
         "cylinder_pins": dae.cylinder_pins,
         "settle": dae.settle,
-        "plots": check_plots(dae.plots, set(dae.output_units) | {s.name for s in dae.states}, dae.name),
+        "plots": check_plots(dae.plots, channels, spec.name),
+        "vehicle": section(dae.vehicle, inputs, channels, spec.parameters, spec.sensors),
         "jacobian_pattern": pattern,
         "counts": counts,
     }
@@ -110,20 +122,22 @@ class Stages:
         self.timings[name] = seconds
 
 
-def derive_model(model: str, out_root: Path, progress=None, parallel: bool = True,
+def derive_model(model: str | ModelSpec, out_root: Path, progress=None, parallel: bool = True,
                  cache: MechanicsCache | None = None) -> Report:
-    """Derive ``model`` and write its three files into ``out_root/model``.
+    """Derive ``model`` (a name of derive/models.py or a spec) and write its three
+    files into ``out_root/<name>``.
 
     The mechanics part comes from ``cache`` (default: MechanicsCache()) or is
     derived and stored there; in its derivation, after the residual's CSE, the
     outputs and the CasADi printing are made in a forked child process
     (``parallel``; see derive.side_job).  The files are the same either way."""
-    report = Report(model)
+    spec = spec_of(model)
+    report = Report(spec.name)
     step = progress or (lambda name: None)
     timed = Stages(report.timings, step)
-    builder, options = MODELS[model]
+    builder, options = spec.builder, spec.options
     if not isinstance(builder, StagedBuilder):
-        raise TypeError(f"model {model}: its builder must be a derive.builder.StagedBuilder (mechanics, circuit)")
+        raise TypeError(f"model {spec.name}: its builder must be a derive.builder.StagedBuilder (mechanics, circuit)")
     cache = cache if cache is not None else MechanicsCache()
     key = mechanics_key(builder, options)
     step("mechanics cache")
@@ -135,8 +149,8 @@ def derive_model(model: str, out_root: Path, progress=None, parallel: bool = Tru
         # continue from the bytes a later derivation would read: the same files either way
         mech = timed("store mechanics", lambda: decode(cache.store(derived), key))
     circuit = derive_circuit(mech, builder, options, timed)
-    digest = source_hash(model)
-    head = header(model, digest)
+    digest = source_hash(spec)
+    head = header(spec, digest)
     composed = timed("compose and emit", compose, mech, circuit, head)
     step("write")
     tic = time.perf_counter()
@@ -144,10 +158,10 @@ def derive_model(model: str, out_root: Path, progress=None, parallel: bool = Tru
     texts = {
         "numba_model.py": composed.numba,
         "casadi_model.py": composed.casadi,
-        "manifest.json": json.dumps(manifest(composed.layout, digest, composed.pattern, report.counts),
+        "manifest.json": json.dumps(manifest(spec, composed.layout, digest, composed.pattern, report.counts),
                                     indent=1) + "\n",
     }
-    out_dir = out_root / model
+    out_dir = out_root / spec.name
     out_dir.mkdir(parents=True, exist_ok=True)
     for name, text in texts.items():
         tmp = out_dir / f".{name}.tmp"
@@ -155,7 +169,7 @@ def derive_model(model: str, out_root: Path, progress=None, parallel: bool = Tru
         os.replace(tmp, out_dir / name)
         report.sizes[name] = len(text.encode())
     init = out_dir / "__init__.py"
-    init_text = f"{head}\n\"\"\"Generated model {model!r}: {DESCRIPTIONS[model]}.\"\"\"\n"
+    init_text = f"{head}\n\"\"\"Generated model {spec.name!r}: {spec.description}.\"\"\"\n"
     if not init.exists() or init.read_text() != init_text:
         init.write_text(init_text)
     report.timings["write"] = time.perf_counter() - tic
@@ -163,13 +177,15 @@ def derive_model(model: str, out_root: Path, progress=None, parallel: bool = Tru
 
 
 def write_registry(out_root: Path) -> None:
-    """generated/__init__.py: the list of generated models."""
+    """generated/__init__.py: the generated models, their families and descriptions
+    (from derive/models.py) and the default model."""
     text = (f"{MARKER} registry\n"
             "# GENERATED FILE - do not edit; written by `dualsteer derive`.\n"
             '"""Generated models (see derive/models.py); loaded by dualsteer.runtime.model."""\n'
             f"MODELS = {tuple(MODELS)!r}\n"
-            f"FAMILIES = {FAMILIES!r}\n"
-            f"DESCRIPTIONS = {DESCRIPTIONS!r}\n")
+            f"FAMILIES = {({n: s.family for n, s in MODELS.items()})!r}\n"
+            f"DESCRIPTIONS = {({n: s.description for n, s in MODELS.items()})!r}\n"
+            f"DEFAULT = {DEFAULT!r}\n")
     path = out_root / "__init__.py"
     if not path.exists() or path.read_text() != text:
         path.write_text(text)

@@ -6,7 +6,7 @@ used unchanged in the manifest, the CSV columns and the plot labels.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import sympy as sm
 import sympy.physics.mechanics as me
@@ -76,18 +76,6 @@ def pin(name: str, parent: Body, child: Body, at: sm.Matrix, axis: str = "z") ->
                        joint_axis=frame_axis(parent.frame, axis))
 
 
-def slider(name: str, parent: Body, child: Body, at: sm.Matrix, direction: sm.Matrix) -> me.PrismaticJoint:
-    """Prismatic joint: the child slides along the unit vector ``direction``
-    (parent-frame components of the design configuration); the coordinate is
-    the displacement from the design position [m]."""
-    q = me.dynamicsymbols(name)
-    parent_frame = aligned_frame(f"{name}_parent_interframe", parent.frame, direction)
-    child_frame = aligned_frame(f"{name}_child_interframe", child.frame, direction)
-    return me.PrismaticJoint(name, parent.rigid, child.rigid, coordinates=q, speeds=_speed(name),
-                             parent_point=parent.offset(at), child_point=child.offset(at),
-                             parent_interframe=parent_frame, child_interframe=child_frame)
-
-
 def aligned_frame(name: str, frame: me.ReferenceFrame, direction: sm.Matrix) -> me.ReferenceFrame:
     """A frame fixed in ``frame`` whose x axis is the unit vector ``direction``
     and whose y axis lies in ``frame``'s x-y plane (explicit direction cosines,
@@ -107,18 +95,3 @@ def planar_frame(name: str, frame: me.ReferenceFrame, direction: sm.Matrix) -> m
     F = me.ReferenceFrame(name)
     F.orient_dcm(frame, sm.Matrix([[d[0], d[1], 0], [-d[1], d[0], 0], [0, 0, 1]]))
     return F
-
-
-@dataclass
-class JointSet:
-    """Joints of one subassembly, with the coordinates that are dependent
-    (determined by loop-closure constraints) marked."""
-
-    joints: list = field(default_factory=list)
-    dependent: list = field(default_factory=list)   # dynamicsymbols of dependent coordinates
-
-    def add(self, joint, dependent: bool = False):
-        self.joints.append(joint)
-        if dependent:
-            self.dependent.extend(joint.coordinates)
-        return joint

@@ -98,7 +98,7 @@ def linear_coefficients(expr: sm.Expr, speeds: frozenset) -> dict:
     return coeffs(expr)
 
 
-def kane_tree(N: me.ReferenceFrame, bodies, loads, q: list, u: list, qdot_map: dict, plain: dict):
+def kane_tree(N: me.ReferenceFrame, bodies, loads, u: list, qdot_map: dict, plain: dict):
     """Mass matrix and forcing of a tree of rigid bodies with speeds ``u``.
 
     All velocities of a scleronomic tree are linear and homogeneous in u, so a

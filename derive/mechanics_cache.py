@@ -1,12 +1,14 @@
 """The cache of mechanics parts (derive/mechanics_part.py), keyed by their own
 source hash, so that a circuit change re-derives only the circuit.
 
-Key: SHA-256 of the derive/ sources the mechanics are made from (every ``.py``
-and ``.toml`` file under derive/ except derive/hydraulics/, derive/circuits/ and
-derive/models.py, which only pairs builders with options), the model's builder
+Key: SHA-256 of the derive/ sources the mechanics are made from (the modules
+reachable by imports from derive/mechanics_part.py, this module and the
+builder's mechanics stage, except derive/hydraulics/ and derive/circuits/; by
+their syntax trees without docstrings, derive/sources.py), the model's builder
 (``module.function`` of its mechanics stage), its options without ``circuit``,
 the sympy and Python versions and the cache format.  A change of any of them is
-another key: a stale entry is never found.
+another key: a stale entry is never found; a docstring or comment edit is not
+a change.
 
 Entries are files ``<folder>/<key>.mechanics``: a header line (format, key,
 SHA-256 of the payload) and the pickled :class:`MechanicsPart`.  An entry that
@@ -30,36 +32,28 @@ from pathlib import Path
 
 import sympy as sm
 
+from . import sources
 from .builder import StagedBuilder
 from .mechanics_part import MechanicsPart
+from .sources import DERIVE_DIR, function_file, used
 
-DERIVE_DIR = Path(__file__).resolve().parent
 DEFAULT_FOLDER = DERIVE_DIR.parent / ".derive-cache"
 ENV = "DUALSTEER_DERIVE_CACHE"
-FORMAT = 1
+FORMAT = 2                                  # 2: the mechanics part keeps the vehicle's record
 MAGIC = b"dualsteer-mechanics"
 KEEP = 24                                   # entries kept (least recently used deleted)
 EXCLUDED = ("hydraulics", "circuits")       # folders of derive/ that are the circuits'
-NOT_MECHANICS = ("models.py",)
-SUFFIXES = (".py", ".toml")
 
 
-def mechanics_sources() -> list[Path]:
-    """The files of derive/ the mechanics are made from (sorted)."""
-    out = []
-    for path in sorted(DERIVE_DIR.rglob("*")):
-        rel = path.relative_to(DERIVE_DIR)
-        if (path.is_file() and path.suffix in SUFFIXES and rel.parts[0] not in EXCLUDED
-                and rel.as_posix() not in NOT_MECHANICS and "__pycache__" not in rel.parts):
-            out.append(path)
-    return out
+def mechanics_sources(builder: StagedBuilder, root: Path = DERIVE_DIR) -> list[Path]:
+    """The files the mechanics of ``builder`` are made from (see the module docstring)."""
+    roots = [root / "mechanics_part.py", root / "mechanics_cache.py", function_file(builder.mechanics, root)]
+    return used(roots, root, EXCLUDED)
 
 
-def mechanics_key(builder: StagedBuilder, options: dict) -> str:
+def mechanics_key(builder: StagedBuilder, options: dict, root: Path = DERIVE_DIR) -> str:
     h = hashlib.sha256()
-    for path in mechanics_sources():
-        h.update(path.relative_to(DERIVE_DIR).as_posix().encode() + b"\0")
-        h.update(path.read_bytes() + b"\0")
+    sources.digest(h, mechanics_sources(builder, root), root)
     key = {"builder": builder.name, "options": {k: v for k, v in options.items() if k != "circuit"},
            "circuit_given": "circuit" in options, "sympy": sm.__version__,
            "python": list(sys.version_info[:2]), "format": FORMAT}

@@ -32,6 +32,7 @@ from .emit.program import cse_program, dependencies, sparse_jacobian, tangent_pr
 from .formulation import DAE, State, formulate
 from .parameters import ParameterInfo
 from .side_job import SideJob
+from .vehicle import record
 
 ENERGY = sm.Symbol("E_mech", real=True)    # kinetic + gravity + mechanical stored energy [J]
 
@@ -52,6 +53,7 @@ class MechanicsPart:
     checks: list
     cylinder_pins: dict
     settle: dict
+    vehicle: dict                              # the vehicle's record (derive/vehicle.py), plain data
     speed_order: list[str]
     definitions: list[str]                     # names of the definitions
     cylinders: dict[str, Cylinder]             # kinematics handed to the circuit
@@ -109,8 +111,9 @@ def _outputs_and_casadi(dae: DAE, residual) -> dict:
 
 def derive_mechanics(builder: StagedBuilder, options: dict, key: str, timed, parallel: bool = True) -> MechanicsPart:
     """Derive the mechanics stage of ``builder``; ``timed(name, fn, *args)`` runs and
-    times a stage, ``timed.note(name, seconds)`` records a time (generate.Stages).  After the residual's CSE the outputs and the CasADi printing run
-    in a forked child (``parallel``) while this process forms the Jacobian."""
+    times a stage, ``timed.note(name, seconds)`` records a time (generate.Stages).  After
+    the residual's CSE the outputs and the CasADi printing run in a forked child
+    (``parallel``) while this process forms the Jacobian."""
     asm = timed("build mechanics", builder.mechanics, options)
     if getattr(asm, "cylinder_forces", None):
         raise ValueError(f"{asm.name}: the mechanics stage set cylinder forces (that is the circuit's job)")
@@ -158,7 +161,7 @@ def derive_mechanics(builder: StagedBuilder, options: dict, key: str, timed, par
         parameter_infos=list(dae.parameter_infos), inputs=[s.name for s in dae.inputs],
         input_docs=dict(dae.input_docs), output_units={k: u for k, u in dae.output_units.items() if k != "E"},
         checks=list(dae.checks), cylinder_pins=dict(dae.cylinder_pins), settle=dict(dae.settle),
-        speed_order=list(dae.speed_order), definitions=[s.name for s, _ in dae.definitions],
+        vehicle=record(asm), speed_order=list(dae.speed_order), definitions=[s.name for s, _ in dae.definitions],
         cylinders=dict(asm.cylinders), plain_map=dict(dae.plain_map), speed_rates=dict(dae.speed_rates),
         residual_numba=residual_numba, residual_operations=residual.operation_count,
         row_dependencies=[split(d) for d in row_deps], definition_dependencies=definition_dependencies,

@@ -147,10 +147,6 @@ def ramp(x, w):
     return Ramp(x, w)
 
 
-def ramp_slope(x, w):
-    return RampSlope(x, w)
-
-
 def fade(x, w):
     return Fade(x, w)
 

@@ -127,7 +127,7 @@ def contact(asm, ground: HeightField, name: str, centre: me.Point, axle: me.Vect
         pairs = list(zip(c, c_rate)) + list(zip(a, a_rate)) + list(extra)
         return sum((expr.diff(s) * r for s, r in pairs), sm.S.Zero)
 
-    n0, e_r0, loaded0 = _tangent_plane_contact(ground, c, a, c[0], c[1])
+    _, e_r0, loaded0 = _tangent_plane_contact(ground, c, a, c[0], c[1])
     first = [ci - loaded0 * ei for ci, ei in zip(c, e_r0)]
     x1 = d(f"{name}_contact_guess_x", first[0])
     y1 = d(f"{name}_contact_guess_y", first[1])

@@ -16,6 +16,7 @@ from .cylinders import hydraulic_cylinder
 from .hydraulics import build_circuit
 from .joints import pin
 
+
 def toy_mechanics(options: dict | None = None) -> Assembly:
     """The toy without its circuit (the first stage of build_toy)."""
     asm = Assembly("toy")
@@ -34,6 +35,8 @@ def toy_mechanics(options: dict | None = None) -> Assembly:
     # at rest the cap-side pressure holds the arm against gravity
     asm.settle = {"unknowns": ["p_boom_A"], "speeds": ["theta_dot"]}
     asm.add_output("theta", me.dynamicsymbols("theta"), "rad")
+    asm.vehicle.set_articulation("theta", "valve_boom", cylinders=("P1",))
+    asm.vehicle.draw_frame("V2", "pivot", "P1_rod")
     return asm
 
 

@@ -23,7 +23,7 @@ from .builder import StagedBuilder
 from .cylinders import hydraulic_cylinder
 from .hydraulics import build_circuit
 from .hydraulics.circuit_data import available as available_circuits
-from .joints import free_joint, pin
+from .joints import pin
 
 # key, letter in the seed's drawings / Table 2, description
 POINTS = (
@@ -55,52 +55,17 @@ def tractor_mechanics(options: dict | None = None) -> Assembly:
     asm = Assembly("tractor")
     asm.options = opts
     P = asm.params
-    N = asm.N
     g = P.scalar("gravity", "m/s^2", "gravitational acceleration")
     pts = {key: P.point(key, f"{doc}, {letter}") for key, letter, doc in POINTS}
-
-    V1 = asm.add_body(rigid_body(P, "V1", "the front frame"))
-    fj = free_joint(asm.ground, V1)
-    asm.system.add_coordinates(*fj.coordinates)
-    asm.system.add_speeds(*fj.speeds)
-    asm.system.add_kdes(*fj.kdes)
-    V2 = asm.add_body(rigid_body(P, "V2", "the rear frame"))
-    C = pts["articulation"]
-    # gamma is the yaw of V1 relative to V2: V2 turns about -z of V1.
-    if opts["oscillation"]:
-        yoke = asm.add_body(massless_link("articulation_yoke", C))
-        asm.add_joint(pin("gamma", V1, yoke, C, "-z"))
-        asm.add_joint(pin("oscillation", yoke, V2, C, "x"))
-        _oscillation_stops(asm, yoke, V2)
-    else:
-        asm.add_joint(pin("gamma", V1, V2, C, "-z"))
-
+    V1, V2 = _frames(asm, pts, opts["oscillation"])
     VAL = asm.add_body(rigid_body(P, "VAL", "the left steering hub"))
     VAR = asm.add_body(rigid_body(P, "VAR", "the right steering hub"))
     asm.add_joint(pin("delta_FL", V1, VAL, pts["kingpin_FL"], "z"))
     asm.add_joint(pin("delta_FR", V1, VAR, pts["kingpin_FR"], "z"), dependent=True)
-
     if opts.get("terrain", "flat") == "height_field":
         asm.terrain = terrain.height_field(asm)
-    tyre = tyres.tyre_parameters(asm)
-    pac = {k: tyres.pacejka_parameters(asm, k) for k in ("Fx", "Fy", "Mz")} \
-        if opts["tyre"] == "pacejka87" else {"Fx": tyres.pacejka_parameters(asm, "Fx")}
-    tyres.wheel(asm, "FL", "VFL", VAL, "the front left wheel", tyre, pac)
-    tyres.wheel(asm, "FR", "VFR", VAR, "the front right wheel", tyre, pac)
-    tyres.wheel(asm, "BL", "VBL", V2, "the rear left wheel", tyre, pac)
-    tyres.wheel(asm, "BR", "VBR", V2, "the rear right wheel", tyre, pac)
-
-    BD = asm.add_body(rigid_body(P, "BD", "the tie bar"))
-    asm.add_joint(pin("tiebar", VAL, BD, pts["tiebar_FL"], "z"), dependent=True)
-    loops.close_loop(asm, "tiebar", BD.point("right_end", pts["tiebar_FR"], N),
-                     VAR.point("tiebar_pin", pts["tiebar_FR"], N), loops.planar(V1.frame))
-    asm.add_check("distinct", ("points.tiebar_FL", "points.tiebar_FR"), "the tie bar ends", "xy")
-    for side in ("FL", "FR"):
-        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.tiebar_{side}"),
-                      f"kingpin and tie-bar pin of hub {side} (steering arm)", "xy")
-        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.P{4 if side == 'FL' else 3}_rod"),
-                      f"kingpin and cylinder pin of hub {side} (cylinder lever)", "xy")
-
+    _wheels(asm, VAL, VAR, V2)
+    _tie_bar(asm, pts, V1, VAL, VAR)
     spatial = opts["oscillation"]
     hydraulic_cylinder(asm, "P1", V1, pts["P1_barrel"], V2, pts["P1_rod"],
                        "the right central cylinder P1", spatial=spatial)
@@ -112,20 +77,78 @@ def tractor_mechanics(options: dict | None = None) -> Assembly:
                        "the left front cylinder P4")
 
     asm.gravity = g
-    asm.system.apply_uniform_gravity(-g * N.z)
+    asm.system.apply_uniform_gravity(-g * asm.N.z)
     asm.settle = {"unknowns": ["V1_z", "V1_pitch", "V1_roll"], "speeds": ["V1_vz", "V1_wx", "V1_wy"]}
     if opts["oscillation"]:
         asm.settle["unknowns"].append("oscillation")
         asm.settle["speeds"].append("oscillation_dot")
     q = {s.name: s for s in asm.system.q}
-    asm.add_output("gamma", q["gamma"], "rad")
-    asm.add_output("delta_FL", q["delta_FL"], "rad")
-    asm.add_output("delta_FR", q["delta_FR"], "rad")
-    if opts["oscillation"]:
-        asm.add_output("oscillation", q["oscillation"], "rad")
-    asm.add_output("speed", V1.masscenter.vel(N).dot(V1.frame.x), "m/s")
+    for name in ("gamma", "delta_FL", "delta_FR") + (("oscillation",) if opts["oscillation"] else ()):
+        asm.add_output(name, q[name], "rad")
+    asm.add_output("speed", V1.masscenter.vel(asm.N).dot(V1.frame.x), "m/s")
     _imu(asm, V1, g)
+    _describe(asm, opts["oscillation"])
     return asm
+
+
+def _frames(asm: Assembly, pts: dict, oscillation: bool):
+    """The front frame V1 free in space and the rear frame V2 on the central
+    articulation (with the oscillation joint and its stops, if asked for)."""
+    V1 = rigid_body(asm.params, "V1", "the front frame")
+    asm.add_free_body(V1)
+    V2 = asm.add_body(rigid_body(asm.params, "V2", "the rear frame"))
+    C = pts["articulation"]
+    # gamma is the yaw of V1 relative to V2: V2 turns about -z of V1.
+    if oscillation:
+        yoke = asm.add_body(massless_link("articulation_yoke", C))
+        asm.add_joint(pin("gamma", V1, yoke, C, "-z"))
+        asm.add_joint(pin("oscillation", yoke, V2, C, "x"))
+        _oscillation_stops(asm, yoke, V2)
+    else:
+        asm.add_joint(pin("gamma", V1, V2, C, "-z"))
+    return V1, V2
+
+
+def _wheels(asm: Assembly, VAL, VAR, V2) -> None:
+    """The four wheels with their tyres: the front ones on the hubs, the rear ones on V2."""
+    tyre = tyres.tyre_parameters(asm)
+    pac = {k: tyres.pacejka_parameters(asm, k) for k in ("Fx", "Fy", "Mz")} \
+        if asm.options["tyre"] == "pacejka87" else {"Fx": tyres.pacejka_parameters(asm, "Fx")}
+    tyres.wheel(asm, "FL", "VFL", VAL, "the front left wheel", tyre, pac, side=1, axle="front")
+    tyres.wheel(asm, "FR", "VFR", VAR, "the front right wheel", tyre, pac, side=-1, axle="front")
+    tyres.wheel(asm, "BL", "VBL", V2, "the rear left wheel", tyre, pac, side=1, axle="rear")
+    tyres.wheel(asm, "BR", "VBR", V2, "the rear right wheel", tyre, pac, side=-1, axle="rear")
+
+
+def _tie_bar(asm: Assembly, pts: dict, V1, VAL, VAR) -> None:
+    """The tie bar BD between the hubs (a four-bar closed at the right hub) and the
+    checks of the steering geometry."""
+    N = asm.N
+    BD = asm.add_body(rigid_body(asm.params, "BD", "the tie bar"))
+    asm.add_joint(pin("tiebar", VAL, BD, pts["tiebar_FL"], "z"), dependent=True)
+    loops.close_loop(asm, "tiebar", BD.point("right_end", pts["tiebar_FR"], N),
+                     VAR.point("tiebar_pin", pts["tiebar_FR"], N), loops.planar(V1.frame))
+    asm.add_check("distinct", ("points.tiebar_FL", "points.tiebar_FR"), "the tie bar ends", "xy")
+    for side in ("FL", "FR"):
+        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.tiebar_{side}"),
+                      f"kingpin and tie-bar pin of hub {side} (steering arm)", "xy")
+        asm.add_check("distinct", (f"points.kingpin_{side}", f"points.P{4 if side == 'FL' else 3}_rod"),
+                      f"kingpin and cylinder pin of hub {side} (cylinder lever)", "xy")
+
+
+def _describe(asm: Assembly, oscillation: bool) -> None:
+    """What the runtime needs to know beyond the equations (derive/vehicle.py): the
+    articulation and the steering with their valves, and what the drawing shows."""
+    v = asm.vehicle
+    v.set_articulation("gamma", "valve_central", joints=("oscillation",) if oscillation else (),
+                       cylinders=("P1", "P2"))
+    v.set_steering(("delta_FL", "delta_FR"), "valve_front", joints=("tiebar",), cylinders=("P3", "P4"))
+    v.draw_frame("V1", "articulation", "kingpin_FL", "kingpin_FR", "P1_barrel", "P2_barrel", "P3_barrel",
+                 "P4_barrel")
+    v.draw_frame("V2", "articulation", "P1_rod", "P2_rod")
+    v.draw_hub("VAL", "kingpin_FL", "tiebar_FL", "P4_rod")
+    v.draw_hub("VAR", "kingpin_FR", "tiebar_FR", "P3_rod")
+    v.draw_link("BD", "tiebar_FL", "tiebar_FR")
 
 
 def connect_circuit(asm: Assembly) -> None:

@@ -46,6 +46,7 @@ from .bodies import Body, rigid_body
 from .joints import pin
 
 TYRE_MODELS = ("pacejka87", "seed")
+SIDES = (1, -1)             # +1 left (+y), -1 right
 DEFLECTION_ATOL = 1e-5      # [m] absolute tolerance of the patch deflections (about 1 N of slip force per
                             # 0.1 mm of carcass; docs/model.md, "Tolerances")
 
@@ -103,39 +104,29 @@ def seed_lateral_force(v_sy, penetration, damping, width):
 
 
 def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
-          tyre: dict, pac: dict | None) -> Body:
+          tyre: dict, pac: dict | None, *, side: int, axle: str, driven: bool = True) -> Body:
     """Add wheel ``name`` (FL, FR, BL, BR) spinning about ``carrier``'s y axis
-    through its mass centre, with drive torque input ``T_<name>`` and its tyre."""
-    N = asm.N
+    through its mass centre, with drive torque input ``T_<name>`` and its tyre;
+    ``side`` (+1 left, -1 right), ``axle`` (its name) and ``driven`` describe it
+    for the runtime (the manifest's vehicle section, derive/vehicle.py)."""
+    if side not in SIDES:
+        raise ValueError(f"wheel {name}: side must be +1 (left) or -1 (right), got {side!r}")
     t = me.dynamicsymbols._t
     w = asm.add_body(rigid_body(asm.params, body_name, doc))
     spin = asm.add_joint(pin(f"spin_{name}", carrier, w, w.cm, "y"))
     torque = asm.add_input(f"T_{name}", "N m", f"drive (+) or brake (-) torque on wheel {name}, "
                                               "reacted by its carrier")
-    axle = carrier.frame.y
-    asm.add_load((w.frame, torque * axle), (carrier.frame, -torque * axle))
+    axle_vector = carrier.frame.y
+    asm.add_load((w.frame, torque * axle_vector), (carrier.frame, -torque * axle_vector))
 
     c = w.masscenter
     d = asm.define
-    if asm.terrain is None:             # flat ground z = 0
-        n = N.z
-        a_z = axle.dot(n)
-        rho = sm.sqrt(1 - a_z**2)
-        heading = axle.cross(n) / rho
-        e_r = (n - a_z * axle) / rho
-        loaded_radius = asm.height(c) / rho
-        pen_expr = tyre["radius"] - loaded_radius
-        pen_rate_expr = pen_expr.diff(t)
-    else:                               # a height field: contact on its tangent plane
-        ground = terrain.contact(asm, asm.terrain, name, c, axle, carrier.frame, tyre["radius"])
-        n, e_r, loaded_radius = ground.normal, ground.e_r, ground.loaded_radius
-        pen_expr, pen_rate_expr = ground.penetration, ground.penetration_rate
-        a_z = ground.axle.dot(n)
-        heading = ground.axle.cross(n) / sm.sqrt(1 - a_z**2)
+    n, e_r, loaded_radius, pen_expr, pen_rate_expr, a_z, heading = _contact(asm, name, c, axle_vector,
+                                                                            carrier, tyre["radius"])
     lateral = n.cross(heading)
-    v_c = c.vel(N)
+    v_c = c.vel(asm.N)
     r_cp = -loaded_radius * e_r
-    v_patch = v_c + w.frame.ang_vel_in(N).cross(r_cp)
+    v_patch = v_c + w.frame.ang_vel_in(asm.N).cross(r_cp)
     pen = d(f"{name}_penetration", pen_expr)
     pen_rate = d(f"{name}_penetration_rate", pen_rate_expr)
     v_cx = d(f"{name}_v_cx", v_c.dot(heading))
@@ -152,34 +143,61 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
     contact = d(f"{name}_contact", smooth.fade(pen, tyre["w"]))     # 0 in the air, 1 in contact (C2)
     fx = d(f"{name}_Fx", pacejka.longitudinal(100 * ux / tyre["sigma_x"], fz / 1000, pac["Fx"])
            + carcass_damper_force(ux_rate, tyre["c_x"], contact))
-    if asm.options["tyre"] == "pacejka87":
-        uy = me.dynamicsymbols(f"tyre_{name}_uy")
-        uy_rate = d(f"{name}_uy_rate", -v_sy - speed * uy / tyre["sigma_y"])
-        asm.add_state(StateEquation(uy, uy.diff(t) - uy_rate, "m",
-                                    f"lateral deflection of the contact patch of wheel {name}", 1e-3,
-                                    atol=DEFLECTION_ATOL))
-        alpha_deg = d(f"{name}_alpha_deg", sm.atan(uy / tyre["sigma_y"]) * 180 / sm.pi)
-        # Camber thrust acts towards the side the wheel top leans to; a_z > 0
-        # leans the top to the right (-y), hence the minus sign.
-        camber_deg = d(f"{name}_camber_deg", -sm.asin(a_z) * 180 / sm.pi)
-        fy = d(f"{name}_Fy", pacejka.lateral(alpha_deg, fz / 1000, camber_deg, pac["Fy"])
-               + carcass_damper_force(uy_rate, tyre["c_y"], contact))
-        mz = d(f"{name}_Mz", pacejka.aligning(alpha_deg, fz / 1000, camber_deg, pac["Mz"]))
-        asm.add_output(f"{name}.alpha", alpha_deg * sm.pi / 180, "rad")
-    else:
-        fy = d(f"{name}_Fy", seed_lateral_force(v_sy, pen, tyre["c_lat"], tyre["w"]))
-        mz = sm.S.Zero
+    fy, mz, deflections = _lateral(asm, name, v_sy, speed, pen, fz, contact, a_z, tyre, pac)
     force = fx * heading + fy * lateral + fz * n
     asm.add_load((c, force), (w.frame, r_cp.cross(force) + mz * n))
     asm.potential_energy.append(smooth.unilateral_energy(pen, tyre["k"], tyre["w"]))
-    asm.add_output(f"{name}.Fx", fx, "N")
-    asm.add_output(f"{name}.Fy", fy, "N")
-    asm.add_output(f"{name}.Fz", fz, "N")
-    asm.add_output(f"{name}.Mz", mz, "N m")
-    asm.add_output(f"{name}.kappa", ux / tyre["sigma_x"], "1")
-    asm.add_output(f"{name}.v_cx", v_cx, "m/s")
-    asm.add_output(f"{name}.v_sx", v_sx, "m/s")
-    asm.add_output(f"{name}.v_sy", v_sy, "m/s")
-    asm.add_output(f"{name}.penetration", pen, "m")
-    asm.wheels[name] = {"body": w, "joint": spin, "carrier": carrier}
+    for what, expr, unit in (("Fx", fx, "N"), ("Fy", fy, "N"), ("Fz", fz, "N"), ("Mz", mz, "N m"),
+                             ("kappa", ux / tyre["sigma_x"], "1"), ("v_cx", v_cx, "m/s"),
+                             ("v_sx", v_sx, "m/s"), ("v_sy", v_sy, "m/s"), ("penetration", pen, "m")):
+        asm.add_output(f"{name}.{what}", expr, unit)
+    asm.wheels[name] = {"body": w, "joint": spin, "carrier": carrier, "side": side, "axle": axle,
+                        "driven": driven, "torque": torque, "deflections": [ux, *deflections],
+                        "tyre": {"radius": tyre["radius"], "vertical_stiffness": tyre["k"],
+                                 "contact_width": tyre["w"]}}
     return w
+
+
+def _contact(asm: Assembly, name: str, c, axle, carrier: Body, radius):
+    """Contact geometry of a wheel with centre ``c`` on its ``axle`` (module docstring):
+    ground normal n, e_r, loaded radius, penetration and its rate, the axle's
+    component a_z along n and the heading e_x."""
+    t = me.dynamicsymbols._t
+    if asm.terrain is None:             # flat ground z = 0
+        n = asm.N.z
+        a_z = axle.dot(n)
+        rho = sm.sqrt(1 - a_z**2)
+        heading = axle.cross(n) / rho
+        e_r = (n - a_z * axle) / rho
+        loaded_radius = asm.height(c) / rho
+        pen_expr = radius - loaded_radius
+        return n, e_r, loaded_radius, pen_expr, pen_expr.diff(t), a_z, heading
+    ground = terrain.contact(asm, asm.terrain, name, c, axle, carrier.frame, radius)   # on its tangent plane
+    n = ground.normal
+    a_z = ground.axle.dot(n)
+    heading = ground.axle.cross(n) / sm.sqrt(1 - a_z**2)
+    return n, ground.e_r, ground.loaded_radius, ground.penetration, ground.penetration_rate, a_z, heading
+
+
+def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, contact, a_z, tyre: dict, pac: dict):
+    """Lateral force, aligning moment and the lateral deflection state (if any) of the
+    tyre model of ``asm.options["tyre"]``: Pacejka '87 with relaxation, or the seed's damper."""
+    if asm.options["tyre"] != "pacejka87":
+        fy = asm.define(f"{name}_Fy", seed_lateral_force(v_sy, pen, tyre["c_lat"], tyre["w"]))
+        return fy, sm.S.Zero, []
+    t = me.dynamicsymbols._t
+    d = asm.define
+    uy = me.dynamicsymbols(f"tyre_{name}_uy")
+    uy_rate = d(f"{name}_uy_rate", -v_sy - speed * uy / tyre["sigma_y"])
+    asm.add_state(StateEquation(uy, uy.diff(t) - uy_rate, "m",
+                                f"lateral deflection of the contact patch of wheel {name}", 1e-3,
+                                atol=DEFLECTION_ATOL))
+    alpha_deg = d(f"{name}_alpha_deg", sm.atan(uy / tyre["sigma_y"]) * 180 / sm.pi)
+    # Camber thrust acts towards the side the wheel top leans to; a_z > 0
+    # leans the top to the right (-y), hence the minus sign.
+    camber_deg = d(f"{name}_camber_deg", -sm.asin(a_z) * 180 / sm.pi)
+    fy = d(f"{name}_Fy", pacejka.lateral(alpha_deg, fz / 1000, camber_deg, pac["Fy"])
+           + carcass_damper_force(uy_rate, tyre["c_y"], contact))
+    mz = d(f"{name}_Mz", pacejka.aligning(alpha_deg, fz / 1000, camber_deg, pac["Mz"]))
+    asm.add_output(f"{name}.alpha", alpha_deg * sm.pi / 180, "rad")
+    return fy, mz, [uy]

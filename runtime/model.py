@@ -1,5 +1,11 @@
 """A generated model as the runtime sees it: its manifest (names, units, state
-blocks, parameters, inputs, outputs) and its two backends."""
+blocks, parameters, inputs, outputs, the vehicle) and its two backends.
+
+The models are those of the package (``dualsteer.generated``) and those in the
+folders of ``$DUALSTEER_MODELS`` (os.pathsep-separated; each holds models as
+``derive.generate.derive_model`` or ``dualsteer derive --out FOLDER`` writes
+them, one folder per model; docs/model.md, "The vehicle description").  A
+bundled model wins over one of the same name in such a folder."""
 from __future__ import annotations
 
 import importlib
@@ -12,12 +18,16 @@ import sys
 from dataclasses import dataclass
 from functools import cached_property
 from importlib import resources
+from pathlib import Path
 
 import numpy as np
 
 from dualsteer import generated
 
 from .errors import InputError
+from .vehicle import Vehicle, vehicle_of
+
+MODEL_PATH = "DUALSTEER_MODELS"     # folders of models generated outside the package
 
 
 class ModelError(InputError):
@@ -26,6 +36,29 @@ class ModelError(InputError):
 
 _LOADED: dict = {}      # model name -> (manifest stamp, Model): Model.load's cache
 _PATHS: dict = {}       # model name -> its manifest file
+_FOUND: dict = {}       # $DUALSTEER_MODELS -> the names of the models found in its folders
+
+
+def _registry(refresh: bool = False) -> tuple[str, ...]:
+    """The names of the bundled models, then of those in ``$DUALSTEER_MODELS`` (whose
+    folders are put on ``dualsteer.generated``'s search path, so that their modules
+    import as ``dualsteer.generated.<name>.*``, in child processes too); the folders
+    are looked into once per value of the variable (again with ``refresh``)."""
+    extra = os.environ.get(MODEL_PATH, "")
+    if not extra.strip():
+        return tuple(generated.MODELS)
+    if extra in _FOUND and not refresh:
+        return _FOUND[extra]
+    names = list(generated.MODELS)
+    for folder in (Path(p).resolve() for p in extra.split(os.pathsep) if p.strip()):
+        if str(folder) not in generated.__path__:
+            generated.__path__.append(str(folder))
+            importlib.invalidate_caches()
+        for manifest in sorted(folder.glob("*/manifest.json")):
+            if manifest.parent.name not in names:
+                names.append(manifest.parent.name)
+    _FOUND[extra] = tuple(names)
+    return _FOUND[extra]
 
 
 def _stamp(path) -> tuple | None:
@@ -44,15 +77,20 @@ class Model:
 
     @staticmethod
     def available() -> tuple[str, ...]:
-        return tuple(generated.MODELS)
+        return _registry()
+
+    @staticmethod
+    def default() -> str:
+        """The model a scenario that names none runs (derive/models.py's DEFAULT)."""
+        return getattr(generated, "DEFAULT", generated.MODELS[0])
 
     @classmethod
     def load(cls, name: str) -> "Model":
         """The model of that name; read once per process and again only when its
         manifest file changes (``dualsteer derive``), so that a run, a parameter set
         or a sweep's worker does not parse the manifest again each time."""
-        if name not in generated.MODELS:
-            raise ModelError(f"unknown model {name!r}: allowed {', '.join(generated.MODELS)}")
+        if name not in _registry() and name not in _registry(refresh=True):
+            raise ModelError(f"unknown model {name!r}: allowed {', '.join(_registry())}")
         try:
             path = _PATHS.get(name)
             if path is None:
@@ -71,6 +109,25 @@ class Model:
     @property
     def family(self) -> str:
         return self.manifest["family"]
+
+    @cached_property
+    def vehicle(self) -> Vehicle:
+        """What the model's vehicle is (wheels, base, articulation, steering, drawing,
+        defaults): runtime/vehicle.py."""
+        return vehicle_of(self.manifest)
+
+    @property
+    def folder(self) -> Path:
+        """The model's generated folder (its manifest, modules and compiled caches)."""
+        return Path(str(resources.files(f"{generated.__name__}.{self.name}")))
+
+    def own_file(self, name: str | None) -> Path | None:
+        """A file the model's folder holds (a default its spec names by a path
+        relative to the folder), or None."""
+        if not name:
+            return None
+        path = (self.folder / name).resolve()
+        return path if path.is_file() else None
 
     @cached_property
     def state_names(self) -> list[str]:
@@ -215,7 +272,9 @@ _FAMILY_KEYS: dict = {}     # family -> (the Models it was built from, keys)
 def family_keys(family: str) -> dict[str, list[dict]]:
     """All parameter-file keys used by the models of a family (do not change the
     dict: it is built once and shared until a manifest changes)."""
-    models = tuple(Model.load(name) for name in generated.MODELS if generated.FAMILIES[name] == family)
+    # the bundled models' families are in the registry; another folder's are in their manifests
+    candidates = [name for name in _registry() if generated.FAMILIES.get(name, family) == family]
+    models = tuple(m for m in map(Model.load, candidates) if m.family == family)
     known = _FAMILY_KEYS.get(family)
     if known is not None and len(known[0]) == len(models) and all(a is b for a, b in zip(known[0], models)):
         return known[1]

@@ -8,6 +8,8 @@ import sys
 
 
 def main(argv: list[str]) -> int:
+    from .model import Model
+    Model.available()           # models outside the package ($DUALSTEER_MODELS) become importable
     module = importlib.import_module(argv[0])
     module.compile_functions(argv[1:])
     return 0

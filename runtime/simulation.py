@@ -22,18 +22,20 @@ from .files import (
     load_scenario,
     output_folder,
 )
-from .model import Model
+from .model import Model, ModelError
 from .solvers import initial as ic
 from .solvers.backends import backend as make_backend
 from .solvers.integrate import integrate_ida, integrate_idas
 from .viewing import RunViews
 
-DEFAULT_PARAMS = {"tractor": "vega85.toml", "toy": "toy.toml"}
-
 
 def default_parameters(model: Model) -> Path:
-    """The bundled parameter set of the model's family."""
-    return data_path(DEFAULT_PARAMS[model.family])
+    """The model's default parameter set (its manifest's vehicle section): a file in
+    the model's folder, or a bundled parameter set."""
+    name = model.vehicle.parameters
+    if not name:
+        raise ModelError(f"model {model.name} names no default parameter set (regenerate it: `dualsteer derive`)")
+    return model.own_file(name) or data_path(name)
 
 
 @dataclass

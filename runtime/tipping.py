@@ -6,10 +6,11 @@ tips.
   on four equal springs at the wheel centres' x, y, from the parameter set):
   1 is the static share, 0 a lifted wheel.
 * A wheel has lifted when its penetration is at or below zero (no load).
-* Tipped: two wheels of one side (or of one axle) have lifted and the mass
-  centre of the whole tractor has passed, seen from above, beyond the line
-  through the other two wheels' contact points (below their centres): the
-  tractor is past the point where gravity still rights it.  A run stops there
+* Tipped: the wheels of one side (or of one axle; model.vehicle) have lifted
+  and the mass centre of the whole tractor has passed, seen from above, beyond
+  the line through the first and last of the other wheels' contact points
+  (below their centres): the tractor is past the point where gravity still
+  rights it.  A run stops there
   (incomplete, cause "tipped over ...") instead of integrating a falling
   tractor until the solver gives up.
 """
@@ -17,12 +18,23 @@ from __future__ import annotations
 
 import numpy as np
 
-WHEELS = {"FL": "VFL", "FR": "VFR", "BL": "VBL", "BR": "VBR"}
-PAIRS = (("FL", "BL"), ("FR", "BR"), ("FL", "FR"), ("BL", "BR"))   # lifted together: side or axle
+
+def _wheels(model) -> dict[str, str]:
+    """Wheel name -> its body (model.vehicle)."""
+    return {w.name: w.body for w in model.vehicle.wheels}
+
+
+def _pairs(model) -> list[tuple[str, ...]]:
+    """The groups of wheels that lift together when the vehicle tips: each side, each axle."""
+    v = model.vehicle
+    groups = [tuple(w.name for w in ws) for ws in (*v.sides.values(), *v.axles.values())]
+    return [g for g in groups if 1 < len(g) < len(v.wheels)]
 
 
 def has_wheels(model) -> bool:
-    return all(f"{w}.Fz" in model.output_names and f"{w}.penetration" in model.output_names for w in WHEELS)
+    wheels = model.vehicle.wheels
+    return len(wheels) >= 3 and all(w.channel("Fz") in model.output_names
+                                    and w.channel("penetration") in model.output_names for w in wheels)
 
 
 def _bodies(model) -> list[str]:
@@ -32,21 +44,22 @@ def _bodies(model) -> list[str]:
 
 def level_loads(params) -> dict[str, float]:
     """Static load [N] of each wheel on level ground, articulation straight: a
-    rigid vehicle on four equal springs at the wheel centres (x, y)."""
+    rigid vehicle on equal springs at the wheel centres (x, y)."""
     model = params.model
     bodies = _bodies(model)
+    wheels = _wheels(model)
     mass = np.array([params.get(f"bodies.{b}.mass") for b in bodies])
     cm = np.array([params.get(f"bodies.{b}.cm") for b in bodies])
     weight = params.get("gravity") * mass.sum()
     centre = (mass[:, None] * cm).sum(axis=0) / mass.sum()
-    xy = np.array([params.get(f"bodies.{WHEELS[w]}.cm")[:2] for w in WHEELS])
+    xy = np.array([params.get(f"bodies.{body}.cm")[:2] for body in wheels.values()])
     # loads F_i = a + b x_i + c y_i with sum F = W and the moments of F about x and y
     # equal to those of the weight
-    A = np.column_stack([np.ones(4), xy])
+    A = np.column_stack([np.ones(len(wheels)), xy])
     M = A.T @ A
     rhs = weight * np.array([1.0, centre[0], centre[1]])
     coef = np.linalg.solve(M, rhs)
-    return dict(zip(WHEELS, (A @ coef).tolist()))
+    return dict(zip(wheels, (A @ coef).tolist()))
 
 
 class TipWatch:
@@ -55,26 +68,28 @@ class TipWatch:
 
     def __init__(self, model, params):
         names = model.output_names
-        self.fz = [names.index(f"{w}.Fz") for w in WHEELS]
-        self.pen = [names.index(f"{w}.penetration") for w in WHEELS]
+        self.wheels = _wheels(model)
+        self.pairs = _pairs(model)
+        self.fz = [names.index(f"{w}.Fz") for w in self.wheels]
+        self.pen = [names.index(f"{w}.penetration") for w in self.wheels]
         self.bodies = _bodies(model)
         self.mass = np.array([params.get(f"bodies.{b}.mass") for b in self.bodies])
         self.pos = [[names.index(f"{b}.{a}") for a in "xyz"] for b in self.bodies]
-        self.wheel_pos = {w: [names.index(f"{WHEELS[w]}.{a}") for a in "xy"] for w in WHEELS}
+        self.wheel_pos = {w: [names.index(f"{body}.{a}") for a in "xy"] for w, body in self.wheels.items()}
 
     def lifted(self, out) -> list[str]:
-        return [w for w, k in zip(WHEELS, self.pen) if out[k] <= 0.0]
+        return [w for w, k in zip(self.wheels, self.pen) if out[k] <= 0.0]
 
     def tipped(self, t: float, out) -> str | None:
         up = set(self.lifted(out))
         if len(up) < 2:
             return None
         centre = sum(m * out[k] for m, k in zip(self.mass, self.pos)) / self.mass.sum()
-        for pair in PAIRS:
+        for pair in self.pairs:
             if not set(pair) <= up:
                 continue
-            rest = [w for w in WHEELS if w not in pair]
-            a, b = (np.array([out[k] for k in self.wheel_pos[w]]) for w in rest)
+            rest = [w for w in self.wheels if w not in pair]
+            a, b = (np.array([out[k] for k in self.wheel_pos[w]]) for w in (rest[0], rest[-1]))
             lifted_side = np.mean([[out[k] for k in self.wheel_pos[w]] for w in pair], axis=0)
             edge = b - a
             normal = np.array([-edge[1], edge[0]])
@@ -94,18 +109,18 @@ def margin(model, params, t, outputs) -> dict | None:
     if not has_wheels(model) or len(t) == 0:
         return None
     ref = level_loads(params)
-    if not all(ref[w] > 0 for w in WHEELS):
+    if not all(v > 0 for v in ref.values()):
         return None
     watch = TipWatch(model, params)
+    wheels = list(watch.wheels)
     fz, pen = outputs[:, watch.fz], outputs[:, watch.pen]
-    norm = fz / np.array([ref[w] for w in WHEELS])
+    norm = fz / np.array([ref[w] for w in wheels])
     k, j = np.unravel_index(np.argmin(norm), norm.shape)
     lift = None
     lifted = np.argwhere(pen <= 0.0)
     if len(lifted):
         k0 = lifted[:, 0].min()
-        wheels = [list(WHEELS)[jj] for kk, jj in lifted if kk == k0]
-        lift = {"time": float(t[k0]), "wheels": wheels}
+        lift = {"time": float(t[k0]), "wheels": [wheels[jj] for kk, jj in lifted if kk == k0]}
     tipped = None
     for kk in range(len(t)):
         msg = watch.tipped(float(t[kk]), outputs[kk])
@@ -113,7 +128,7 @@ def margin(model, params, t, outputs) -> dict | None:
             tipped = {"time": float(t[kk]), "message": msg}
             break
     return {"smallest_normalised_wheel_load": float(norm[k, j]), "at_time": float(t[k]),
-            "wheel": list(WHEELS)[j], "wheel_lift": lift, "tipped": tipped,
+            "wheel": wheels[j], "wheel_lift": lift, "tipped": tipped,
             "reference_loads_N": {w: round(v, 1) for w, v in ref.items()},
             "reference": "static load of each wheel on level ground, articulation straight "
-                         "(rigid vehicle on four equal springs)"}
+                         "(rigid vehicle on equal springs at the wheels)"}

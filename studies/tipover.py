@@ -1,8 +1,9 @@
 """Quasi-static tip-over on a side slope: the slope at which the uphill wheels
 unload, as a function of the articulation angle (``dualsteer tipover``).
 
-The tractor stands on the plane of model ``tractor_terrain`` (slope
-``theta`` rising to the left of V1, ``terrain.slope_heading = pi/2``), wheels
+The tractor stands on the plane of a model of its family on a sloped plane
+(:func:`slope_model`: ``tractor_terrain``; slope ``theta`` rising to the left
+of its base body V1, ``terrain.slope_heading = pi/2``), wheels
 braked, valves closed, at rest.  For each slope the static equilibrium is
 solved from the generated model: height, pitch and roll on the tyres, the
 loop closures and forces, the tyre patch deflections that hold the tractor
@@ -46,10 +47,7 @@ from dualsteer.runtime.solvers.backends import backend as make_backend
 from .equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_parameters, steering_systems
 from .option_range import option_range
 
-MODEL = "tractor_terrain"
-WHEELS = ("FL", "FR", "BL", "BR")
-UPHILL = ("FL", "BL")                 # the slope rises to the left (+y) of V1
-BRAKED = tuple(f"spin_{w}_dot" for w in WHEELS)
+SLOPE_KEYS = ("terrain.slope", "terrain.slope_heading")   # a model on a sloped plane has these
 GRIP_FOR_TIP = 4.0                    # Pacejka peak scale when the tip-over limit is computed
 SLOPE_STEP = math.radians(5.0)        # [rad] continuation step
 MIN_STEP = math.radians(0.002)        # [rad] smallest step before a slope counts as without equilibrium
@@ -58,6 +56,23 @@ MAX_SLOPE = math.radians(75.0)
 
 class TipoverError(InputError):
     pass
+
+
+def slope_model(family: str) -> Model | None:
+    """The first model of ``family`` (in the registry's order) whose vehicle has
+    wheels and stands on a sloped plane (parameters ``terrain.slope``,
+    ``terrain.slope_heading``); None if there is none."""
+    for name in Model.available():
+        model = Model.load(name)
+        if (model.family == family and model.vehicle.base is not None and len(model.vehicle.wheels) >= 3
+                and all(k in model.parameter_keys for k in SLOPE_KEYS)):
+            return model
+    return None
+
+
+def uphill(model: Model) -> tuple[str, ...]:
+    """The wheels on the uphill side: the slope rises to the left (+y) of the base body."""
+    return tuple(w.name for w in model.vehicle.wheels if w.side > 0)
 
 
 @dataclass
@@ -138,7 +153,7 @@ class TipoverResult:
                     fh.write(",".join("" if r[k] is None else str(r[k]) for k in keys) + "\n")
             (tmp / "summary.json").write_text(json.dumps(
                 {RUN_MARKER: marker, "study": "tipover",
-                 "model": MODEL, "parameters": str(self.params.path) if self.params.path else None,
+                 "model": self.params.model.name, "parameters": str(self.params.path) if self.params.path else None,
                  "uphill": "left of V1 (+y)", "grip_for_tip": self.grip, "points": rows}, indent=1) + "\n")
             import matplotlib.pyplot as plt
             fig = self.figure()
@@ -148,7 +163,7 @@ class TipoverResult:
 
 
 class _Statics:
-    """Static equilibrium of tractor_terrain on a plane, wheels braked, patches sticking."""
+    """Static equilibrium of a vehicle on a sloped plane, wheels braked, patches sticking."""
 
     def __init__(self, params: ParameterSet, gamma: float, preload: float, backend="numba"):
         self.model = params.model
@@ -156,19 +171,24 @@ class _Statics:
         self.be = make_backend(self.model, backend) if isinstance(backend, str) else backend
         m = self.model
         idx = m.state_index
+        vehicle = m.vehicle
+        self.wheels = tuple(w.name for w in vehicle.wheels)
         self.gamma = gamma
         self.preload = preload
         self.systems = steering_systems(m)
         self.p_base = params.replace({"terrain.slope_heading": math.pi / 2, "terrain.slope": 0.0}).vector()
         self.slope_index = m.parameter_names.index("terrain.slope")
-        unknown = ["V1_z", "V1_pitch", "V1_roll"]
+        base = vehicle.base
+        self.roll = idx[base.roll]
+        unknown = [base.z, base.pitch, base.roll]
         unknown += [m.state_names[i] for i in m.states_in("q_dep", "lambda")]
-        unknown += [n for n in m.state_names if n.startswith("tyre_") or
-                    m.manifest["states"][idx[n]]["unit"] == "Pa"]
+        deflections = {d for w in vehicle.wheels for d in w.deflections}
+        unknown += [n for n in m.state_names if n in deflections or m.manifest["states"][idx[n]]["unit"] == "Pa"]
         self.unknown = np.array([idx[n] for n in unknown], dtype=int)
         speeds = m.manifest["speed_order"]
         dyn = m.rows("dynamic")
-        rows = [dyn[k] for k, s in enumerate(speeds) if s not in BRAKED]
+        braked = {w.spin_rate for w in vehicle.wheels}
+        rows = [dyn[k] for k, s in enumerate(speeds) if s not in braked]
         rows += list(m.rows("position"))
         rows += [r for r, i in zip(m.rows("state"), m.states_in("x"))
                  if m.manifest["states"][i]["unit"] == "Pa"]
@@ -178,7 +198,7 @@ class _Statics:
 
     def _level_state(self) -> np.ndarray:
         m = self.model
-        init = Initial(pressure=self.preload, states={"gamma": self.gamma})
+        init = Initial(pressure=self.preload, states={m.vehicle.articulation.angle: self.gamma})
         y = ic.initial_guess(m, self.params, init)
         st = ic.consistent(m, self.be, self.p_base, np.zeros(len(m.input_names)), 0.0, y, settle=True)
         y = st.y.copy()
@@ -207,7 +227,7 @@ class _Statics:
         pairs = [(idx[f"p_{s}_A"], idx[f"p_{s}_B"]) for s in self.systems]
         guess = guess.copy()
         if guess_slope is not None:
-            guess[idx["V1_roll"]] += slope - guess_slope
+            guess[self.roll] += slope - guess_slope
         base = guess.copy()
 
         def unpack(z):
@@ -233,8 +253,8 @@ class _Statics:
         sol = gauss_newton(fun, jac, guess[self.unknown] / self.scale, tol=1e-9, max_iter=20)
         y = unpack(sol.z)
         out = dict(zip(m.output_names, be.outputs(0.0, y, zeros, p, u)))
-        return StaticState(slope, y, {w: float(out[f"{w}.Fz"]) for w in WHEELS},
-                           {w: float(out[f"{w}.penetration"]) for w in WHEELS})
+        return StaticState(slope, y, {w: float(out[f"{w}.Fz"]) for w in self.wheels},
+                           {w: float(out[f"{w}.penetration"]) for w in self.wheels})
 
 
 def _solve_or_none(statics: _Statics, slope, guess: StaticState):
@@ -296,10 +316,11 @@ def _scan(statics: _Statics):
     lifts = []
     lifted: set[str] = set()
     slope = 0.0
-    while slope < MAX_SLOPE and len(lifts) < len(UPHILL):
+    up = uphill(statics.model)
+    while slope < MAX_SLOPE and len(lifts) < len(up):
         target = min(slope + SLOPE_STEP, MAX_SLOPE)
         nxt = _step(statics, states[-1], target)
-        loaded = [w for w in UPHILL if w not in lifted]
+        loaded = [w for w in up if w not in lifted]
         if nxt is not None and all(nxt.loads[w] > 0.0 for w in loaded):
             states.append(nxt)
             slope = target
@@ -314,7 +335,7 @@ def _scan(statics: _Statics):
         lifts.append((root, wheel))
         lifted.add(wheel)
         states = branch
-        if len(lifts) == len(UPHILL):
+        if len(lifts) == len(up):
             break
         beyond = _step(statics, states[-1], root + 0.1 * SLOPE_STEP)   # onto the next regime
         if beyond is None or beyond.loads[wheel] > 0.0:
@@ -336,7 +357,7 @@ def _slide_slope(params: ParameterSet, states: list[StaticState]) -> float | Non
     interpolated between the scanned states; None when they hold all the way."""
     mass = sum(params.get(k) for k in params.model.parameter_keys if k.startswith("bodies.") and k.endswith(".mass"))
     weight = mass * params.get("gravity")
-    margin = [sum(peak_lateral_force(params, st.loads[w]) for w in WHEELS) - weight * math.sin(st.slope)
+    margin = [sum(peak_lateral_force(params, load) for load in st.loads.values()) - weight * math.sin(st.slope)
               for st in states]
     for k in range(1, len(states)):
         if margin[k - 1] > 0 >= margin[k]:
@@ -353,10 +374,12 @@ def tipover(params="vega85", gammas=(0.0,), *, grip: float = GRIP_FOR_TIP, prelo
     slide first), and the slope at which the actual tyres' peak lateral forces
     no longer hold it."""
     params, _ = resolve_parameters(params, None)
-    if params.model.family != "tractor":
-        raise TipoverError(f"{params.path}: tip-over needs a tractor parameter set, got model family "
+    model = slope_model(params.model.family)
+    if model is None:
+        raise TipoverError(f"{params.path}: tip-over needs a tractor parameter set (of a family with a model "
+                           f"of a wheeled vehicle on a sloped plane, terrain.slope), got model family "
                            f"{params.model.family!r}")
-    params = params.for_model(Model.load(MODEL))
+    params = params.for_model(model)
     for g in gammas:
         if not (isinstance(g, (int, float)) and math.isfinite(g) and abs(g) < math.radians(34.0)):
             raise TipoverError(f"tipover: articulation angles must be finite and within the stroke "

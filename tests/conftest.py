@@ -80,8 +80,7 @@ def tractor_dae():
     """The tractor's DAE formulated in-process by derive (about 20 s)."""
     from dualsteer.derive.formulation import formulate
     from dualsteer.derive.models import MODELS
-    builder, options = MODELS["tractor"]
-    return formulate(builder(options))
+    return formulate(MODELS["tractor"].build())
 
 
 @pytest.fixture(scope="session")

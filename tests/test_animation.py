@@ -131,7 +131,7 @@ def test_html_in_headless_chromium_shows_the_tractor(short_tractor_run, tmp_path
     """Rendered with and without the two frame boxes: the pixels that differ are
     tinted towards the boxes' colours (red front frame, blue rear frame), and
     the page is a real picture, not a blank canvas."""
-    from dualsteer.runtime.viewing.scene import COLOURS
+    from dualsteer.runtime.viewing.scene import FRAME_COLOURS
 
     from tests.browser import find_chromium
     if find_chromium() is None:
@@ -145,8 +145,8 @@ def test_html_in_headless_chromium_shows_the_tractor(short_tractor_run, tmp_path
     assert changed.mean() > 0.01, "the frame boxes cover part of the view"
     diff, base = (a - b)[changed], b[changed]
     towards = np.zeros(len(diff), dtype=bool)
-    for name in ("V1", "V2"):
-        rgb = np.array([int(COLOURS[name][k:k + 2], 16) for k in (1, 3, 5)], dtype=float)
+    for colour in FRAME_COLOURS:                   # front frame, rear frame (the drawing's order)
+        rgb = np.array([int(colour[k:k + 2], 16) for k in (1, 3, 5)], dtype=float)
         towards |= np.einsum("ij,ij->i", diff, rgb - base) > 0
     assert towards.mean() > 0.9
     # the followed front frame is in the middle of the view: red-shifted pixels there

@@ -9,12 +9,13 @@ import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from dualsteer.derive import models, toy
+from dualsteer.derive import toy
 from dualsteer.derive.assembly import StateEquation
 from dualsteer.derive.builder import StagedBuilder
 from dualsteer.derive.formulation import formulate
 from dualsteer.derive.generate import derive_model
 from dualsteer.derive.mechanics_cache import MechanicsCache
+from dualsteer.derive.models import ModelSpec
 from helpers import smooth_namespace
 
 OPTIONS = {"circuit": "simple"}
@@ -53,12 +54,11 @@ def _module(path):
 def derived(tmp_path_factory):
     folder = tmp_path_factory.mktemp("compose")
     builder = StagedBuilder(mechanics_with_a_definition, circuit_with_more)
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setitem(models.MODELS, "toy_more", (builder, OPTIONS))
-        mp.setitem(models.DESCRIPTIONS, "toy_more", "the toy with a larger circuit (test)")
-        cache = MechanicsCache(folder / "cache")
-        cold = derive_model("toy_more", folder / "cold", parallel=False, cache=cache)
-        warm = derive_model("toy_more", folder / "warm", cache=cache)
+    spec = ModelSpec("toy_more", builder, OPTIONS, "toy", "the toy with a larger circuit (test)", "toy.toml",
+                     "toy_sensors.toml")
+    cache = MechanicsCache(folder / "cache")
+    cold = derive_model(spec, folder / "cold", parallel=False, cache=cache)
+    warm = derive_model(spec, folder / "warm", cache=cache)
     assert (cold.mechanics, warm.mechanics) == ("miss", "hit")
     for name in ("numba_model.py", "casadi_model.py", "manifest.json"):
         assert (folder / "cold" / "toy_more" / name).read_bytes() == (folder / "warm" / "toy_more" / name).read_bytes()
@@ -162,8 +162,7 @@ def test_a_circuit_may_not_change_the_mechanics(tmp_path):
     cache = MechanicsCache(tmp_path / "cache")
     for circuit, why in ((circuit_with_a_spring, "changed the mechanics"),
                          (circuit_without_forces, "must return the force of each cylinder")):
-        with pytest.MonkeyPatch.context() as mp:
-            mp.setitem(models.MODELS, "toy_bad", (StagedBuilder(toy.toy_mechanics, circuit), OPTIONS))
-            mp.setitem(models.DESCRIPTIONS, "toy_bad", "a circuit that breaks the rules (test)")
-            with pytest.raises(ValueError, match=why):
-                derive_model("toy_bad", tmp_path / "out", parallel=False, cache=cache)
+        spec = ModelSpec("toy_bad", StagedBuilder(toy.toy_mechanics, circuit), OPTIONS, "toy",
+                         "a circuit that breaks the rules (test)")
+        with pytest.raises(ValueError, match=why):
+            derive_model(spec, tmp_path / "out", parallel=False, cache=cache)

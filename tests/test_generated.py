@@ -61,21 +61,19 @@ def random_state(model, params, rng):
 
 @pytest.fixture(scope="module")
 def toy_dae():
-    builder, options = MODELS["toy"]
-    return formulate(builder(options))
+    return formulate(MODELS["toy"].build())
 
 
 def test_kane_tree_equals_sympy_kanesmethod(toy_dae):
     """derive.kane forms M and f body by body; sympy's KanesMethod is the reference."""
     import sympy.physics.mechanics as me
     from dualsteer.derive import kane
-    builder, options = MODELS["toy"]
-    asm = builder(options)
+    asm = MODELS["toy"].build()
     sysm = asm.system
     q, u = list(sysm.q), list(sysm.u)
     loads = list(sysm.loads) + [l for a in sysm.actuators for l in a.to_loads()]
     plain = {s: sm.Symbol(s.name, real=True) for s in q + u}
-    M, f = kane.kane_tree(asm.N, sysm.bodies, loads, q, u, kane.qdot_map(list(sysm.kdes), q), plain)
+    M, f = kane.kane_tree(asm.N, sysm.bodies, loads, u, kane.qdot_map(list(sysm.kdes), q), plain)
     km = me.KanesMethod(asm.N, q_ind=q, u_ind=u, kd_eqs=list(sysm.kdes), forcelist=loads,
                         bodies=list(sysm.bodies))
     km.kanes_equations()

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import pytest
 
-from dualsteer.derive import mechanics_cache
 from dualsteer.derive.generate import derive_model
 from dualsteer.derive.mechanics_cache import MechanicsCache, mechanics_key
 from dualsteer.derive.toy import build_toy
@@ -36,27 +35,40 @@ def test_cold_and_warm_cache_give_the_same_files(tmp_path):
         assert a == (ROOT / "generated" / "toy" / name).read_bytes(), name
 
 
-def _copy_of_derive(tmp_path, monkeypatch) -> Path:
+def _copy_of_derive(tmp_path) -> Path:
     copy = tmp_path / "derive"
     shutil.copytree(ROOT / "derive", copy, ignore=shutil.ignore_patterns("__pycache__"))
-    monkeypatch.setattr(mechanics_cache, "DERIVE_DIR", copy)
     return copy
 
 
-def test_the_key_ignores_the_circuits_and_sees_the_mechanics(tmp_path, monkeypatch):
-    copy = _copy_of_derive(tmp_path, monkeypatch)
-    key = mechanics_key(build_toy, {"circuit": "simple"})
-    assert mechanics_key(build_toy, {"circuit": "orbitrol"}) == key
-    with (copy / "hydraulics" / "network.py").open("a") as f:
-        f.write("\n# a circuit-only change\n")
-    with (copy / "circuits" / "toy" / "simple.toml").open("a") as f:
-        f.write("\n# a change of the circuit data\n")
+def _append_code(path: Path, line: str = "CHANGED = 1") -> None:
+    with path.open("a") as f:
+        f.write(f"\n{line}\n")
+
+
+def test_the_key_ignores_the_circuits_and_sees_the_mechanics(tmp_path):
+    copy = _copy_of_derive(tmp_path)
+    key = mechanics_key(build_toy, {"circuit": "simple"}, copy)
+    assert mechanics_key(build_toy, {"circuit": "simple"}) == key        # the copy hashes as the original
+    assert mechanics_key(build_toy, {"circuit": "orbitrol"}, copy) == key
+    _append_code(copy / "hydraulics" / "network.py")                     # a circuit-only change
+    circuit = copy / "circuits" / "toy" / "simple.toml"
+    circuit.write_text(circuit.read_text().replace('line_b = ["P1.rod"]', 'line_b = ["P1.cap"]'))
     (copy / "circuits" / "toy" / "another.toml").write_text("[nodes.pump]\n")
-    assert mechanics_key(build_toy, {"circuit": "simple"}) == key
-    assert mechanics_key(build_toy, {"circuit": "simple", "terrain": "height_field"}) != key
-    with (copy / "kane.py").open("a") as f:
-        f.write("\n# a change of the mechanics\n")
-    assert mechanics_key(build_toy, {"circuit": "simple"}) != key
+    assert mechanics_key(build_toy, {"circuit": "simple"}, copy) == key
+    assert mechanics_key(build_toy, {"circuit": "simple", "terrain": "height_field"}, copy) != key
+    _append_code(copy / "kane.py")                                       # a change of the mechanics
+    assert mechanics_key(build_toy, {"circuit": "simple"}, copy) != key
+
+
+def test_the_key_ignores_docstrings_and_comments(tmp_path):
+    copy = _copy_of_derive(tmp_path)
+    key = mechanics_key(build_toy, {"circuit": "simple"}, copy)
+    kane = copy / "kane.py"
+    text = kane.read_text()
+    kane.write_text(text.replace('"""Mass matrix and forcing of a tree', '"""Mass matrix and forcing (edited) of a tree')
+                    + "\n# a comment\n")
+    assert kane.read_text() != text and mechanics_key(build_toy, {"circuit": "simple"}, copy) == key
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +84,7 @@ def warm(tmp_path_factory):
     (lambda b: b[:len(b) // 2], "checksum"),                                   # truncated
     (lambda b: b[:-100] + bytes(100), "checksum"),                             # overwritten
     (lambda b: b"x" + b, "not a mechanics cache entry"),
-    (lambda b: b.replace(b"mechanics 1 ", b"mechanics 0 ", 1), "format"),
+    (lambda b: b.replace(b"mechanics 2 ", b"mechanics 0 ", 1), "format"),
 ])
 def test_a_damaged_entry_is_derived_again_not_used(warm, tmp_path, damage, why):
     cache = tmp_path / "cache"
@@ -107,16 +119,14 @@ def test_the_cache_can_be_turned_off(tmp_path, monkeypatch):
     assert not cache.enabled and cache.load("0" * 32) == (None, "off")
 
 
-def test_the_generated_files_hash_still_covers_the_circuits(tmp_path, monkeypatch):
+def test_the_generated_files_hash_still_covers_the_circuits(tmp_path):
     """What the cache leaves out of its key, `dualsteer derive --check` still sees."""
     from dualsteer.derive import generate
-    copy = _copy_of_derive(tmp_path, monkeypatch)
-    monkeypatch.setattr(generate, "DERIVE_DIR", copy)
-    digest = generate.source_hash("toy")
+    copy = _copy_of_derive(tmp_path)
+    digest = generate.source_hash("toy", copy)
     circuit = copy / "circuits" / "toy" / "simple.toml"
-    circuit.write_text(circuit.read_text().replace('line_b = ["P1.rod"]', 'line_b = ["P1.rod"]  # the rod side'))
-    assert generate.source_hash("toy") != digest
-    digest = generate.source_hash("toy")
-    with (copy / "hydraulics" / "network.py").open("a") as f:
-        f.write("\n# a circuit-only change\n")
-    assert generate.source_hash("toy") != digest
+    circuit.write_text(circuit.read_text().replace('line_b = ["P1.rod"]', 'line_b = ["P1.cap"]'))
+    assert generate.source_hash("toy", copy) != digest
+    digest = generate.source_hash("toy", copy)
+    _append_code(copy / "hydraulics" / "network.py")
+    assert generate.source_hash("toy", copy) != digest

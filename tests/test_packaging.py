@@ -1,7 +1,9 @@
 """One import name: the stage folders install as `dualsteer.*` (regular and
 editable installs), nothing else goes top-level, and bundled data works from a
 wheel without the repository."""
+import importlib.util
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
@@ -25,16 +27,31 @@ def _folder(package: str) -> Path:
     raise KeyError(package)
 
 
-def test_every_package_folder_is_listed():
-    listed = set(CONFIG["packages"])
-    found = set()
-    for name, folder in CONFIG["package-dir"].items():
-        for init in (ROOT / folder).rglob("__init__.py"):
-            rel = init.parent.relative_to(ROOT / folder)
-            found.add(".".join([name, *rel.parts]))
-    assert found - listed == set(), "folders with __init__.py missing from pyproject's packages"
-    for package in listed - found:
+def _setup():
+    spec = importlib.util.spec_from_file_location("dualsteer_setup", ROOT / "setup.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_every_package_folder_is_packaged():
+    from dualsteer import generated
+    packages = _setup().packages()
+    assert {f"dualsteer.generated.{name}" for name in generated.MODELS} <= set(packages)
+    assert {"dualsteer.runtime.viewing", "dualsteer.runtime.viewing.assets", "dualsteer.derive.emit"} <= set(packages)
+    for package in packages:
         assert _folder(package).is_dir() and any(_folder(package).iterdir()), package
+
+
+def test_a_new_model_folder_is_packaged_without_editing_pyproject(tmp_path):
+    root = tmp_path / "repo"
+    root.mkdir()
+    shutil.copy(ROOT / "pyproject.toml", root)
+    for folder in CONFIG["package-dir"].values():
+        shutil.copytree(ROOT / folder, root / folder, ignore=shutil.ignore_patterns("__pycache__", "*.so", "*.o"))
+    before = _setup().packages(root)
+    shutil.copytree(root / "generated" / "toy", root / "generated" / "toy_copy")
+    assert set(_setup().packages(root)) - set(before) == {"dualsteer.generated.toy_copy"}
 
 
 def test_the_editable_install_maps_the_repository_folders():
@@ -66,8 +83,11 @@ def test_a_wheel_installs_alone_and_runs_the_three_lines(tmp_path):
         names = zf.namelist()
     top = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
     assert top == {"dualsteer"}
+    from dualsteer import generated
     for needed in ("dualsteer/params/vega85.toml", "dualsteer/scenarios/figure8.toml",
-                   "dualsteer/generated/tractor/manifest.json", "dualsteer/runtime/assets/three.min.js"):
+                   "dualsteer/runtime/viewing/assets/three.min.js",
+                   *(f"dualsteer/generated/{m}/{f}" for m in generated.MODELS
+                     for f in ("manifest.json", "numba_model.py", "casadi_model.py"))):
         assert needed in names, needed
 
     venv = tmp_path / "venv"

@@ -100,7 +100,9 @@ def test_toy_model_plots_what_it_has(root, tmp_path):
     res = simulate(root / "scenarios" / "toy_lift.toml")
     made = {p.stem for p in plots.standard_plots(res, tmp_path)}
     assert {"cylinders", "pressures", "energy"} <= made
-    assert "tyre_forces" not in made and "angles" not in made
+    # no wheels; its articulation (theta, the toy's vehicle description) is an angle to show
+    assert "tyre_forces" not in made and "angles" in made
+    assert [line.get_label() for line in plots.angles(res).axes[0].lines] == ["theta"]
 
 
 def test_a_progress_bar_leaves_no_thread_that_stops_the_forked_plots():

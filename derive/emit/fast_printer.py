@@ -161,19 +161,3 @@ class FastPrinter:
 
     def _abs(self, x: str) -> str:
         return f"abs({x})"
-
-
-class FastCasadiPrinter(FastPrinter):
-    """The same programs as Python building CasADi SX expressions (``ca``)."""
-
-    module = "ca"
-    ordered_sums = False          # (CasADi's code does not run at those tolerances)
-
-    def _step(self, x: str) -> str:
-        return f"ca.if_else(({x}) > 0, 1.0, 0.0)"
-
-    def _max(self, a: str, b: str) -> str:
-        return f"ca.fmax({a}, {b})"
-
-    def _abs(self, x: str) -> str:
-        return f"ca.fabs({x})"

@@ -50,10 +50,5 @@ class HydraulicCylinder:
         ``leakage * (p_cap - p_rod)`` (worn seals leak more; 0: a tight piston)."""
         return self.cyl.params["leakage"] * (p_cap - p_rod)
 
-    def outflow(self, chamber: str, p_cap, p_rod):
-        """Oil leaving ``chamber`` across the piston [m^3/s] (into the other chamber)."""
-        q = self.leakage_flow(p_cap, p_rod)
-        return q if chamber == "cap" else -q
-
     def force(self, p_cap, p_rod):
         return p_cap * self.cap_area - p_rod * self.rod_area - self.friction

@@ -21,7 +21,7 @@ changing the structure (a file here) needs ``dualsteer derive``.
     ports = { out = "pump" }
     keys = { speed = "circuit.engine_speed" }   # optional key overrides
 
-    [plots.pressures]                      # figures of every run (runtime/plots.py)
+    [plots.pressures]                      # figures of every run (runtime/viewing/plots.py)
     title = "circuit pressures"
     unit = "bar"                           # bar, L/min, mm, deg or 1 (SI channels shown so)
     channels = ["p_pump", "p_CF"]
@@ -43,7 +43,7 @@ from .elements import ELEMENT_TYPES
 from .network import Network
 
 CIRCUITS_DIR = Path(__file__).resolve().parent.parent / "circuits"
-PLOT_UNITS = ("bar", "L/min", "mm", "deg", "1")      # as runtime/plots.py shows them
+PLOT_UNITS = ("bar", "L/min", "mm", "deg", "1")      # as runtime/viewing/plots.py shows them
 
 
 def circuit_path(family: str, name: str) -> Path:
@@ -113,7 +113,6 @@ class DataCircuit(Circuit):
             net.add_node(name, volume, doc, chambers)
         for element in self.elements:
             element.build(net)
-        self.network = net
         forces = net.finish(self.oil_balance)
         for name, spec in self.plots.items():
             asm.plots[name] = {**spec, "where": f"{self.where}: plots.{name}"}

@@ -146,7 +146,7 @@ def scenario_from_table(table: dict, path: Path | None = None) -> Scenario:
     if extra:
         raise ScenarioError(f"{where}: key {quoted(sorted(extra)[0])}: unknown "
                             f"(allowed: {', '.join(sorted(TOP_KEYS))})")
-    model_name = table.get("model", "tractor")
+    model_name = table.get("model", Model.default())
     if not isinstance(model_name, str) or model_name not in Model.available():
         raise ScenarioError(f"{where}: key 'model': allowed {', '.join(Model.available())}, "
                             f"got {shown(model_name)}")

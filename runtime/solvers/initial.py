@@ -96,20 +96,20 @@ def initial_guess(model: Model, params, initial) -> np.ndarray:
     """State vector from the scenario's initial block (before settling)."""
     idx = model.state_index
     y = np.zeros(model.n)
-    if "V1_x" in idx:
-        y[idx["V1_x"]], y[idx["V1_y"]] = initial.position
-        y[idx["V1_yaw"]] = initial.heading
-        y[idx["V1_vx"]] = initial.speed
-        radius = params.get("tyre.radius")
-        for w in ("FL", "FR", "BL", "BR"):
-            if f"spin_{w}_dot" in idx:
-                y[idx[f"spin_{w}_dot"]] = initial.speed / radius
-        # start slightly pressed into the ground so that every tyre carries load
-        k = params.get("tyre.vertical_stiffness")
-        weight = sum(params.values[n] for n in _mass_keys(model)) * params.get("gravity")
-        y[idx["V1_z"]] = -weight / (4 * k) - params.get("tyre.contact_width")
+    base, wheels = model.vehicle.base, model.vehicle.wheels
+    if base is not None:
+        y[idx[base.x]], y[idx[base.y]] = initial.position
+        y[idx[base.yaw]] = initial.heading
+        y[idx[base.vx]] = initial.speed
+        for w in wheels:                      # rolling at the speed
+            y[idx[w.spin_rate]] = initial.speed / params.get(w.tyre["radius"])
+        if wheels:
+            # start slightly pressed into the ground so that every tyre carries load
+            stiffness = sum(params.get(w.tyre["vertical_stiffness"]) for w in wheels)
+            weight = sum(params.values[n] for n in _mass_keys(model)) * params.get("gravity")
+            y[idx[base.z]] = -weight / stiffness - max(params.get(w.tyre["contact_width"]) for w in wheels)
         if "terrain.slope" in model.parameter_keys:
-            _on_the_plane(y, idx, params, initial)
+            _on_the_plane(y, idx, base, params, initial)
     tank = params.get("circuit.tank_pressure") if "circuit.tank_pressure" in model.parameter_keys else 0.0
     pressure = tank if initial.pressure is None else initial.pressure
     for i in model.states_in("x"):
@@ -120,10 +120,10 @@ def initial_guess(model: Model, params, initial) -> np.ndarray:
     return y
 
 
-def _on_the_plane(y, idx, params, initial) -> None:
-    """Start a tractor on a sloped ground plane (model tractor_terrain) lying on
-    it: V1's z axis along the plane's normal, its reference point at the plane's
-    height (the bumps are left to the settling)."""
+def _on_the_plane(y, idx, base, params, initial) -> None:
+    """Start a vehicle on a sloped ground plane (model tractor_terrain) lying on
+    it: its base body's z axis along the plane's normal, its reference point at
+    the plane's height (the bumps are left to the settling)."""
     slope, rise = params.get("terrain.slope"), params.get("terrain.slope_heading")
     t = np.tan(slope)
     normal = np.array([-t * np.cos(rise), -t * np.sin(rise), 1.0]) / np.sqrt(1.0 + t * t)
@@ -131,11 +131,11 @@ def _on_the_plane(y, idx, params, initial) -> None:
     c, s = np.cos(heading), np.sin(heading)
     n = np.array([c * normal[0] + s * normal[1], -s * normal[0] + c * normal[1], normal[2]])
     # z-y-x angles with R e_z = normal: R_y(pitch) R_x(roll) e_z = (cos r sin p, -sin r, cos r cos p)
-    y[idx["V1_roll"]] = -np.arcsin(n[1])
-    y[idx["V1_pitch"]] = np.arctan2(n[0], n[2])
+    y[idx[base.roll]] = -np.arcsin(n[1])
+    y[idx[base.pitch]] = np.arctan2(n[0], n[2])
     x0, y0 = initial.position
     ground = t * (x0 * np.cos(rise) + y0 * np.sin(rise))
-    y[idx["V1_z"]] = ground + y[idx["V1_z"]] / normal[2]
+    y[idx[base.z]] = ground + y[idx[base.z]] / normal[2]
 
 
 def _settle_system(model: Model) -> tuple[np.ndarray, np.ndarray]:

@@ -14,11 +14,11 @@ import numpy as np
 from matplotlib.figure import Figure  # figures without pyplot: no global state, shown inline by Jupyter
 
 from .pose import body_pose
-from .scene import SceneError, drawing_for, frame_box, wheel_tracks
+from .scene import SceneError, drawing_for, frame_box, run_vehicle, wheel_tracks
 
 LINESTYLES = ("-", "--", ":", "-.")
+FRAME_COLOURS = ("C3", "C0")      # the vehicle's frames in the drawing's order (as in the 3D scene)
 DEG = 180.0 / np.pi
-WHEELS = ("FL", "FR", "BL", "BR")
 
 
 def _png(fig) -> bytes:
@@ -73,17 +73,32 @@ def _present(runs, names) -> list[str]:
     return [n for n in names if any(r.has(n) for r in runs)]
 
 
+def _of_vehicles(runs, what) -> list:
+    """``what(vehicle)`` of every run's vehicle (runtime/vehicle.py), joined in order
+    without repeats; runs whose model is not available add nothing."""
+    out = []
+    for run in runs:
+        try:
+            vehicle = run_vehicle(run)
+        except SceneError:
+            continue
+        out += [x for x in what(vehicle) if x not in out]
+    return out
+
+
 def trajectory(runs, outline_every: float = 5.0):
     """x-y paths of both frames' mass centres and the wheel contact points, with
     the frames' outlines drawn every ``outline_every`` seconds."""
     runs = _runs(runs)
-    if not any(r.has("V1.x") or r.has("V2.x") for r in runs):
+    frames = [f for f in _of_vehicles(runs, lambda v: v.drawing.frames) if any(r.has(f"{f}.x") for r in runs)]
+    if not frames:
         return None
     fig, ax = _subplots(figsize=(8, 7))
     many = len(runs) > 1
     for k, run in enumerate(runs):
         ls = _style(k)
-        for body, colour in (("V1", "C3"), ("V2", "C0")):
+        for j, body in enumerate(frames):
+            colour = FRAME_COLOURS[j] if j < len(FRAME_COLOURS) else f"C{j + 4}"
             if run.has(f"{body}.x"):
                 ax.plot(run.channel(f"{body}.x"), run.channel(f"{body}.y"), ls, color=colour, lw=1.6,
                         label=_label(run, f"{body} mass centre", many))
@@ -109,10 +124,10 @@ def _outlines(ax, run, every: float, ls: str):
         return
     times = np.arange(run.t[0], run.t[-1] + 1e-9, every)
     idx = np.unique(np.searchsorted(run.t, times - 1e-9).clip(0, len(run.t) - 1))
-    for body, points in drawing.frames.items():
+    for body in drawing.frames:
         if not run.has(f"{body}.x"):
             continue
-        box = frame_box(run, body, points)
+        box = frame_box(run, drawing, body)
         lx, ly, _ = box["size"]
         corners = np.array([[lx, ly, 0], [lx, -ly, 0], [-lx, -ly, 0], [-lx, ly, 0], [lx, ly, 0]]) / 2
         pos, R = body_pose(run, body)
@@ -137,9 +152,12 @@ def _component_rows(runs, items, components, unit: str, scale: float, title: str
     return _finish(fig, axes, title)
 
 
-def body_positions(runs, bodies: Sequence[str] = ("V1", "V2", "VFL", "VFR", "VBL", "VBR")):
-    """x, y, z of the bodies' mass centres against time (the seed's figure 59)."""
+def body_positions(runs, bodies: Sequence[str] | None = None):
+    """x, y, z of the bodies' mass centres against time (the seed's figure 59);
+    default: the vehicle's frames and wheels."""
     runs = _runs(runs)
+    if bodies is None:
+        bodies = _of_vehicles(runs, lambda v: v.bodies)
     bodies = [b for b in bodies if any(r.has(f"{b}.x") for r in runs)]
     if not bodies:
         return None
@@ -147,9 +165,9 @@ def body_positions(runs, bodies: Sequence[str] = ("V1", "V2", "VFL", "VFR", "VBL
 
 
 def angles(runs):
-    """Articulation angle gamma and hub steer angles delta_FL, delta_FR [deg]."""
+    """The articulation angle and the steer angles of the vehicle [deg]."""
     runs = _runs(runs)
-    names = _present(runs, ("gamma", "delta_FL", "delta_FR"))
+    names = _present(runs, _of_vehicles(runs, lambda v: v.angles))
     if not names:
         return None
     fig, ax = _subplots(figsize=(9, 4.5))
@@ -160,7 +178,7 @@ def angles(runs):
                 ax.plot(run.t, run.channel(n) * DEG, _style(k), color=f"C{j}", label=_label(run, n, many))
     ax.set_xlabel("t [s]")
     ax.set_ylabel("angle [deg]")
-    return _finish(fig, ax, "Articulation (gamma) and wheel steer angles")
+    return _finish(fig, ax, "Articulation and wheel steer angles")
 
 
 def _cylinders(runs) -> list[str]:
@@ -243,7 +261,7 @@ def pressures(runs):
 def tyre_forces(runs):
     """Longitudinal, lateral and vertical tyre forces of every wheel [kN]."""
     runs = _runs(runs)
-    wheels = [w for w in WHEELS if _present(runs, (f"{w}.Fz",))]
+    wheels = [w for w in _of_vehicles(runs, lambda v: [w.name for w in v.wheels]) if _present(runs, (f"{w}.Fz",))]
     if not wheels:
         return None
     return _component_rows(runs, wheels, ("Fx", "Fy", "Fz"), "kN", 1e3,

@@ -5,11 +5,11 @@ frame.  The drawing is not physics: its only free choices (frame width and
 height, tyre width, tube radii) are the constants below."""
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from ..errors import InputError
+from ..model import Model, ModelError
+from ..vehicle import Drawing, Vehicle
 from .pose import body_pose, contact_point, quaternion
 
 # Drawing constants [m] and colours.
@@ -20,68 +20,69 @@ LINK_RADIUS = 0.018
 PIN_RADIUS = 0.03
 BARREL_WALL = 0.008
 EYE = 0.04                      # rod eye / barrel bottom beyond the pins
-COLOURS = {"V1": "#d62728", "V2": "#1f5fbf", "wheel": "#262626", "hub": "#7f7f7f",
-           "link": "#e3b505", "barrel": "#404040", "rod": "#c8c8c8", "pin": "#111111"}
-
-
-@dataclass(frozen=True)
-class Drawing:
-    """Which parameter points each body of a model family carries."""
-    frames: dict[str, tuple[str, ...]]             # frame body -> point keys it spans
-    wheels: dict[str, str] = field(default_factory=dict)   # wheel body -> wheel name (FL ...)
-    hubs: dict[str, tuple[str, ...]] = field(default_factory=dict)  # hub body -> kingpin, arm points
-    links: dict[str, tuple[str, str]] = field(default_factory=dict)  # link body -> its two pins
-    follow: str = "V1"
-
-
-DRAWINGS = {
-    "tractor": Drawing(
-        frames={"V1": ("articulation", "kingpin_FL", "kingpin_FR", "P1_barrel", "P2_barrel",
-                       "P3_barrel", "P4_barrel"),
-                "V2": ("articulation", "P1_rod", "P2_rod")},
-        wheels={"VFL": "FL", "VFR": "FR", "VBL": "BL", "VBR": "BR"},
-        hubs={"VAL": ("kingpin_FL", "tiebar_FL", "P4_rod"), "VAR": ("kingpin_FR", "tiebar_FR", "P3_rod")},
-        links={"BD": ("tiebar_FL", "tiebar_FR")},
-        follow="V1"),
-    "toy": Drawing(frames={"V2": ("pivot", "P1_rod")}, follow="V2"),
-}
+FRAME_COLOURS = ("#d62728", "#1f5fbf")     # the frames in the drawing's order (then OTHER_FRAME)
+OTHER_FRAME = "#9467bd"
+COLOURS = {"wheel": "#262626", "hub": "#7f7f7f", "link": "#e3b505", "barrel": "#404040", "rod": "#c8c8c8",
+           "pin": "#111111"}
+DEFAULT_TRACK = 0.4             # [m] without hubs or wheels to measure it
 
 
 class SceneError(InputError):
     pass
 
 
+def run_vehicle(run) -> Vehicle:
+    """The vehicle of a run's model (runtime/vehicle.py): a Result's model, or the
+    model a run folder names."""
+    model = getattr(run, "model", None)
+    if model is None:
+        try:
+            model = Model.load(run.model_name)
+        except ModelError as exc:
+            raise SceneError(f"run {run.label!r}: its model is not available ({exc})") from None
+    return model.vehicle
+
+
 def drawing_for(run) -> Drawing:
-    family = "tractor" if run.model_name.startswith("tractor") else run.model_name
-    try:
-        return DRAWINGS[family]
-    except KeyError:
-        raise SceneError(f"model {run.model_name!r} has no 3D drawing (known: "
-                         f"{', '.join(DRAWINGS)})") from None
+    drawing = run_vehicle(run).drawing
+    if not drawing.frames:
+        raise SceneError(f"model {run.model_name!r} has no 3D drawing (its vehicle has no frames; "
+                         "derive/vehicle.py)")
+    return drawing
+
+
+def frame_colour(drawing: Drawing, body: str) -> str:
+    k = list(drawing.frames).index(body)
+    return FRAME_COLOURS[k] if k < len(FRAME_COLOURS) else OTHER_FRAME
 
 
 def _local(run, body, point):
     return (np.asarray(point, dtype=float) - run.param(f"bodies.{body}.cm")).tolist()
 
 
-def frame_box(run, body: str, points: tuple[str, ...]) -> dict:
+def frame_box(run, drawing: Drawing, body: str) -> dict:
     """A box centred on the frame's mass centre, long enough to reach all its
     joints, as wide as a fraction of the kingpin track (or the joints' spread)."""
     cm = run.param(f"bodies.{body}.cm")
-    pts = np.array([run.param(f"points.{k}") for k in points] + [cm])
+    pts = np.array([run.param(f"points.{k}") for k in drawing.frames[body]] + [cm])
     half = np.max(np.abs(pts - cm), axis=0)
-    track = _track(run)
+    track = _track(run, drawing)
     width = max(FRAME_WIDTH_OF_TRACK * track, 2 * half[1], 0.2)
     return {"body": body, "kind": "box", "center": [0.0, 0.0, 0.0],
             "size": [max(2 * half[0], 0.3), width, 2 * FRAME_HALF_HEIGHT],
-            "color": COLOURS.get(body, "#9467bd"), "opacity": 0.35}
+            "color": frame_colour(drawing, body), "opacity": 0.35}
 
 
-def _track(run) -> float:
+def _track(run, drawing: Drawing) -> float:
+    """Lateral spread [m] of the hubs' kingpins (or else of the wheel centres)."""
     try:
-        return float(abs(run.param("points.kingpin_FL")[1] - run.param("points.kingpin_FR")[1]))
+        if drawing.hubs:
+            ys = [run.param(f"points.{kingpin}")[1] for kingpin, *_ in drawing.hubs.values()]
+        else:
+            ys = [run.param(f"bodies.{body}.cm")[1] for body in drawing.wheels]
     except KeyError:
-        return 0.4
+        return DEFAULT_TRACK
+    return float(max(ys) - min(ys)) if len(ys) > 1 else DEFAULT_TRACK
 
 
 def _tube(body, a, b, radius, colour, opacity=1.0):
@@ -98,14 +99,13 @@ def shapes(run) -> list[dict]:
     drawing = drawing_for(run)
     out = []
     for body, points in drawing.frames.items():
-        out.append(frame_box(run, body, points))
+        out.append(frame_box(run, drawing, body))
         for key in points:
             out.append({"body": body, "kind": "sphere", "center": _local(run, body, run.param(f"points.{key}")),
                         "radius": PIN_RADIUS, "color": COLOURS["pin"]})
-    radius = run.param("tyre.radius") if drawing.wheels else 0.0
-    for body in drawing.wheels:
-        out.append({"body": body, "kind": "wheel", "center": [0.0, 0.0, 0.0], "radius": radius,
-                    "width": TYRE_WIDTH, "color": COLOURS["wheel"]})
+    for wheel in run_vehicle(run).wheels:
+        out.append({"body": wheel.body, "kind": "wheel", "center": [0.0, 0.0, 0.0],
+                    "radius": run.param(wheel.tyre["radius"]), "width": TYRE_WIDTH, "color": COLOURS["wheel"]})
     for body, (kingpin, *arms) in drawing.hubs.items():
         k = np.asarray(run.param(f"points.{kingpin}"), dtype=float)
         top, bottom = _local(run, body, k + [0, 0, 0.12]), _local(run, body, k - [0, 0, 0.12])
@@ -144,11 +144,7 @@ def bodies_drawn(shape_list) -> list[str]:
 
 def wheel_tracks(run) -> dict[str, np.ndarray]:
     """Contact-point traces (N, 3) of the wheels, by wheel name."""
-    drawing = drawing_for(run)
-    if not drawing.wheels:
-        return {}
-    radius = run.param("tyre.radius")
-    return {name: contact_point(run, body, radius) for body, name in drawing.wheels.items()}
+    return {w.name: contact_point(run, w.body, run.param(w.tyre["radius"])) for w in run_vehicle(run).wheels}
 
 
 def sample(run, fps: float | None, start: float = 0.0, end: float | None = None) -> np.ndarray:
@@ -176,8 +172,10 @@ def scene(run, fps: float | None = 20.0, start: float = 0.0, end: float | None =
                         "q": np.round(q[idx], 6).ravel().tolist()}
     tracks = {name: np.round(c[idx, :2], 4).ravel().tolist() for name, c in wheel_tracks(run).items()}
     hud = {}
-    for name, label, scale in (("gamma", "gamma [deg]", 180 / np.pi), ("delta_FL", "delta_FL [deg]", 180 / np.pi),
-                               ("speed", "speed [m/s]", 1.0)):
+    vehicle = run_vehicle(run)
+    angles = [sub.angle for sub in (vehicle.articulation, vehicle.steering) if sub]
+    for name, label, scale in ([(a, f"{a} [deg]", 180 / np.pi) for a in angles]
+                               + [("speed", "speed [m/s]", 1.0)]):
         if run.has(name):
             hud[label] = np.round(run.channel(name)[idx] * scale, 4).tolist()
     status = "" if getattr(run, "complete", True) else " - INCOMPLETE (solver failed)"

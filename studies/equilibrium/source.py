@@ -19,7 +19,7 @@ def _as_parameters(params, model_name: str | None) -> tuple[ParameterSet, Scenar
     if isinstance(params, Scenario):
         scenario = params
     elif params is None:
-        model = Model.load(model_name or "tractor")
+        model = Model.load(model_name or Model.default())
         return load_parameters(default_parameters(model), model), None
     else:
         scenario = _scenario_or_none(params)

@@ -5,7 +5,7 @@ With y = y0 + dy and y' = y0' + dy' the residual gives, to first order,
     dF/dy dy + dF/dy' dy' = 0,
 
 both read off the generated iteration matrix ``dF/dy + c dF/dy'`` at c = 0
-and c = 1.  The cyclic coordinates (:data:`.steady.CYCLIC`) do not appear in
+and c = 1.  The cyclic coordinates (:func:`.steady.cyclic`) do not appear in
 the residual (checked: their columns must vanish); their rates do (the yaw
 rate in the Euler-angle rows), and become algebraic variables, and the
 kinematic rows of the world position are dropped.  What is left is a square
@@ -33,7 +33,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .steady import CYCLIC, WORLD_POSITION, SteadyState
+from .steady import SteadyState, cyclic, world_position
 
 CYCLIC_TOLERANCE = 1e-9     # a cyclic column larger than this (relative to its row) is not cyclic
 
@@ -90,18 +90,19 @@ def linearise(steady: SteadyState) -> LinearModel:
     J0 = be.iteration_matrix(0.0, steady.y, steady.yp, p, steady.u, 0.0).copy()
     J1 = be.iteration_matrix(0.0, steady.y, steady.yp, p, steady.u, 1.0) - J0
     idx = m.state_index
-    cyclic = [idx[c] for c in CYCLIC if c in idx]
-    world_rows = [int(np.argmax(np.abs(J1[:, idx[c]]))) for c in WORLD_POSITION if c in idx]
+    world = world_position(m)
+    cyclic_states = [idx[c] for c in cyclic(m)]
+    world_rows = [int(np.argmax(np.abs(J1[:, idx[c]]))) for c in world]
     rows = np.array([r for r in range(m.n) if r not in world_rows], dtype=int)
-    keep = np.array([i for i in range(m.n) if i not in cyclic], dtype=int)
-    rate_cols = np.array([i for i in cyclic if m.state_names[i] not in WORLD_POSITION], dtype=int)
-    if len(cyclic):
+    keep = np.array([i for i in range(m.n) if i not in cyclic_states], dtype=int)
+    rate_cols = np.array([i for i in cyclic_states if m.state_names[i] not in world], dtype=int)
+    if len(cyclic_states):
         size = np.max(np.abs(np.hstack([J0[rows], J1[rows]])), axis=1)
-        leak = np.abs(J0[np.ix_(rows, cyclic)]) / np.where(size > 0, size, 1.0)[:, None]
+        leak = np.abs(J0[np.ix_(rows, cyclic_states)]) / np.where(size > 0, size, 1.0)[:, None]
         if leak.max() > CYCLIC_TOLERANCE:
             r, c = np.unravel_index(np.argmax(leak), leak.shape)
             raise LinearisationError(
-                f"model {m.name}: the residual depends on {m.state_names[cyclic[c]]} (row {rows[r]}), so the "
+                f"model {m.name}: the residual depends on {m.state_names[cyclic_states[c]]} (row {rows[r]}), so the "
                 "steady motion is not a relative equilibrium (uneven ground?): the linearisation needs "
                 "flat ground")
     names = [m.state_names[i] for i in keep] + [m.state_names[i] + "'" for i in rate_cols]

@@ -5,9 +5,10 @@ What moves is measured by energies of the mode shape (complex amplitudes,
 time averages):
 
 * kinetic, ``1/2 v^H M v`` with the mass matrix M of the tree read off the
-  dynamic rows (dF/du' and dF/d(a_dep)), split by groups of speeds: forward,
-  lateral, bounce, roll, pitch, yaw of V1; articulation; front steering
-  (hubs, tie bar, front cylinders); wheel spins;
+  dynamic rows (dF/du' and dF/d(a_dep)), split by groups of speeds
+  (:func:`kinetic_groups`, from the model's vehicle): forward, lateral,
+  bounce, roll, pitch, yaw of the base body (V1); articulation (with its
+  cylinders); front steering (hubs, tie bar, front cylinders); wheel spins;
 * oil compression in each line, ``1/2 (V / beta) |dp|^2`` (V / beta read off
   the line's pressure row);
 * tyre patch deflections, ``1/2 k |du|^2`` with k the slope of the tyre force
@@ -24,7 +25,7 @@ Names (:func:`name_mode`), in the order tried:
   (zero: the oil trapped in a closed steering system, the forward speed
   without rolling resistance) or *slow* (the creep that the cylinders'
   leakage allows: articulation, front steer, crab, a slight turn relaxing),
-  named after the indicator state that moves most (:data:`SLOW_INDICATORS`);
+  named after the indicator state that moves most (:func:`slow_indicators`);
 * a pump line (its own pressure, relaxed by the relief valve);
 * the tyre lags (first-order relaxation of the contact patches), lateral or
   longitudinal, when the patch energy dominates a real mode;
@@ -51,6 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..equilibrium import steering_systems
 from .linearise import LinearModel
 
 ZERO = 1e-7             # [1/s] below this an eigenvalue is zero: a conserved quantity
@@ -58,32 +60,41 @@ NEUTRAL = 1e-2          # [1/s] below this a mode is neutral for driving (time c
                         # a driver corrects it without noticing): listed, never counted as least
                         # damped or unstable
 OSCILLATORY = 1e-3      # relative imaginary part above which a mode oscillates
-# Indicators of the slow modes: (state, typical size, what it means)
-SLOW_INDICATORS = (
-    ("V1_vx", 0.1, "forward speed (no rolling resistance)"),
-    ("p_central_A", 1e5, "oil trapped in the central lines (valve closed)"),
-    ("p_central_B", 1e5, "oil trapped in the central lines (valve closed)"),
-    ("p_front_A", 1e5, "oil trapped in the front lines (valve closed)"),
-    ("p_front_B", 1e5, "oil trapped in the front lines (valve closed)"),
-    ("p_boom_A", 1e5, "oil trapped in the boom lines (valve closed)"),
-    ("p_boom_B", 1e5, "oil trapped in the boom lines (valve closed)"),
-    ("gamma", 0.01, "articulation creep (cylinder leakage)"),
-    ("delta_FL", 0.01, "front steer creep (cylinder leakage)"),
-    ("V1_vy", 0.01, "crab: articulation and front steer creep together (cylinder leakage)"),
-    ("V1_yaw'", 0.001, "turning drift: a slight turn that the cylinder leakage relaxes"),
-)
-
-KINETIC_GROUPS = {
-    "forward": ("V1_vx",), "lateral": ("V1_vy",), "bounce": ("V1_vz",), "roll": ("V1_wx",),
-    "pitch": ("V1_wy",), "yaw": ("V1_wz",),
-    "articulation": ("gamma_dot", "P1_swing_dot", "P1_stroke_dot", "P2_swing_dot", "P2_stroke_dot",
-                     "oscillation_dot"),
-    "steering": ("delta_FL_dot", "delta_FR_dot", "tiebar_dot", "P3_swing_dot", "P3_stroke_dot",
-                 "P4_swing_dot", "P4_stroke_dot"),
-    "spin": ("spin_FL_dot", "spin_FR_dot", "spin_BL_dot", "spin_BR_dot"),
-}
+GROUPS = ("forward", "lateral", "bounce", "roll", "pitch", "yaw", "articulation", "steering", "spin")
 PLANAR = ("lateral", "yaw", "articulation")
 LATERAL_NAMES = ("snaking", "jack-knife", "yaw/sideslip")
+
+
+def slow_indicators(model) -> list[tuple[str, float, str]]:
+    """Indicators of the slow modes, from the model's vehicle and steering systems:
+    (state, typical size, what it means)."""
+    v = model.vehicle
+    rows = [(v.base.vx, 0.1, "forward speed (no rolling resistance)")] if v.base else []
+    for system in steering_systems(model):
+        rows += [(f"p_{system}_{line}", 1e5, f"oil trapped in the {system} lines (valve closed)") for line in "AB"]
+    if v.articulation:
+        rows.append((v.articulation.angle, 0.01, "articulation creep (cylinder leakage)"))
+    if v.steering:
+        rows.append((v.steering.angle, 0.01, "front steer creep (cylinder leakage)"))
+    if v.base:
+        rows += [(v.base.vy, 0.01, "crab: articulation and front steer creep together (cylinder leakage)"),
+                 (f"{v.base.yaw}'", 0.001, "turning drift: a slight turn that the cylinder leakage relaxes")]
+    return rows
+
+
+def kinetic_groups(model) -> dict[str, tuple[str, ...]]:
+    """The speeds of each group of :data:`GROUPS` (the model's vehicle)."""
+    v = model.vehicle
+    b = v.base
+    groups = dict.fromkeys(GROUPS, ())
+    if b:
+        groups.update(forward=(b.vx,), lateral=(b.vy,), bounce=(b.vz,), roll=(b.wx,), pitch=(b.wy,), yaw=(b.wz,))
+    if v.articulation:
+        groups["articulation"] = v.articulation.speeds
+    if v.steering:
+        groups["steering"] = v.steering.speeds
+    groups["spin"] = tuple(w.spin_rate for w in v.wheels)
+    return groups
 
 
 @dataclass
@@ -133,7 +144,7 @@ def modes(lin: LinearModel) -> list[Mode]:
     Im >= 0), least damped first (neutral modes last).  The zero eigenvalues
     (conserved quantities) span a subspace whose eigenvectors are arbitrary:
     its basis is rotated so that each vector moves one indicator
-    (:data:`SLOW_INDICATORS`, chosen by a pivoted QR decomposition) and named
+    (:func:`slow_indicators`, chosen by a pivoted QR decomposition) and named
     after it."""
     lam, V = lin.eigen()
     tools = _EnergyTools(lin)
@@ -152,7 +163,7 @@ def modes(lin: LinearModel) -> list[Mode]:
 
 
 def _indicators(lin: LinearModel):
-    rows = [(k, lin.index[name], size, text) for k, (name, size, text) in enumerate(SLOW_INDICATORS)
+    rows = [(k, lin.index[name], size, text) for k, (name, size, text) in enumerate(slow_indicators(lin.steady.model))
             if name in lin.index]
     return rows
 
@@ -188,6 +199,8 @@ class _EnergyTools:
         self.lin = lin
         st = lin.steady
         m, be = st.model, st.backend
+        self.vehicle = m.vehicle
+        self.groups = kinetic_groups(m)
         J0 = be.iteration_matrix(0.0, st.y, st.yp, st.p, st.u, 0.0).copy()
         J1 = be.iteration_matrix(0.0, st.y, st.yp, st.p, st.u, 1.0) - J0
         speeds = m.manifest["speed_order"]
@@ -205,24 +218,20 @@ class _EnergyTools:
         for i, row in zip(x_states, state_rows):
             if m.manifest["states"][i]["unit"] == "Pa":
                 self.compliance[m.state_names[i]] = float(J1[row, i])
-        self.stiffness = {}
-        out0 = None
-        for i in x_states:
-            name = m.state_names[i]
-            if name.startswith("tyre_") and name[-3:] in ("_ux", "_uy"):
-                wheel = name.split("_")[1]
-                channel = f"{wheel}.F{name[-1]}"
+        self.stiffness = {}             # deflection state -> (stiffness of its force [N/m], "x" or "y")
+        for wheel in self.vehicle.wheels:
+            for name, axis in zip(wheel.deflections, "xy"):
+                channel = wheel.channel(f"F{axis}")
                 if channel not in m.output_names:
                     continue
-                k = m.output_names.index(channel)
+                i, k = m.state_index[name], m.output_names.index(channel)
                 h = 1e-6
                 yy = st.y.copy()
                 yy[i] += h
                 up = be.outputs(0.0, yy, st.yp, st.p, st.u)[k]
                 yy[i] -= 2 * h
                 down = be.outputs(0.0, yy, st.yp, st.p, st.u)[k]
-                self.stiffness[name] = abs(up - down) / (2 * h)
-        self.out0 = out0
+                self.stiffness[name] = (abs(up - down) / (2 * h), axis)
 
 
 def name_mode(lam: complex, x: np.ndarray, lin: LinearModel, tools: _EnergyTools | None = None) -> Mode:
@@ -236,19 +245,21 @@ def name_mode(lam: complex, x: np.ndarray, lin: LinearModel, tools: _EnergyTools
 
     v = np.array([amp(s) for s in tools.speeds])
     energy = {}
-    for group, members in KINETIC_GROUPS.items():
+    for group, members in tools.groups.items():
         sel = [k for k, s in enumerate(tools.speeds) if s in members]
         if sel:
             energy[group] = 0.25 * float(np.real(np.conj(v[sel]) @ tools.M[np.ix_(sel, sel)] @ v[sel]))
     oil = {n: 0.25 * c * abs(amp(n)) ** 2 for n, c in tools.compliance.items()}
     energy["oil"] = sum(oil.values())
-    energy["tyre_x"] = sum(0.25 * k * abs(amp(n)) ** 2 for n, k in tools.stiffness.items() if n.endswith("_ux"))
-    energy["tyre_y"] = sum(0.25 * k * abs(amp(n)) ** 2 for n, k in tools.stiffness.items() if n.endswith("_uy"))
+    for axis in "xy":
+        energy[f"tyre_{axis}"] = sum(0.25 * k * abs(amp(n)) ** 2 for n, (k, a) in tools.stiffness.items() if a == axis)
     total = sum(energy.values()) or 1.0
     shares = {k: e / total for k, e in energy.items()}
 
-    r1 = amp("V1_yaw'") if "V1_yaw'" in index else amp("V1_wz")
-    g_dot = amp("gamma_dot")
+    vehicle = tools.vehicle
+    base = vehicle.base
+    r1 = (amp(f"{base.yaw}'") if f"{base.yaw}'" in index else amp(base.wz)) if base else 0.0
+    g_dot = amp(vehicle.articulation.rate) if vehicle.articulation else 0.0
     r2 = r1 - g_dot
     denom = abs(r1) + abs(r2)
     art = abs(g_dot) / denom if denom > 1e-300 else float("nan")
@@ -258,22 +269,23 @@ def name_mode(lam: complex, x: np.ndarray, lin: LinearModel, tools: _EnergyTools
     return mode
 
 
-def _wheels(shape, suffix, names):
-    amps = {w: abs(shape.get(f"tyre_{w}_{suffix}", 0.0)) for w in ("FL", "FR", "BL", "BR")}
-    return _which(amps)
+def _wheels(shape, vehicle, axis: int) -> str:
+    """Which wheels' tyre deflections (``axis`` 0: longitudinal, 1: lateral) carry the motion."""
+    amps = {w.name: abs(shape.get(w.deflections[axis], 0.0)) if len(w.deflections) > axis else 0.0
+            for w in vehicle.wheels}
+    return _which(amps, vehicle)
 
 
-def _which(amps: dict[str, float]) -> str:
-    """'front', 'rear', 'all' or the wheels that carry the motion."""
+def _which(amps: dict[str, float], vehicle) -> str:
+    """An axle's name ('front', 'rear'), 'all wheels' or the wheels that carry the motion."""
     top = max(amps.values()) or 1.0
-    big = [w for w, a in amps.items() if a > 0.3 * top]
-    if set(big) == {"FL", "FR"}:
-        return "front"
-    if set(big) == {"BL", "BR"}:
-        return "rear"
-    if len(big) == 4:
+    big = {w for w, a in amps.items() if a > 0.3 * top}
+    for axle, wheels in vehicle.axles.items():
+        if big == {w.name for w in wheels}:
+            return axle
+    if len(big) == len(vehicle.wheels):
         return "all wheels"
-    return ", ".join(big)
+    return ", ".join(w for w in amps if w in big)
 
 
 def _name(mode: Mode, oil: dict, tools: _EnergyTools, shape: dict) -> str:
@@ -290,24 +302,26 @@ def _name(mode: Mode, oil: dict, tools: _EnergyTools, shape: dict) -> str:
             return f"{system} pump line (relief valve)"
         system = max(oil, key=oil.get).split("_")[1]
         return f"oil column of the {system} lines"
-    kinetic = {g: e.get(g, 0.0) for g in KINETIC_GROUPS}
+    kinetic = {g: e.get(g, 0.0) for g in GROUPS}
     tyre = e["tyre_x"] + e["tyre_y"]
     if not mode.oscillatory and tyre > sum(kinetic.values()):
         if e["tyre_y"] >= e["tyre_x"]:
             planar = sum(kinetic[g] for g in PLANAR)
             if planar > 0.1 * tyre:
-                return _planar_name(mode, shape)
-            return f"lateral tyre lag ({_wheels(shape, 'uy', None)})"
-        return f"longitudinal tyre lag ({_wheels(shape, 'ux', None)})"
+                return _planar_name(mode, shape, tools.vehicle)
+            return f"lateral tyre lag ({_wheels(shape, tools.vehicle, 1)})"
+        return f"longitudinal tyre lag ({_wheels(shape, tools.vehicle, 0)})"
     group = max(kinetic, key=kinetic.get)
     if group in PLANAR:
-        return _planar_name(mode, shape)
+        return _planar_name(mode, shape, tools.vehicle)
     if group == "spin":
-        amps = {w: abs(shape.get(f"spin_{w}_dot", 0.0)) for w in ("FL", "FR", "BL", "BR")}
-        which = _which(amps)
-        if which in ("front", "rear", "all wheels"):
-            pair = ("FL", "FR") if which == "front" else ("BL", "BR")
-            a, b = shape.get(f"spin_{pair[0]}_dot", 0.0), shape.get(f"spin_{pair[1]}_dot", 0.0)
+        vehicle = tools.vehicle
+        amps = {w.name: abs(shape.get(w.spin_rate, 0.0)) for w in vehicle.wheels}
+        which = _which(amps, vehicle)
+        axles = vehicle.axles
+        if which in axles or which == "all wheels":
+            pair = axles[which] if which in axles else vehicle.rear_axle
+            a, b = shape.get(pair[0].spin_rate, 0.0), shape.get(pair[-1].spin_rate, 0.0)
             together = abs(a + b) > abs(a - b)
             return f"wheel spin, {which}, {'together' if together else 'against each other'} (tyre carcass)"
         return f"wheel spin, {which} (tyre carcass)"
@@ -319,9 +333,10 @@ def _name(mode: Mode, oil: dict, tools: _EnergyTools, shape: dict) -> str:
             "steering": "front steering (hubs on the front cylinders)"}[group]
 
 
-def _planar_name(mode: Mode, shape: dict) -> str:
-    r1 = abs(shape.get("V1_yaw'", shape.get("V1_wz", 0.0)))
-    steer = abs(shape.get("delta_FL_dot", 0.0))
+def _planar_name(mode: Mode, shape: dict, vehicle) -> str:
+    base = vehicle.base
+    r1 = abs(shape.get(f"{base.yaw}'", shape.get(base.wz, 0.0))) if base else 0.0
+    steer = abs(shape.get(vehicle.steering.rate, 0.0)) if vehicle.steering else 0.0
     if mode.oscillatory:
         if not math.isnan(mode.yaw_phase) and mode.yaw_phase > 90.0:
             return "snaking, with the front steering" if steer > 2.0 * r1 else "snaking"

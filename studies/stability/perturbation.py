@@ -62,7 +62,8 @@ def perturbed_run(lin: LinearModel, mode: Mode, amplitude: float = 0.1, periods:
     sizes = np.array([abs(mode.shape.get(n, 0.0)) / scale.get(n, 1.0) for n in diff])
     k = int(np.argmax(sizes))
     # the fitted signal: the mechanical coordinate or speed (wheel spins aside) that moves most
-    mech = [j for j, n in enumerate(diff) if m.blocks[m.state_index[n]] in ("q", "u") and "spin_" not in n]
+    spins = {s for w in m.vehicle.wheels for s in (w.spin, w.spin_rate)}
+    mech = [j for j, n in enumerate(diff) if m.blocks[m.state_index[n]] in ("q", "u") and n not in spins]
     j = max(mech, key=lambda jj: sizes[jj]) if mech and sizes[max(mech, key=lambda jj: sizes[jj])] > 0.05 * sizes[k] \
         else k
     signal = diff[j]

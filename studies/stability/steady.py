@@ -3,14 +3,16 @@ a speed and steady turning at a speed and articulation (or on a circle), as
 relative equilibria of the DAE F(t, y, y', p, u) = 0.
 
 In a steady motion every state is constant except the cyclic coordinates
-(:data:`CYCLIC`): the world position and heading of V1 and the wheels' spin
-angles, which the residual does not depend on (flat ground, round wheels).
-Their rates are unknowns (the yaw rate, the spin rates); the kinematic rows of
-``V1_x`` and ``V1_y`` only give the world velocity and are left out.  Held:
-the forward speed of V1's reference point (the ground point under the middle
-of the front axle, ``V1_vx``), the articulation angle ``gamma`` (or the radius
-of the front axle's circle) and the front steer ``delta_FL``.  Trim inputs:
-the drive torque (one total, split over the driven wheels).
+(:func:`cyclic`): the world position and heading of the vehicle's base body
+(V1) and the wheels' spin angles, which the residual does not depend on (flat
+ground, round wheels).  Their rates are unknowns (the yaw rate, the spin
+rates); the kinematic rows of the base's world position only give the world
+velocity and are left out.  Held: the forward speed of the base's reference
+point (the ground point under the middle of the tractor's front axle,
+``V1_vx``), the articulation angle (``gamma``; or the radius of the front
+axle's circle) and the steer angle (``delta_FL``).  Trim inputs: the drive
+torque (one total, split over the driven wheels).  Which states these are the
+model's vehicle says (``model.vehicle``).
 
 The steering systems hold their angles with closed valves: each line keeps the
 oil it traps, so the line equations alone leave the pressures open (closed
@@ -44,12 +46,7 @@ from ..equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_p
 from ..equilibrium import as_parameters as _as_parameters
 from ..option_range import option_range
 
-# Coordinates the residual does not depend on (in a steady motion they move at constant rates).
-CYCLIC = ("V1_x", "V1_y", "V1_yaw", "spin_FL", "spin_FR", "spin_BL", "spin_BR")
-# Cyclic coordinates whose kinematic rows are left out: they only give the world velocity
-# (and depend on the heading, itself cyclic).
-WORLD_POSITION = ("V1_x", "V1_y")
-DRIVES = {"front": ("T_FL", "T_FR"), "rear": ("T_BL", "T_BR"), "all": ("T_FL", "T_FR", "T_BL", "T_BR")}
+DRIVES = ("front", "rear", "all")    # the driven wheels of the first axle, of the last, all of them
 TORQUE_SCALE = 100.0          # [N m] scaling of the trim torque
 VALVE_SCALE = 0.01            # [1] scaling of a trim valve signal
 FD_STEP = 1e-6                # relative step of the finite differences in the trim inputs
@@ -62,6 +59,33 @@ class SteadyStateError(InputError):
     """No steady motion for the request (one line: what was asked and why not)."""
 
 
+def cyclic(model: Model) -> tuple[str, ...]:
+    """Coordinates the residual does not depend on (in a steady motion they move at
+    constant rates): the base's world position and heading, the wheels' spin angles."""
+    v = model.vehicle
+    return (v.base.x, v.base.y, v.base.yaw, *(w.spin for w in v.wheels)) if v.base else ()
+
+
+def world_position(model: Model) -> tuple[str, ...]:
+    """Cyclic coordinates whose kinematic rows are left out: they only give the world
+    velocity (and depend on the heading, itself cyclic)."""
+    base = model.vehicle.base
+    return (base.x, base.y) if base else ()
+
+
+def drive_inputs(model: Model, drive: str) -> tuple[str, ...]:
+    """The torque inputs of the driven wheels of ``drive`` (one of :data:`DRIVES`)."""
+    v = model.vehicle
+    wheels = {"front": v.front_axle, "rear": v.rear_axle, "all": v.wheels}[drive]
+    return tuple(w.torque for w in wheels if w.driven)
+
+
+def _held_angles(model: Model) -> tuple[str | None, str | None]:
+    """The articulation angle and the steer angle a steady motion holds (None: the model has none)."""
+    v = model.vehicle
+    return (v.articulation.angle if v.articulation else None, v.steering.angle if v.steering else None)
+
+
 @dataclass
 class SteadyState:
     """A steady motion: the full state y, its derivative yp and the inputs u."""
@@ -72,10 +96,10 @@ class SteadyState:
     y: np.ndarray
     yp: np.ndarray
     u: np.ndarray
-    speed: float            # [m/s] forward speed of V1's reference point (front axle centre)
+    speed: float            # [m/s] forward speed of the base's reference point (front axle centre)
     gamma: float            # [rad] articulation angle
-    delta: float            # [rad] front steer delta_FL
-    yaw_rate: float         # [rad/s] of V1
+    delta: float            # [rad] steer angle (the steering's first angle, delta_FL)
+    yaw_rate: float         # [rad/s] of the base body
     torque: float           # [N m] total drive torque (trim)
     drive: tuple[str, ...]
     hold: dict[str, str]    # steering system -> "trapped" (closed valve) or "valve" (trim signal)
@@ -87,17 +111,17 @@ class SteadyState:
 
     @property
     def kind(self) -> str:
-        if "V1_vx" not in self.model.state_index:
+        if self.model.vehicle.base is None:
             return "static equilibrium"
         return "steady turn" if self.turning else "straight running"
 
     @property
     def radius(self) -> float:
-        """[m] radius of the path of V1's reference point (inf when straight)."""
+        """[m] radius of the path of the base's reference point (inf when straight)."""
         if not self.turning or abs(self.yaw_rate) < 1e-12:
             return math.inf
-        i = self.model.state_index
-        return float(np.hypot(self.y[i["V1_vx"]], self.y[i["V1_vy"]]) / abs(self.yaw_rate))
+        i, base = self.model.state_index, self.model.vehicle.base
+        return float(np.hypot(self.y[i[base.vx]], self.y[i[base.vy]]) / abs(self.yaw_rate))
 
     @property
     def p(self) -> np.ndarray:
@@ -114,8 +138,10 @@ class SteadyState:
     def describe(self) -> str:
         """One line: speed, radius, angles, trim."""
         r = "straight" if math.isinf(self.radius) else f"radius {self.radius:.2f} m"
-        return (f"{self.kind} at {self.speed:.2f} m/s ({r}), gamma {math.degrees(self.gamma):.2f} deg, "
-                f"delta_FL {math.degrees(self.delta):.2f} deg, drive torque {self.torque:.1f} N m")
+        gamma, delta = _held_angles(self.model)
+        return (f"{self.kind} at {self.speed:.2f} m/s ({r}), {gamma or 'articulation'} "
+                f"{math.degrees(self.gamma):.2f} deg, {delta or 'steer'} {math.degrees(self.delta):.2f} deg, "
+                f"drive torque {self.torque:.1f} N m")
 
 
 def leaks(params: ParameterSet) -> bool:
@@ -149,15 +175,17 @@ def steady_state(params=None, speed: float = 0.0, gamma: float = 0.0, delta: flo
             raise SteadyStateError(f"{where}: {name} must be a finite number, got {value!r}")
     if radius is not None and not (isinstance(radius, (int, float)) and math.isfinite(radius) and radius > 0):
         raise SteadyStateError(f"{where}: radius must be a finite number > 0 [m], got {radius!r}")
-    idx = model.state_index
-    moving = "V1_vx" in idx
+    moving = model.vehicle.base is not None
     if not moving and (speed != 0.0 or radius is not None):
         raise SteadyStateError(f"{where}: a model without a moving vehicle has only a static equilibrium "
                                f"(speed 0, no radius), got speed {speed!r}, radius {radius!r}")
     if radius is not None and speed == 0.0:
         raise SteadyStateError(f"{where}: a circle needs a speed > 0, got speed 0")
-    drive_inputs = DRIVES.get(drive, drive) if isinstance(drive, str) else tuple(drive)
-    bad = [d for d in drive_inputs if d not in model.input_names] if moving else []
+    if isinstance(drive, str):
+        driven = drive_inputs(model, drive) if drive in DRIVES else ()
+    else:
+        driven = tuple(drive)
+    bad = [d for d in driven if d not in model.input_names] if moving else []
     if isinstance(drive, str) and drive not in DRIVES or bad:
         raise SteadyStateError(f"{where}: drive must be one of {', '.join(DRIVES)} or torque inputs of the "
                                f"model, got {drive!r}")
@@ -174,7 +202,7 @@ def steady_state(params=None, speed: float = 0.0, gamma: float = 0.0, delta: flo
 
     def make(v):
         return _Problem(model, be, params, float(v), float(gamma), float(delta), radius,
-                        drive_inputs if moving else (), float(preload), hold)
+                        driven if moving else (), float(preload), hold)
 
     problem = make(speed)
     try:
@@ -235,22 +263,24 @@ class _Problem:
         idx = m.state_index
         self.p = self.params.vector()
         self.n = m.n
-        self.moving = "V1_vx" in idx
-        self.cyclic = [idx[c] for c in CYCLIC if c in idx] if self.moving else []
+        self.base = m.vehicle.base
+        self.moving = self.base is not None
+        self.angle, self.steer = _held_angles(m)
+        self.cyclic = [idx[c] for c in cyclic(m)]
         held = []
         if self.moving:
-            held.append(idx["V1_vx"])
-            if self.radius is None and "gamma" in idx:
-                held.append(idx["gamma"])
-            if "delta_FL" in idx:
-                held.append(idx["delta_FL"])
+            held.append(idx[self.base.vx])
+            if self.radius is None and self.angle:
+                held.append(idx[self.angle])
+            if self.steer:
+                held.append(idx[self.steer])
         self.held = held
         self.free = np.array([i for i in range(self.n) if i not in self.cyclic and i not in held], dtype=int)
         J1 = self._jacobians(*self._plain_guess())[1]
-        self.world_rows = [int(np.argmax(np.abs(J1[:, idx[c]]))) for c in WORLD_POSITION if c in idx] \
-            if self.moving else []
+        world = world_position(m)
+        self.world_rows = [int(np.argmax(np.abs(J1[:, idx[c]]))) for c in world]
         self.rows = np.array([r for r in range(self.n) if r not in self.world_rows], dtype=int)
-        self.rates = np.array([i for i in self.cyclic if m.state_names[i] not in WORLD_POSITION], dtype=int)
+        self.rates = np.array([i for i in self.cyclic if m.state_names[i] not in world], dtype=int)
         self.systems = steering_systems(m)
         self.trapped = self.systems if self.hold == "trapped" else []
         self.valve_inputs = [m.input_names.index(f"valve_{s}") for s in self.systems] \
@@ -266,11 +296,11 @@ class _Problem:
     def set_held(self, y):
         idx = self.model.state_index
         if self.moving:
-            y[idx["V1_vx"]] = self.speed
-            if self.radius is None and "gamma" in idx:
-                y[idx["gamma"]] = self.gamma
-            if "delta_FL" in idx:
-                y[idx["delta_FL"]] = self.delta
+            y[idx[self.base.vx]] = self.speed
+            if self.radius is None and self.angle:
+                y[idx[self.angle]] = self.gamma
+            if self.steer:
+                y[idx[self.steer]] = self.delta
 
     def initial_guess(self):
         """The settled static state with the wheels rolling at the speed and the
@@ -278,9 +308,10 @@ class _Problem:
         m = self.model
         states = {}
         if self.moving:
-            states["gamma"] = self.gamma if self.radius is None else 0.0
-            if "delta_FL" in m.state_index:
-                states["delta_FL"] = self.delta
+            if self.angle:
+                states[self.angle] = self.gamma if self.radius is None else 0.0
+            if self.steer:
+                states[self.steer] = self.delta
         init = Initial(speed=self.speed, pressure=self.preload, states=states)
         y = ic.initial_guess(m, self.params, init)
         u = np.zeros(len(m.input_names))
@@ -302,10 +333,9 @@ class _Problem:
                     (self.params.get(f"{key}.pump_flow") / gain if gain > 0 else 0.0)
         yp = np.zeros(self.n)
         if self.moving and self.radius is not None:
-            yp[m.state_index["V1_yaw"]] = self.speed / self.radius
-        for i in self.rates:
-            if m.state_names[i].startswith("spin_"):
-                yp[i] = y[m.state_index[m.state_names[i] + "_dot"]]
+            yp[m.state_index[self.base.yaw]] = self.speed / self.radius
+        for w in m.vehicle.wheels:              # the spin angles turn at the spin rates
+            yp[m.state_index[w.spin]] = y[m.state_index[w.spin_rate]]
         if self.valve_inputs:
             self._valve_signs(y, yp, u)
         return y, yp, u
@@ -352,8 +382,8 @@ class _Problem:
         idx = self.model.state_index
         out = [((y[idx[f"p_{s}_A"]] + y[idx[f"p_{s}_B"]]) / 2 - self.preload) / 1e5 for s in self.trapped]
         if self.radius is not None:
-            v = np.hypot(y[idx["V1_vx"]], y[idx["V1_vy"]])
-            out.append((yp[idx["V1_yaw"]] * self.radius - v) / max(self.speed, 1e-3))
+            v = np.hypot(y[idx[self.base.vx]], y[idx[self.base.vy]])
+            out.append((yp[idx[self.base.yaw]] * self.radius - v) / max(self.speed, 1e-3))
         return np.array(out)
 
     def raw(self, z):
@@ -416,14 +446,14 @@ class _Problem:
         if self.moving:
             J1 = self._jacobians(y, yp, u)[1]
             r = self.backend.residual(0.0, y, yp, self.p, u)
-            for c, row in zip(WORLD_POSITION, self.world_rows):
+            for c, row in zip(world_position(self.model), self.world_rows):
                 yp[idx[c]] -= r[row] / J1[row, idx[c]]
         res = float(np.max(np.abs(self.final.residual)))
         state = SteadyState(
             self.model, self.params, self.backend, y, yp, u, self.speed,
-            float(y[idx["gamma"]]) if "gamma" in idx else 0.0,
-            float(y[idx["delta_FL"]]) if "delta_FL" in idx else 0.0,
-            float(yp[idx["V1_yaw"]]) if self.moving else 0.0,
+            float(y[idx[self.angle]]) if self.angle else 0.0,
+            float(y[idx[self.steer]]) if self.steer else 0.0,
+            float(yp[idx[self.base.yaw]]) if self.moving else 0.0,
             float(np.sum(u[self.drive_idx])) if self.drive_idx else 0.0, self.drive,
             {s: self.hold for s in self.systems}, self.preload, self.iterations, res,
             {s: float(u[k]) for s, k in zip(self.systems, self.valve_inputs)},
@@ -433,7 +463,7 @@ class _Problem:
 
     def _check_contact(self, state: SteadyState):
         out = state.outputs()
-        lifted = [w for w in ("FL", "FR", "BL", "BR") if f"{w}.Fz" in out and out[f"{w}.Fz"] <= WHEEL_LIFT]
+        lifted = [w.name for w in self.model.vehicle.wheels if out.get(w.channel("Fz"), math.inf) <= WHEEL_LIFT]
         if lifted:
             raise SteadyStateError(f"{self._request()}: no steady motion on four wheels: wheel(s) "
                                    f"{', '.join(lifted)} lift off (the tractor tips)")
@@ -442,20 +472,22 @@ class _Problem:
         if not self.moving:
             return f"static equilibrium of model {self.model.name}"
         what = f"on a circle of {self.radius:g} m" if self.radius is not None else \
-            f"at gamma {math.degrees(self.gamma):g} deg"
+            f"at {self.angle or 'articulation'} {math.degrees(self.gamma):g} deg"
         return (f"steady {'turn' if self.radius or self.gamma or self.delta else 'straight running'} of "
-                f"model {self.model.name} at {self.speed:g} m/s {what}, delta_FL {math.degrees(self.delta):g} deg")
+                f"model {self.model.name} at {self.speed:g} m/s {what}, {self.steer or 'steer'} "
+                f"{math.degrees(self.delta):g} deg")
 
     def reason(self, exc: NotConverged) -> str:
         """Why there is no solution, in words (what the residual minimum shows)."""
         y, yp, u = self.unpack(exc.z)
         o = dict(zip(self.model.output_names, self.backend.outputs(0.0, y, yp, self.p, u)))
         hints = []
-        alphas = [abs(o[f"{w}.alpha"]) for w in ("FL", "FR", "BL", "BR") if f"{w}.alpha" in o]
+        wheels = self.model.vehicle.wheels
+        alphas = [abs(o[w.channel("alpha")]) for w in wheels if w.channel("alpha") in o]
         if alphas and max(alphas) > math.radians(8):
             hints.append(f"slip angles up to {math.degrees(max(alphas)):.1f} deg: the tyres cannot supply the "
                          "lateral force")
-        fz = [o[f"{w}.Fz"] for w in ("FL", "FR", "BL", "BR") if f"{w}.Fz" in o]
+        fz = [o[w.channel("Fz")] for w in wheels if w.channel("Fz") in o]
         if fz and min(fz) <= WHEEL_LIFT:
             hints.append("a wheel lifts off (the tractor tips)")
         if not hints and self.hold == "trapped" and leaks(self.params) and self.moving:
@@ -492,4 +524,4 @@ def speeds_grid(text: str) -> np.ndarray:
 
 
 __all__ = ["SteadyState", "SteadyStateError", "steady_state", "resolve_parameters", "speeds_grid",
-           "CYCLIC", "DEFAULT_PRELOAD"]
+           "cyclic", "DEFAULT_PRELOAD"]

@@ -4,8 +4,9 @@ Each metric is a function of a run (anything with ``t``, ``channel(name)``,
 ``has(name)``, ``param(key)``, ``scenario`` and ``model``: a
 :class:`~dualsteer.runtime.simulation.Result`) built from small array
 functions that are tested against closed-form cases.  Which channels a metric
-reads depends on the model family (``ARTICULATION``); :func:`unavailable` says
-before a sweep starts why a metric does not fit a model.
+reads the model's vehicle says (``model.vehicle``: its articulation angle and
+valve, its front axle's wheels); :func:`unavailable` says before a sweep
+starts why a metric does not fit a model.
 """
 from __future__ import annotations
 
@@ -17,9 +18,6 @@ from typing import Callable
 import numpy as np
 
 STATISTICS = ("min", "max", "final", "mean")
-# family -> (articulation angle channel, the valve input that drives it)
-ARTICULATION = {"tractor": ("gamma", "valve_central"), "toy": ("theta", "valve_boom")}
-FRONT_WHEELS = ("VFL", "VFR")     # the path followed: the front axle centre (between the wheel centres)
 SIGNAL_TOL = 1e-9                 # |valve signal| above this counts as "open"
 
 
@@ -160,13 +158,15 @@ def statistic_column(channel: str, which: str) -> str:
 
 # ---------------------------------------------------------------- metrics of a run
 
-PATH_CHANNELS = tuple(f"{w}.{a}" for w in FRONT_WHEELS for a in "xy")
+def path_channels(model) -> tuple[str, ...]:
+    """The channels of the path followed: the front axle's wheel centres (model.vehicle)."""
+    return tuple(f"{w.body}.{a}" for w in model.vehicle.front_axle for a in "xy")
 
 
 def front_axle_path(run) -> tuple[np.ndarray, np.ndarray]:
     """x, y of the front axle centre (the mean of the front wheel centres) [m]."""
-    left, right = FRONT_WHEELS
-    return tuple(0.5 * (run.channel(f"{left}.{a}") + run.channel(f"{right}.{a}")) for a in "xy")
+    bodies = [w.body for w in run.model.vehicle.front_axle]
+    return tuple(sum(run.channel(f"{b}.{a}") for b in bodies) / len(bodies) for a in "xy")
 
 
 @lru_cache(maxsize=32)
@@ -189,19 +189,20 @@ def _wheel_loads(model) -> tuple[str, ...]:
 
 
 def _needs_articulation(model):
-    if model.family not in ARTICULATION:
-        return f"model {model.name} has no articulation angle known to the sweeps"
-    angle, valve = ARTICULATION[model.family]
-    if angle not in model.output_names + model.state_names or valve not in model.input_names:
-        return f"model {model.name} lacks {angle} or input {valve}"
+    art = model.vehicle.articulation
+    if art is None:
+        return f"model {model.name} has no articulation (its vehicle description names none)"
+    if art.valve is None:
+        return f"model {model.name} has no valve input of its own for the articulation {art.angle}"
     return None
 
 
-def _needs(*channels):
-    def check(model):
-        missing = [c for c in channels if c not in model.output_names]
-        return f"model {model.name} has no channel {missing[0]}" if missing else None
-    return check
+def _needs_path(model):
+    channels = path_channels(model)
+    if not channels:
+        return f"model {model.name} has no wheels (no front axle path)"
+    missing = [c for c in channels if c not in model.output_names]
+    return f"model {model.name} has no channel {missing[0]}" if missing else None
 
 
 def _needs_nonempty(finder, what):
@@ -211,8 +212,7 @@ def _needs_nonempty(finder, what):
 
 
 def _turning_radius(run, ctx):
-    angle = ARTICULATION[run.model.family][0]
-    return turning_radius(*front_axle_path(run), run.channel(angle))
+    return turning_radius(*front_axle_path(run), run.channel(run.model.vehicle.articulation.angle))
 
 
 def _peak_pressure(run, ctx):
@@ -220,7 +220,8 @@ def _peak_pressure(run, ctx):
 
 
 def _time_to_90(run, ctx):
-    angle, valve = ARTICULATION[run.model.family]
+    art = run.model.vehicle.articulation
+    angle, valve = art.angle, art.valve
     window = actuation_window(run.scenario.inputs[valve], run.t, float(run.t[-1]))
     if window is None:
         return float("nan")
@@ -257,7 +258,7 @@ class Metric:
 METRICS = {m.name: m for m in (
     Metric("turning_radius", "m", "radius of the path of the front axle centre while the articulation "
            "is within 90 % of its largest angle (least-squares circle)",
-           lambda m: _needs_articulation(m) or _needs(*PATH_CHANNELS)(m), _turning_radius),
+           lambda m: _needs_articulation(m) or _needs_path(m), _turning_radius),
     Metric("peak_pressure", "Pa", "highest pressure in any cylinder chamber",
            _needs_nonempty(_chambers, "cylinder chamber pressures"), _peak_pressure),
     Metric("time_to_90_articulation", "s", "time from the articulation valve opening until the "
@@ -266,7 +267,7 @@ METRICS = {m.name: m for m in (
     Metric("energy_used", "J", "hydraulic energy the pumps delivered (integral of pump pressure x pump "
            "flow, relief losses included)", _needs_nonempty(lambda m: _pumps(m) or "P_pumps" in m.output_names, "pumps"), _energy_used),
     Metric("lateral_deviation", "m", "largest distance of the front axle centre from the reference path "
-           "(the nominal run's, or a CSV file of x, y)", _needs(*PATH_CHANNELS), _lateral_deviation),
+           "(the nominal run's, or a CSV file of x, y)", _needs_path, _lateral_deviation),
     Metric("wheel_lift_margin", "1", "smallest wheel load Fz over its static value (1: unchanged, 0: a "
            "wheel lifts)", _needs_nonempty(_wheel_loads, "wheel loads"), _wheel_lift),
 )}

@@ -15,7 +15,7 @@ from .base import Element
 
 class GearPump(Element):
     type = "gear_pump"
-    doc = __doc__.splitlines()[0]
+    doc = "a fixed-displacement gear pump driven by the engine"
     ports = ("out",)
     parameters = {
         "displacement": ("m^3/rad", "displacement per radian of the pump shaft"),
