@@ -157,21 +157,20 @@ def test_every_flow_leaves_one_node_and_enters_another_so_oil_is_conserved_in_th
     oil, identically (checked at random values of every symbol)."""
     import random
 
-    from dualsteer.derive.hydraulics.network import TANK
+    from dualsteer.derive.hydraulics.network import TANK, Network
     from dualsteer.derive.tractor import build_tractor
-    import dualsteer.derive.hydraulics.circuit_data as cd
-    circuits = []
-    original = cd.DataCircuit.connect
+    networks = []
+    original = Network.finish
 
-    def keep(self, asm, cylinders):
-        circuits.append(self)
-        return original(self, asm, cylinders)
-    cd.DataCircuit.connect = keep
+    def keep(self, *args, **kwargs):
+        networks.append(self)
+        return original(self, *args, **kwargs)
+    Network.finish = keep
     try:
         build_tractor({"circuit": "orbitrol"})
     finally:
-        cd.DataCircuit.connect = original
-    net = circuits[0].network
+        Network.finish = original
+    net = networks[0]
     inflow = sum((f.rate for f in net.flows if f.target != TANK), sm.S.Zero) - \
         sum((f.rate for f in net.flows if f.source != TANK), sm.S.Zero)
     pumped = sum(f.rate for f in net.flows if f.kind == "pump")
