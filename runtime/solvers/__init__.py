@@ -6,7 +6,7 @@ from dualsteer._exports import lazy_exports
 _API = {
     "backend": ".backends", "NumbaBackend": ".backends", "CasadiBackend": ".backends",
     "integrate_ida": ".integrate", "integrate_idas": ".integrate", "Trajectory": ".integrate",
-    "InitialConditionError": ".initial",
+    "InitialConditionError": ".initial", "settle_system": (".initial", "_settle_system"),
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)

@@ -1,0 +1,154 @@
+"""Run an exported FMU in FMPy (an independent importer; ``pip install fmpy``,
+in the test extras) with a scenario's inputs and start values, to compare it
+with ``dualsteer simulate``.
+
+The inputs go in as the FMI standard's interpolated inputs: at each
+communication point the profile's value there (from the right) and, through
+``fmi2SetRealInputDerivatives``, the slope to its value at the next point (from
+the left), so that the FMU sees the profile linearly interpolated between
+communication points; the communication grid includes the profiles'
+breakpoints, so steps and table corners fall on communication points.  (FMPy's
+own ``simulate_fmu(..., set_input_derivatives=True)`` passes derivatives only
+for exactly nine inputs in FMPy 0.3.32, hence this loop on its ``FMU2Slave``.)
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class FmuRun:
+    t: np.ndarray
+    channels: dict[str, np.ndarray]
+    complete: bool
+    messages: list[tuple[int, str]] = field(default_factory=list)    # (FMI status, text) from the logger
+    wall_time: float = 0.0              # [s] of the stepping loop (not loading and instantiating)
+    status: int = 0                     # the last doStep's fmi2Status
+
+    def channel(self, name: str) -> np.ndarray:
+        return self.channels[name]
+
+
+def scenario_start_values(scenario) -> dict:
+    """The scenario's initial block and solver settings as FMU start values."""
+    ini = scenario.initial
+    values = {"initial.position[0]": ini.position[0], "initial.position[1]": ini.position[1],
+              "initial.heading": ini.heading, "initial.speed": ini.speed, "initial.settle": ini.settle,
+              "solver.rtol": scenario.solver.rtol, "solver.atol": scenario.solver.atol,
+              "solver.max_step": scenario.solver.max_step, "solver.min_step_ratio": scenario.solver.min_step_ratio}
+    if ini.pressure is not None:
+        values.update({"initial.pressure": ini.pressure, "initial.tank_pressure": False})
+    values.update({f"initial.states.{k}": v for k, v in ini.states.items()})
+    return values
+
+
+def communication_grid(scenario, step: float) -> np.ndarray:
+    n = int(round(scenario.duration / step))
+    grid = np.linspace(0.0, n * step, n + 1)
+    extra = [b for b in scenario.breakpoints() if np.min(np.abs(grid - b)) > 1e-9]
+    return np.array(sorted(np.concatenate([grid, extra])))
+
+
+def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | None = None,
+                  outputs: list[str] | None = None) -> FmuRun:
+    """Simulate ``scenario`` (a loaded Scenario) through the FMU at communication
+    step ``step`` [s]; ``start_values``: more (or other) values by variable name
+    (e.g. ``{"bodies.V2.mass": 800.0}``); ``outputs``: the output variables to record
+    (default: all)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi1 import FMICallException
+    from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2LastSuccessfulTime, fmi2OK, fmi2Terminated
+
+    md = read_model_description(str(fmu_path))
+    by_name = {v.name: v for v in md.modelVariables}
+    outputs = outputs or [v.name for v in md.modelVariables if v.causality == "output"]
+    messages: list[tuple[int, str]] = []
+
+    def logger(component, instance, status, category, message):
+        messages.append((int(status), message.decode(errors="replace")))
+
+    unzipped = extract(str(fmu_path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName="dualsteer")
+    callbacks = _callbacks(logger)
+    fmu.instantiate(loggingOn=False, callbacks=callbacks)
+    values = {k: v for k, v in scenario_start_values(scenario).items() if k in by_name}
+    values.update(start_values or {})
+    inputs = [(name, prof) for name, prof in scenario.inputs.items() if name in by_name]
+    for name, prof in inputs:
+        if by_name[name].causality == "parameter":         # an input held constant in this FMU
+            values[name] = prof.value(0.0)
+    for alias, name in ((f"inputs.{n}", n) for n, _ in list(scenario.inputs.items())):
+        if alias in by_name:
+            values.setdefault(alias, scenario.inputs[name].value(0.0))
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    for name, value in values.items():
+        var = by_name[name]
+        if var.type == "Boolean":
+            fmu.setBoolean([var.valueReference], [bool(value)])
+        else:
+            fmu.setReal([var.valueReference], [float(value)])
+    driven = [(by_name[n].valueReference, p) for n, p in inputs if by_name[n].causality == "input"]
+    vrs = [vr for vr, _ in driven]
+    grid = communication_grid(scenario, step)
+    if driven:
+        fmu.setReal(vrs, [p.value(grid[0]) for _, p in driven])
+    try:
+        fmu.exitInitializationMode()
+    except FMICallException as exc:
+        fmu.freeInstance()
+        return FmuRun(np.array([]), {n: np.array([]) for n in outputs}, False, messages, 0.0, int(exc.status))
+    out_vrs = [by_name[n].valueReference for n in outputs]
+    rows = [fmu.getReal(out_vrs)]
+    times = [grid[0]]
+    complete, status = True, fmi2OK
+    tic = time.perf_counter()
+    for a, b in zip(grid[:-1], grid[1:]):
+        h = b - a
+        if driven:
+            now = [p.value(a) for _, p in driven]
+            slope = [(p.value(b - 1e-9 * h) - u) / (h * (1 - 1e-9)) for (_, p), u in zip(driven, now)]
+            fmu.setReal(vrs, now)
+            fmu.setRealInputDerivatives(vrs, [1] * len(vrs), slope)
+        try:
+            fmu.doStep(currentCommunicationPoint=a, communicationStepSize=h)
+        except FMICallException as exc:
+            status = exc.status
+            complete = False
+            if exc.status == fmi2Discard and fmu.getBooleanStatus(fmi2Terminated):
+                times.append(fmu.getRealStatus(fmi2LastSuccessfulTime))
+                rows.append(fmu.getReal(out_vrs))
+            break
+        times.append(b)
+        rows.append(fmu.getReal(out_vrs))
+    wall = time.perf_counter() - tic
+    fmu.terminate()
+    fmu.freeInstance()
+    data = np.array(rows)
+    return FmuRun(np.array(times), {n: data[:, k] for k, n in enumerate(outputs)}, complete, messages, wall,
+                  int(status))
+
+
+def _callbacks(logger):
+    """FMI callbacks whose logger (formatted by FMPy's native proxy) calls ``logger``."""
+    from ctypes import byref
+
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (
+        fmi2CallbackAllocateMemoryTYPE,
+        fmi2CallbackFreeMemoryTYPE,
+        fmi2CallbackFunctions,
+        fmi2CallbackLoggerTYPE,
+    )
+    from fmpy.logging import addLoggerProxy
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    addLoggerProxy(byref(callbacks))
+    return callbacks
