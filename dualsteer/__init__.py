@@ -35,12 +35,15 @@ Public API (everything else is an implementation detail of a stage):
   :func:`linearise` - the linear model about it; :func:`modes` - its eigenvalues and named modes.
 * :func:`tipover` - the quasi-static side-slope limit against the articulation angle ->
   :class:`~dualsteer.studies.tipover.TipoverResult`; see docs/terrain.md.
+* :func:`export_fmu` - a model and parameter set as an FMI 2.0 co-simulation FMU (C inside,
+  no Python) -> :class:`~dualsteer.export.fmu.ExportedFmu`; see docs/fmu.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
 integrates, writes; never imports SymPy), :mod:`dualsteer.calibration`
-(measured data, sensitivities, identifiability, fits) and :mod:`dualsteer.studies`
-(sweeps on Dask, stability, tip-over), both building on the runtime.  Attributes are imported on first use,
+(measured data, sensitivities, identifiability, fits), :mod:`dualsteer.studies`
+(sweeps on Dask, stability, tip-over) and :mod:`dualsteer.export` (FMUs), all building
+on the runtime.  Attributes are imported on first use,
 so ``import dualsteer`` itself is cheap.
 """
 from __future__ import annotations
@@ -76,6 +79,7 @@ _API = {
     "linearise": ("dualsteer.studies.stability.linearise", "linearise"),
     "modes": ("dualsteer.studies.stability.modes", "modes"),
     "tipover": ("dualsteer.studies.tipover", "tipover"),
+    "export_fmu": ("dualsteer.export.fmu", "export_fmu"),
 }
 
 __all__ = sorted(_API) + ["__version__"]

@@ -31,6 +31,8 @@ COMMANDS = {
                                                  "named modes, least damping, critical speed"),
     "tipover": ("dualsteer.studies.tipover", "quasi-static side-slope limit: the slope at which the uphill "
                                              "wheels unload, against the articulation angle"),
+    "export-fmu": ("dualsteer.export.cli", "export a model as an FMI 2.0 co-simulation FMU (C inside, no "
+                                           "Python) for Simulink, OpenModelica, Dymola, FMPy"),
 }
 
 

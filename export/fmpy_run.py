@@ -53,11 +53,11 @@ def communication_grid(scenario, step: float) -> np.ndarray:
 
 
 def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | None = None,
-                  outputs: list[str] | None = None) -> FmuRun:
+                  outputs: list[str] | None = None, logging: bool = False) -> FmuRun:
     """Simulate ``scenario`` (a loaded Scenario) through the FMU at communication
     step ``step`` [s]; ``start_values``: more (or other) values by variable name
     (e.g. ``{"bodies.V2.mass": 800.0}``); ``outputs``: the output variables to record
-    (default: all)."""
+    (default: all); ``logging``: the FMU's information messages too (statistics at the end)."""
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
     from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2LastSuccessfulTime, fmi2OK, fmi2Terminated
@@ -74,7 +74,7 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipped, modelIdentifier=md.coSimulation.modelIdentifier,
                     instanceName="dualsteer")
     callbacks = _callbacks(logger)
-    fmu.instantiate(loggingOn=False, callbacks=callbacks)
+    fmu.instantiate(loggingOn=logging, callbacks=callbacks)
     values = {k: v for k, v in scenario_start_values(scenario).items() if k in by_name}
     values.update(start_values or {})
     inputs = [(name, prof) for name, prof in scenario.inputs.items() if name in by_name]
@@ -84,22 +84,22 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
     for alias, name in ((f"inputs.{n}", n) for n, _ in list(scenario.inputs.items())):
         if alias in by_name:
             values.setdefault(alias, scenario.inputs[name].value(0.0))
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    for name, value in values.items():
-        var = by_name[name]
-        if var.type == "Boolean":
-            fmu.setBoolean([var.valueReference], [bool(value)])
-        else:
-            fmu.setReal([var.valueReference], [float(value)])
     driven = [(by_name[n].valueReference, p) for n, p in inputs if by_name[n].causality == "input"]
     vrs = [vr for vr, _ in driven]
     grid = communication_grid(scenario, step)
-    if driven:
-        fmu.setReal(vrs, [p.value(grid[0]) for _, p in driven])
     try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        for name, value in values.items():
+            var = by_name[name]
+            if var.type == "Boolean":
+                fmu.setBoolean([var.valueReference], [bool(value)])
+            else:
+                fmu.setReal([var.valueReference], [float(value)])
+        if driven:
+            fmu.setReal(vrs, [p.value(grid[0]) for _, p in driven])
         fmu.exitInitializationMode()
-    except FMICallException as exc:
+    except FMICallException as exc:         # bad values, no initial conditions: the FMU said why
         fmu.freeInstance()
         return FmuRun(np.array([]), {n: np.array([]) for n in outputs}, False, messages, 0.0, int(exc.status))
     out_vrs = [by_name[n].valueReference for n in outputs]

@@ -9,8 +9,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_OF = {"derive": "dualsteer.derive", "runtime": "dualsteer.runtime",
               "generated": "dualsteer.generated", "studies": "dualsteer.studies",
-              "calibration": "dualsteer.calibration", "dualsteer": "dualsteer"}
-STAGES = ("derive", "runtime", "generated", "studies", "calibration")
+              "calibration": "dualsteer.calibration", "export": "dualsteer.export", "dualsteer": "dualsteer"}
+STAGES = ("derive", "runtime", "generated", "studies", "calibration", "export")
 
 
 def _module_of(path: Path) -> str:
@@ -76,6 +76,17 @@ def test_calibration_builds_on_the_runtime_one_way():
     assert any(_under(m, "dualsteer.runtime") for _, m in _imports("calibration"))
 
 
+def test_export_builds_on_the_runtime_one_way():
+    """export/ imports the runtime (never derive or SymPy); nothing below the top-level
+    package imports export/."""
+    for folder in ("runtime", "derive", "calibration", "studies"):
+        back = [(p.name, m) for p, m in _imports(folder) if _under(m, "dualsteer.export")]
+        assert back == [], folder
+    bad = [(p.name, m) for p, m in _imports("export") if _under(m, "sympy") or _under(m, "dualsteer.derive")]
+    assert bad == []
+    assert any(_under(m, "dualsteer.runtime") for _, m in _imports("export"))
+
+
 def test_relative_imports_resolve_as_expected():
     """The resolver above is right (or the two tests before it prove nothing)."""
     found = dict.fromkeys(m for p, m in _imports("runtime") if p.name == "simulation.py")
@@ -86,8 +97,8 @@ def test_stage_folders_are_only_imported_through_dualsteer():
     """`import runtime` would load a second copy of the package next to
     `dualsteer.runtime` (two classes of every name); only the latter is installed."""
     bad = []
-    for folder in ("derive", "runtime", "studies", "calibration", "dualsteer", "tests", "validation", "bench",
-                   "tools"):
+    for folder in ("derive", "runtime", "studies", "calibration", "export", "dualsteer", "tests", "validation",
+                   "bench", "tools"):
         bad += [(str(p.relative_to(ROOT)), m) for p, m in _imports(folder)
                 if m.split(".")[0] in STAGES]
     assert bad == []
@@ -124,7 +135,8 @@ def test_import_dualsteer_is_cheap():
 # the room's package, never one of its modules (the tests may look inside).
 ROOMS = ("dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
          "dualsteer.studies.stability", "dualsteer.studies.equilibrium")
-PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "dualsteer", "bench", "validation", "tools")
+PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "export", "dualsteer", "bench", "validation",
+                "tools")
 
 
 def _room_of(module: str) -> str | None:

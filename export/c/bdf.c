@@ -31,7 +31,7 @@ int dense_lu(double *A, int n, int *piv) {
         for (int i = k + 1; i < n; i++)
             if (fabs(ck[i]) > big) { big = fabs(ck[i]); p = i; }
         piv[k] = p;
-        if (big == 0.0 || !isfinite(big)) return k + 1;
+        if (big == 0.0) return k + 1;       /* as LAPACK: only an exact zero pivot; NaN goes on */
         if (p != k)
             for (int j = 0; j < n; j++) {
                 double *cj = A + (long)j * n;
@@ -372,10 +372,21 @@ static int one_step(bdf_t *b, double tstop) {
     double saved_t = b->tn;
     set_weights(b, b->phi[0]);
     for (;;) {
+        /* the steps to tstop: equal ones no longer than hh (up to 1 % longer), so that a
+           step size that divides the distance stays constant across stops */
         int at_stop = 0;
-        if (b->tn + b->hh >= tstop - 4.0 * UROUND * fabs(tstop)) {
-            b->hh = tstop - b->tn;
+        double remaining = tstop - b->tn;
+        if (b->hh >= remaining - 4.0 * UROUND * fabs(tstop)) {
+            b->hh = remaining;
             at_stop = 1;
+        } else {
+            double pieces = ceil(remaining / (1.01 * b->hh));
+            if (pieces <= 1.0) {
+                b->hh = remaining;
+                at_stop = 1;
+            } else if (pieces < 1e6) {
+                b->hh = remaining / pieces;
+            }
         }
         set_coefficients(b);
         b->tn = at_stop ? tstop : saved_t + b->hh;

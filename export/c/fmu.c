@@ -254,6 +254,9 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp) {
 fmi2Status fmi2Terminate(fmi2Component comp) {
     ds_instance *c = (ds_instance *)comp;
     if (!c) return fmi2Error;
+    bdf_t *b = c->bdf;
+    ds_log(c, fmi2OK, "logAll", "terminated at t = %g s: %ld steps, %ld residual evaluations, %ld iteration "
+           "matrices, %ld error test failures, %ld Newton failures", c->t, b->nst, b->nre, b->nje, b->netf, b->ncfn);
     c->mode = MODE_TERMINATED;
     return fmi2OK;
 }
