@@ -34,11 +34,9 @@ def run(command: str, args: argparse.Namespace) -> int:
     from .build import BuildError
     from .fmu import export_fmu
 
-    print(f"building the FMU of model {args.model} (compiling its C code takes about a minute the first "
-          "time, a few seconds after) ...", file=sys.stderr)
     try:
         exported = export_fmu(args.model, params=args.params, inputs=args.inputs, outputs=args.outputs,
-                              out=args.out, force=args.force)
+                              out=args.out, force=args.force, notice=lambda text: print(text, file=sys.stderr))
     except InputError as exc:
         print(f"dualsteer: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from dualsteer import __version__
-from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import ParameterSet, load_parameters
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
@@ -53,10 +53,10 @@ def is_fmu(path: Path) -> bool:
 def check_output(out: Path, force: bool) -> Path:
     """The output file: NAME.fmu, not a folder; an existing file that is not an FMU only with force."""
     out = Path(out)
-    if out.suffix != ".fmu":
-        raise ExportError(f"--out: {shown(str(out))} must end with .fmu")
     if out.is_dir():
         raise ExportError(f"--out: {out} is a folder; give a file name NAME.fmu")
+    if out.suffix != ".fmu":
+        raise ExportError(f"--out: {out} must end with .fmu (the FMU's file name)")
     if out.exists() and not force and not is_fmu(out):
         raise ExportError(f"--out: {out} exists and is not an FMU; --force replaces it")
     if not out.parent.exists():
@@ -99,14 +99,15 @@ def _documentation(v: FmuVariables, description: str) -> dict[str, str]:
 
 
 def export_fmu(model: str | Model, params: ParameterSet | str | Path | None = None, inputs=None, outputs=None,
-               out: str | Path | None = None, force: bool = False) -> ExportedFmu:
+               out: str | Path | None = None, force: bool = False, notice=None) -> ExportedFmu:
     """Build the FMU of ``model`` (a name or :class:`Model`) with the parameter set
     ``params`` (a :class:`ParameterSet`, a file or a bundled set; default: the
     model's) as ``out`` (NAME.fmu; default results/fmu/<model>.fmu).  ``inputs``: the
     model inputs that become FMU inputs (default all; the others are held constant,
     as tunable parameters ``inputs.<name>``); ``outputs``: trajectory channels
     (default: positions, yaw, articulation, steer angles, pressures, wheel loads).
-    An existing file that is not an FMU is replaced only with ``force``.  Bad input
+    An existing file that is not an FMU is replaced only with ``force``; ``notice(text)``, if
+    given, is called once the input is checked, before the compiler runs.  Bad input
     raises :class:`ExportError` (or the loaders' InputError) before anything is
     written; the file appears complete or not at all."""
     tic = time.perf_counter()
@@ -127,6 +128,9 @@ def export_fmu(model: str | Model, params: ParameterSet | str | Path | None = No
     identifier = f"dualsteer_{model.name}"
     description = _provenance(model, params)
     guid = _guid(v, description)
+    if notice is not None:
+        notice(f"building the FMU of model {model.name} (compiling its C code takes about a minute the first "
+               "time, a few seconds after) ...")
     with build.build_folder(out.parent) as tmp:
         sources = Path(tmp) / "sources"
         csource.write_sources(v, sources, guid, identifier)

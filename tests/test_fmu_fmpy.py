@@ -86,6 +86,20 @@ def test_a_valve_step_driven_from_fmpy_matches_the_native_scenario(tractor_fmu):
     assert np.max(np.abs(native.channel("gamma"))) > 0.2        # the step steered
 
 
+def test_the_toy_arm_through_fmpy_matches_the_native_run(tmp_path):
+    """toy_lift: a valve table with corners between the 20 ms communication points (the
+    grid takes the breakpoints) and the pump pressure jumping to the relief setting."""
+    fmu = ds.export_fmu("toy", outputs=["theta", "p_P1_A"], out=tmp_path / "toy.fmu").path
+    scenario = ds.load_scenario("toy_lift")
+    native = ds.simulate(scenario)
+    run = run_with_fmpy(fmu, scenario, step=0.02)
+    assert run.complete, run.messages
+    theta = np.interp(native.t, run.t, run.channel("theta"))
+    pressure = np.interp(native.t, run.t, run.channel("p_P1_A"))
+    assert np.max(np.abs(theta - native.channel("theta"))) < 1e-4 * np.ptp(native.channel("theta"))
+    assert np.max(np.abs(pressure - native.channel("p_P1_A"))) < 1e-4 * np.ptp(native.channel("p_P1_A"))
+
+
 def test_a_solver_failure_is_a_discard_with_the_runtimes_report(tractor_fmu):
     """An absurd wheel torque: the FMU stops where its solver gives up, logs the
     runtime's failure line (time, cause, fastest-changing states), returns fmi2Discard

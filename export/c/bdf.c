@@ -372,20 +372,22 @@ static int one_step(bdf_t *b, double tstop) {
     double saved_t = b->tn;
     set_weights(b, b->phi[0]);
     for (;;) {
-        /* the steps to tstop: equal ones no longer than hh (up to 1 % longer), so that a
-           step size that divides the distance stays constant across stops */
+        /* the last few steps to tstop: equal ones, no longer than hh (up to 1 % longer), so
+           that no short step is left before tstop and a step size that divides the distance
+           between stops stays constant across them */
         int at_stop = 0;
         double remaining = tstop - b->tn;
         if (b->hh >= remaining - 4.0 * UROUND * fabs(tstop)) {
             b->hh = remaining;
             at_stop = 1;
-        } else {
+        } else if (remaining < 4.0 * b->hh) {
             double pieces = ceil(remaining / (1.01 * b->hh));
             if (pieces <= 1.0) {
                 b->hh = remaining;
                 at_stop = 1;
-            } else if (pieces < 1e6) {
-                b->hh = remaining / pieces;
+            } else {
+                double even = remaining / pieces;
+                if (fabs(even - b->hh) > 1e-9 * b->hh) b->hh = even;   /* not for round-off: h stays constant */
             }
         }
         set_coefficients(b);
