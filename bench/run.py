@@ -2,8 +2,8 @@
 docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
-evaluation, simulation, steps, scaling) and keep the others from
-bench/results.json)."""
+evaluation, simulation, steps, sweep, calibration, hydraulics, fmu, scaling) and
+keep the others from bench/results.json)."""
 from __future__ import annotations
 
 import argparse
@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, evaluation, hydraulics, simulation, steps, sweep
+from . import calibration, evaluation, fmu, hydraulics, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -21,7 +21,7 @@ IMG = ROOT / "docs" / "img" / "performance"
 
 
 PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "hydraulics",
-         "scaling")
+         "fmu", "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -59,6 +59,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["calibration"] = calibration.run()
     if "hydraulics" in parts:
         res["hydraulics"] = hydraulics.run(quick)
+    if "fmu" in parts:
+        res["fmu"] = fmu.run(quick)
     if not quick and "scaling" in parts:
         res["scaling"] = [in_fresh_process("chain", str(n)) for n in (2, 3, 4)]
     c_dir.cleanup()
@@ -102,6 +104,8 @@ TARGETS = [
      lambda r: 100 * r["sweep"]["tractor"]["overhead"], "<", 10.0, "%"),
     ("realistic circuit, numba + IDA: real-time factor of its slowest scenario",
      lambda r: hydraulics.slowest_numba(r["hydraulics"]), ">=", 5.0, "x"),
+    ("figure8 through the exported FMU in FMPy, 10 ms communication steps: real-time factor",
+     lambda r: r["fmu"]["fmu"]["real_time_factor"], ">=", 50.0, "x"),
 ]
 
 
@@ -235,6 +239,8 @@ def render(r: dict) -> str:
         L += calibration.render(r["calibration"])
     if "hydraulics" in r:
         L += hydraulics.render(r["hydraulics"])
+    if "fmu" in r:
+        L += fmu.render(r["fmu"])
     return "\n".join(L) + "\n"
 
 

@@ -60,7 +60,17 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
     (default: all); ``logging``: the FMU's information messages too (statistics at the end)."""
     from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave, fmi2Discard, fmi2LastSuccessfulTime, fmi2OK, fmi2Terminated
+    from fmpy.fmi2 import (
+        FMU2Slave,
+        fmi2Discard,
+        fmi2Integer,
+        fmi2LastSuccessfulTime,
+        fmi2OK,
+        fmi2Real,
+        fmi2Terminated,
+        fmi2True,
+        fmi2ValueReference,
+    )
 
     md = read_model_description(str(fmu_path))
     by_name = {v.name: v for v in md.modelVariables}
@@ -103,34 +113,46 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
         fmu.freeInstance()
         return FmuRun(np.array([]), {n: np.array([]) for n in outputs}, False, messages, 0.0, int(exc.status))
     out_vrs = [by_name[n].valueReference for n in outputs]
-    rows = [fmu.getReal(out_vrs)]
-    times = [grid[0]]
-    complete, status = True, fmi2OK
+    # the inputs of every communication step, and preallocated arguments of FMPy's FMI calls
+    h_all = np.diff(grid)
+    shape = (len(driven), len(h_all))
+    now = np.array([[p.value(a) for a in grid[:-1]] for _, p in driven], dtype=float).reshape(shape)
+    ahead = np.array([[p.value(b - 1e-9 * h) for b, h in zip(grid[1:], h_all)] for _, p in driven],
+                     dtype=float).reshape(shape)
+    slopes = (ahead - now) / (h_all * (1 - 1e-9))
+    m, k = len(vrs), len(out_vrs)
+    c_vrs, c_values, c_slopes = (fmi2ValueReference * m)(*vrs), (fmi2Real * m)(), (fmi2Real * m)()
+    c_orders = (fmi2Integer * m)(*([1] * m))
+    c_out_vrs, c_out = (fmi2ValueReference * k)(*out_vrs), (fmi2Real * k)()
+    rows = np.empty((len(grid), k))
+    fmu.fmi2GetReal(fmu.component, c_out_vrs, k, c_out)
+    rows[0] = c_out
+    complete, status, reached = True, fmi2OK, len(grid) - 1
+    component = fmu.component
     tic = time.perf_counter()
-    for a, b in zip(grid[:-1], grid[1:]):
-        h = b - a
-        if driven:
-            now = [p.value(a) for _, p in driven]
-            slope = [(p.value(b - 1e-9 * h) - u) / (h * (1 - 1e-9)) for (_, p), u in zip(driven, now)]
-            fmu.setReal(vrs, now)
-            fmu.setRealInputDerivatives(vrs, [1] * len(vrs), slope)
+    for i in range(len(grid) - 1):
+        if m:
+            c_values[:] = now[:, i].tolist()
+            c_slopes[:] = slopes[:, i].tolist()
+            fmu.fmi2SetReal(component, c_vrs, m, c_values)
+            fmu.fmi2SetRealInputDerivatives(component, c_vrs, m, c_orders, c_slopes)
         try:
-            fmu.doStep(currentCommunicationPoint=a, communicationStepSize=h)
+            fmu.fmi2DoStep(component, grid[i], h_all[i], fmi2True)
         except FMICallException as exc:
-            status = exc.status
-            complete = False
+            status, complete, reached = exc.status, False, i
             if exc.status == fmi2Discard and fmu.getBooleanStatus(fmi2Terminated):
-                times.append(fmu.getRealStatus(fmi2LastSuccessfulTime))
-                rows.append(fmu.getReal(out_vrs))
+                grid[i + 1] = fmu.getRealStatus(fmi2LastSuccessfulTime)
+                fmu.fmi2GetReal(component, c_out_vrs, k, c_out)
+                rows[i + 1] = c_out
+                reached = i + 1
             break
-        times.append(b)
-        rows.append(fmu.getReal(out_vrs))
+        fmu.fmi2GetReal(component, c_out_vrs, k, c_out)
+        rows[i + 1] = c_out
     wall = time.perf_counter() - tic
     fmu.terminate()
     fmu.freeInstance()
-    data = np.array(rows)
-    return FmuRun(np.array(times), {n: data[:, k] for k, n in enumerate(outputs)}, complete, messages, wall,
-                  int(status))
+    times, data = grid[:reached + 1], rows[:reached + 1]
+    return FmuRun(times, {n: data[:, j] for j, n in enumerate(outputs)}, complete, messages, wall, int(status))
 
 
 def _callbacks(logger):

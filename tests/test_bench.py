@@ -94,6 +94,12 @@ def test_report_has_every_target_and_baseline(tmp_path):
                                           for n in ("headland_turn_orbitrol", "step_steer", "circle")},
                             "figure8_simple": dict(timing, simulated=25.0, real_time_factor=200.0)}
     sample["hydraulics"]["scenarios"]["circle"]["numba"]["real_time_factor"] = 6.5
+    sample["fmu"] = {"repeats": 5, "simulated": 25.0, "communication_step": 0.01, "export_wall": 3.0,
+                     "fmu": {"wall": 0.4, "whole": 0.5, "real_time_factor": 62.5, "steps": 4000,
+                             "residual evaluations": 6000, "iteration matrices": 300},
+                     "native": {"wall": 0.25, "whole": 0.3, "real_time_factor": 100.0, "steps": 3856,
+                                "residual evaluations": 4966, "iteration matrices": 280},
+                     "ratio": 0.625, "largest_position_difference": 4e-4, "largest_angle_difference": 1e-4}
     text = run.render(json.loads(json.dumps(sample)))
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert "| forward differences, 11 runs, numba + IDA | 10.000 | 10.000 | 11 x 90 |" in text
@@ -124,6 +130,9 @@ def test_report_has_every_target_and_baseline(tmp_path):
     assert ("| headland turn, 10 s (tractor) | 1.90 (1.90 .. 1.90) x | +2.4 (+2.4 .. +2.4) % | 0.0810 | "
             "+1.8 (+1.8 .. +1.8) % | +1.5 (+1.5 .. +1.5) % | 0.05 (0.00 .. 0.30) | +2.1 %, 1.88 x, 1.93 x |") in text
     assert "headland turn, 10 s (tractor): 12 s in all, reached before 4 of 5 rounds." in text
+    assert ("| figure8 through the exported FMU in FMPy, 10 ms communication steps: real-time factor | 62.5 x | "
+            ">= 50 x | yes |") in text
+    assert "| FMU in FMPy (stepping loop: FMPy's calls and the FMU's C) | 0.400 | 0.500 | 62 x | 4,000 |" in text
 
 
 def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):

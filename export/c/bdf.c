@@ -23,6 +23,11 @@ double wrms_norm(int n, const double *v, const double *w) {
     return sqrt(s / n);
 }
 
+/* y -= a x over m entries (restrict: the compiler vectorises it) */
+static void axpy_minus(int m, double a, const double *restrict x, double *restrict y) {
+    for (int i = 0; i < m; i++) y[i] -= a * x[i];
+}
+
 int dense_lu(double *A, int n, int *piv) {
     for (int k = 0; k < n; k++) {
         double *ck = A + (long)k * n;
@@ -42,8 +47,7 @@ int dense_lu(double *A, int n, int *piv) {
         for (int j = k + 1; j < n; j++) {
             double *cj = A + (long)j * n;
             double a = cj[k];
-            if (a != 0.0)
-                for (int i = k + 1; i < n; i++) cj[i] -= a * ck[i];
+            if (a != 0.0) axpy_minus(n - k - 1, a, ck + k + 1, cj + k + 1);
         }
     }
     return 0;
@@ -57,15 +61,13 @@ void dense_solve(const double *LU, int n, const int *piv, double *b) {
     for (int k = 0; k < n; k++) {
         const double *ck = LU + (long)k * n;
         double bk = b[k];
-        if (bk != 0.0)
-            for (int i = k + 1; i < n; i++) b[i] -= bk * ck[i];
+        if (bk != 0.0) axpy_minus(n - k - 1, bk, ck + k + 1, b + k + 1);
     }
     for (int k = n - 1; k >= 0; k--) {
         const double *ck = LU + (long)k * n;
         b[k] /= ck[k];
         double bk = b[k];
-        if (bk != 0.0)
-            for (int i = 0; i < k; i++) b[i] -= bk * ck[i];
+        if (bk != 0.0) axpy_minus(k, bk, ck, b);
     }
 }
 
