@@ -4,7 +4,7 @@ VENV ?= .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
 
-.PHONY: install run test test-fast fuzz derive check validate bench images clean
+.PHONY: install run test test-fast fuzz derive check validate bench images fmu clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -47,6 +47,11 @@ validate: install
 ## benchmark suite (about 12 minutes): docs/performance.md and bench/results.json
 bench: install
 	$(BIN)/python -m bench.run
+
+## the tractor (vega85) as an FMI 2.0 co-simulation FMU for figure8 and other runs: results/fmu/tractor.fmu
+## (C inside, no Python; docs/fmu.md)
+fmu: install
+	$(BIN)/dualsteer export-fmu tractor --out results/fmu/tractor.fmu
 
 ## regenerate the example images in docs/img (needs Chromium for the animation frame)
 images: install

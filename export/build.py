@@ -47,7 +47,8 @@ def _run(cc: str, args: list[str], cwd: Path) -> None:
     done = subprocess.run([cc, *args], cwd=cwd, capture_output=True, text=True)
     if done.returncode != 0:
         lines = [ln for ln in done.stderr.strip().splitlines() if ln.strip()]
-        raise BuildError(f"{Path(cc).name} failed: {lines[-1] if lines else 'exit ' + str(done.returncode)}")
+        errors = [ln for ln in lines if "error" in ln.lower()] or lines
+        raise BuildError(f"{Path(cc).name} failed: {errors[0] if errors else 'exit ' + str(done.returncode)}")
 
 
 def _cache_dir(model_name: str) -> Path:
@@ -114,6 +115,6 @@ def pack(out: Path, model_description: bytes, binary: Path, identifier: str, sou
 def build_folder(near: Path):
     """A temporary folder for a build, next to the output where possible."""
     try:
-        return tempfile.TemporaryDirectory(prefix=".dualsteer-fmu-", dir=near)
+        return tempfile.TemporaryDirectory(prefix=".dualsteer-fmu-", dir=Path(near).resolve())
     except OSError:
         return tempfile.TemporaryDirectory(prefix="dualsteer-fmu-")

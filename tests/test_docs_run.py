@@ -1,5 +1,5 @@
-"""Every command and Python block of docs/terrain.md, docs/stability.md and
-docs/hydraulics.md runs as written; the circuit diagrams in docs/hydraulics.md
+"""Every command and Python block of docs/terrain.md, docs/stability.md,
+docs/hydraulics.md and docs/fmu.md runs as written; the circuit diagrams in docs/hydraulics.md
 are the ones the circuit data draws today."""
 import os
 import re
@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-DOCS = {name: (ROOT / "docs" / name).read_text() for name in ("terrain.md", "stability.md", "hydraulics.md")}
+DOCS = {name: (ROOT / "docs" / name).read_text()
+        for name in ("terrain.md", "stability.md", "hydraulics.md", "fmu.md")}
 
 
 def commands(text):
@@ -27,6 +28,7 @@ def test_the_docs_show_their_commands():
     assert {c.split()[1] for c in commands(DOCS["terrain.md"])} == {"simulate", "tipover"}
     assert {c.split()[1] for c in commands(DOCS["stability.md"])} == {"stability"}
     assert {c.split()[1] for c in commands(DOCS["hydraulics.md"])} == {"simulate", "-m"}
+    assert {c.split()[1] for c in commands(DOCS["fmu.md"])} == {"export-fmu", "validate", "info"}
 
 
 def test_the_circuit_diagrams_in_the_docs_are_current():

@@ -154,3 +154,29 @@ def test_a_tipped_tractor_is_a_discard_with_the_runtimes_message(tmp_path):
     assert not run.complete and run.status == FMI_DISCARD
     assert run.messages == [(FMI_DISCARD, native.failure["cause"])]
     assert run.t[-1] == pytest.approx(native.t[-1])
+
+
+def test_fmpy_builds_the_fmu_from_its_own_sources(tmp_path):
+    """The sources/ folder is self-contained: FMPy's own build (CMake and the system C
+    compiler, `fmpy compile`) makes a binary from it alone, and that binary runs the toy arm like the
+    one the export built."""
+    import subprocess
+    import sys
+    import zipfile
+    from pathlib import Path
+
+    built = ds.export_fmu("toy", outputs=["theta"], out=tmp_path / "toy.fmu").path
+    bare = tmp_path / "toy-sources-only.fmu"
+    with zipfile.ZipFile(built) as zin, zipfile.ZipFile(bare, "w") as zout:
+        for item in zin.infolist():
+            if not item.filename.startswith("binaries/"):
+                zout.writestr(item, zin.read(item.filename))
+    done = subprocess.run([str(Path(sys.executable).parent / "fmpy"), "compile", str(bare)], capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    with zipfile.ZipFile(bare) as zf:
+        assert "binaries/linux64/dualsteer_toy.so" in zf.namelist()
+    scenario = ds.load_scenario("toy_lift")
+    ours, theirs = run_with_fmpy(built, scenario, step=0.02), run_with_fmpy(bare, scenario, step=0.02)
+    assert ours.complete and theirs.complete
+    assert np.allclose(ours.channel("theta"), theirs.channel("theta"), rtol=1e-9, atol=1e-12)
