@@ -27,16 +27,15 @@ BINARY_FOLDER = "binaries/linux64"
 
 
 class BuildError(RuntimeError):
-    """The C compiler failed (one line: the compiler's last message)."""
+    """The C compiler failed (one line: the compiler's first error message)."""
 
 
 def compiler() -> str | None:
-    """The C compiler: ``$CC``, else cc, gcc, clang on the PATH; None if there is none."""
-    for name in filter(None, (os.environ.get("CC"), "cc", "gcc", "clang")):
-        path = shutil.which(name)
-        if path:
-            return path
-    return None
+    """The C compiler: ``$CC``, else cc, gcc, clang on the PATH (the runtime's choice for
+    CasADi's C); None if there is none."""
+    from dualsteer.runtime.solvers import c_compiler
+
+    return c_compiler()
 
 
 def platform_supported() -> bool:

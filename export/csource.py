@@ -4,7 +4,6 @@ fixed sources of ``export/c`` (FMI functions, BDF integrator, initial
 conditions, tip-over check) with the FMI 2.0 headers."""
 from __future__ import annotations
 
-import shutil
 from importlib import resources
 from pathlib import Path
 
@@ -233,7 +232,3 @@ def write_sources(v: FmuVariables, folder: Path, guid: str, identifier: str) -> 
     (folder / "model_data.h").write_text(model_data_header(v, guid, identifier))
     write_model_functions(v.model, folder)
     return sorted(folder.iterdir())
-
-
-def copy_tree(src: Path, dst: Path) -> None:
-    shutil.copytree(src, dst, dirs_exist_ok=True)

@@ -80,6 +80,7 @@ static void refresh_outputs(ds_instance *c) {
 
 /* ------------------------------------------------------------ lifecycle */
 
+/* zero-initialised memory from the importer's allocator (FMI 2.0: calloc semantics) */
 static void *zeroed(ds_instance *c, size_t n, size_t size) { return c->allocate(n, size); }
 
 static void defaults(ds_instance *c) {

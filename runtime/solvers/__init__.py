@@ -7,6 +7,7 @@ _API = {
     "backend": ".backends", "NumbaBackend": ".backends", "CasadiBackend": ".backends",
     "integrate_ida": ".integrate", "integrate_idas": ".integrate", "Trajectory": ".integrate",
     "InitialConditionError": ".initial", "settle_system": (".initial", "_settle_system"),
+    "c_compiler": (".casadi_c", "compiler"),
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)
