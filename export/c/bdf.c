@@ -108,7 +108,7 @@ bdf_t *bdf_create(int n, void *(*alloc)(size_t, size_t), void (*release)(void *)
     b->ypred = w; w += n;
     b->yppred = w; w += n;
     b->r = w; w += n;
-    b->tmp = w; w += n;
+    b->yp_accepted = w; w += n;
     b->J = w;
     return b;
 }
@@ -429,6 +429,7 @@ static int one_step(bdf_t *b, double tstop) {
         }
     }
     b->started = 1;
+    memcpy(b->yp_accepted, b->yp, sizeof(double) * b->n);      /* y' of the last accepted step */
     complete_step(b);
     return BDF_OK;
 }
@@ -439,10 +440,11 @@ int bdf_advance(bdf_t *b, double tstop, double *y, double *yp) {
     while (b->tn < tstop) {
         double before = b->tn;
         int flag = one_step(b, tstop);
-        if (flag != BDF_OK) {
+        if (flag != BDF_OK) {           /* the last accepted point: y there, and its y' */
             b->fail_t = before;
             b->fail_h = b->hh;
             memcpy(y, b->phi[0], sizeof(double) * n);
+            if (b->started) memcpy(yp, b->yp_accepted, sizeof(double) * n);
             return flag;
         }
         steps++;

@@ -45,7 +45,8 @@ typedef struct {
     double err_k, err_km1;
     int kk, kused, knew, phase, ns, started, setup_needed, jac_current;
     /* work */
-    double *ewt, *ee, *delta, *yy, *yp, *ypred, *yppred, *r, *J, *tmp;
+    double *ewt, *ee, *delta, *yy, *yp, *ypred, *yppred, *r, *J;
+    double *yp_accepted;            /* y' of the last accepted step */
     int *piv;
     double ring[BDF_STALL_WINDOW + 1];
     long ring_count;

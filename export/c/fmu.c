@@ -27,6 +27,7 @@ void ds_log(ds_instance *c, fmi2Status status, const char *category, const char 
 }
 
 static fmi2Status fail(ds_instance *c, fmi2Status status, const char *fmt, ...) {
+    if (!c) return status;
     char text[2048];
     va_list ap;
     va_start(ap, fmt);
