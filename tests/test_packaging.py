@@ -85,7 +85,8 @@ def test_a_wheel_installs_alone_and_runs_the_three_lines(tmp_path):
     assert top == {"dualsteer"}
     from dualsteer import generated
     for needed in ("dualsteer/params/vega85.toml", "dualsteer/scenarios/figure8.toml",
-                   "dualsteer/runtime/viewing/assets/three.min.js",
+                   "dualsteer/runtime/viewing/assets/three.min.js", "dualsteer/export/c/fmu.c",
+                   "dualsteer/export/c/fmi2/fmi2Functions.h", "dualsteer/export/c/fmi2/LICENSE.txt",
                    *(f"dualsteer/generated/{m}/{f}" for m in generated.MODELS
                      for f in ("manifest.json", "numba_model.py", "casadi_model.py"))):
         assert needed in names, needed
