@@ -59,8 +59,7 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
     from dualsteer.runtime.files import load_parameters, load_scenario
     from dualsteer.runtime.model import Model
     from dualsteer.runtime.simulation import default_parameters, simulate
-    from dualsteer.runtime.solvers import casadi_c
-    from dualsteer.runtime.solvers.idas import semi_explicit_dae
+    from dualsteer.runtime.solvers import sensitivity_library_compiled
 
     sc = load_scenario(HEADLAND)
     sc.duration = duration
@@ -70,8 +69,7 @@ def sensitivity_cost(duration: float = 6.0, repeats: int = 5) -> dict:
     dirs = directions(params, wrt)
     # one-time: the set's library (compiled once per set of parameters and kept), timed on its own
     selected = sorted({i for d in dirs for i in d.entries})
-    existed = casadi_c.sensitivity_library_path(model, selected,
-                                                semi_explicit_dae(model, sparse_lu=True).functions).exists()
+    existed = sensitivity_library_compiled(model, selected)
     tic = time.perf_counter()
     sensitivity(sc, wrt, params=params)
     first = time.perf_counter() - tic

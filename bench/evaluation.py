@@ -41,7 +41,7 @@ def numba_times(model, state) -> dict:
 
 def casadi_times(model, state, library: str | None) -> dict:
     import casadi as ca
-    from dualsteer.runtime.solvers.backends import CasadiBackend
+    from dualsteer.runtime.solvers import CasadiBackend
     be = CasadiBackend(model)
     t, y, yp, p, u = state
     f, fj = be.functions["residual"], be.functions["iteration_matrix"]

@@ -56,23 +56,17 @@ def solve_ivp_baseline(method: str, horizon: float = 2.0, budget: float = 60.0) 
     """solve_ivp on x' = f(t, x, z(t, x)) over the first ``horizon`` seconds of
     figure8, stopped after ``budget`` seconds of wall time."""
     import casadi as ca
-    from dualsteer.runtime.files import PackedInputs, load_parameters, load_scenario
+    from dualsteer.runtime.files import load_parameters, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.solvers import initial as ic
-    from dualsteer.runtime.solvers.backends import backend as make_backend
-    from dualsteer.runtime.solvers.integrate import semi_explicit_dae
+    from dualsteer.runtime.solvers import prepare, with_profiles
     from scipy.integrate import solve_ivp
 
     scen = load_scenario(FIGURE8)
     model = Model.load(scen.model)
-    params = load_parameters(scen.params, model)
-    p = params.vector()
-    profiles = [scen.inputs[n] for n in model.input_names]
-    u0 = PackedInputs.pack(profiles).evaluate(0.0, np.zeros(len(profiles)))
-    be = make_backend(model, "numba")
-    st = ic.consistent(model, be, p, u0, 0.0, ic.initial_guess(model, params, scen.initial))
-    dae, pack, _ = semi_explicit_dae(model, model.casadi(), profiles, len(p))
-    x0, z0 = pack(st.y, st.yp)
+    problem = prepare(model, load_parameters(scen.params, model), scen)
+    p = problem.p
+    dae, pack, _ = with_profiles(model, list(problem.profiles))
+    x0, z0 = pack(problem.y0, problem.yp0)
     par = ca.vertcat(dae["t"], dae["x"], dae["p"])
     g = ca.Function("g", [dae["z"], par], [dae["alg"]])
     solve_z = ca.rootfinder("solve_z", "newton", g, {"abstol": 1e-9, "max_iter": 50, "error_on_fail": False})

@@ -66,11 +66,10 @@ def step_record(path=FIGURE8, params=None, changes=None, solver=None) -> dict:
     size, order and each state's share of IDA's local error test (``params``,
     ``changes``, ``solver``: another parameter file, parameter values, solver
     settings)."""
-    from dualsteer.runtime.files import PackedInputs, load_parameters, load_scenario
+    from dualsteer.runtime.files import load_parameters, load_scenario
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.solvers import initial as ic
-    from dualsteer.runtime.solvers.backends import backend as make_backend
-    from dualsteer.runtime.solvers.integrate import integrate_ida
+    from dualsteer.runtime.solvers import prepare
+    from dualsteer.runtime.solvers import solver as make_solver
 
     from .ida_probe import IdaProbe
 
@@ -81,29 +80,24 @@ def step_record(path=FIGURE8, params=None, changes=None, solver=None) -> dict:
     params = load_parameters(params or scen.params, model)
     if changes:
         params = params.replace(changes)
-    be = make_backend(model, "numba")
-    p = params.vector()
-    profiles = [scen.inputs[n] for n in model.input_names]
-    packed = PackedInputs.pack(profiles)
-    u0 = packed.evaluate(0.0, np.zeros(len(profiles)))
-    st = ic.consistent(model, be, p, u0, 0.0, ic.initial_guess(model, params, scen.initial))
+    problem = prepare(model, params, scen)
+    be, p = problem.backend, problem.p
     rec = {"t": [], "h": [], "order": [], "share": []}
     probe = {}
 
-    def monitor(solver, r):
+    def monitor(step):
         if "ida" not in probe:
-            probe["ida"] = IdaProbe(solver, model.n)
-            probe["ida"].check_time(r.t)
+            probe["ida"] = IdaProbe(step.native, model.n)
+            probe["ida"].check_time(step.t)
         ida = probe["ida"]
         terms = (ida.local_errors() * ida.error_weights()) ** 2
-        rec["t"].append(float(r.t))
+        rec["t"].append(step.t)
         rec["h"].append(ida.last_step())
         rec["order"].append(ida.last_order())
         rec["share"].append(terms / terms.sum() if terms.sum() > 0 else terms)
 
     tic = time.perf_counter()
-    traj = integrate_ida(model, be, p, packed, st.y, st.yp, scen.output_times(), scen.breakpoints(),
-                         scen.solver, monitor=monitor)
+    traj = make_solver("numba").solve(problem, step_callback=monitor)
     wall = time.perf_counter() - tic
     ida = probe["ida"]
     share = np.array(rec["share"])
@@ -114,9 +108,9 @@ def step_record(path=FIGURE8, params=None, changes=None, solver=None) -> dict:
              for i in np.argsort(counts)[::-1] if counts[i] > 0]
     h = np.array(rec["h"])
     k = int(np.argmin(np.abs(traj.t - MODES_AT)))
-    u = packed.evaluate(traj.t[k], np.zeros(len(profiles)))
+    u = problem.inputs(traj.t[k])
     return {"modes": light_modes(model, be, p, u, traj.t[k], traj.y[k], traj.yp[k]),
-            "steps": traj.stats["steps"], "complete": traj.complete, "wall_with_probe": wall,
+            "steps": traj.statistics.steps, "complete": traj.complete, "wall_with_probe": wall,
             "error_test_failures": ida.error_test_failures(),
             "convergence_failures": ida.convergence_failures(),
             "t": rec["t"], "h": rec["h"], "order": rec["order"],
@@ -179,7 +173,7 @@ def light_modes(model, be, p, u, t, y, yp, max_damping=0.2, min_frequency=5.0) -
     finite generalised eigenvalues of dF/dy v = -lambda dF/dy' v, each with
     the differential states that move most in it (relative to their tolerances)."""
     import scipy.linalg as sl
-    from dualsteer.runtime.solvers.integrate import state_tolerances
+    from dualsteer.runtime.solvers import state_tolerances
     J0 = be.iteration_matrix(t, y, yp, p, u, 0.0)
     B = be.iteration_matrix(t, y, yp, p, u, 1.0) - J0
     lam, vecs = sl.eig(J0, -B)

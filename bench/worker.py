@@ -79,7 +79,7 @@ def casadi_build(model: str = "tractor") -> dict:
     import casadi  # noqa: F401
     t_import = time.perf_counter() - tic
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.solvers.backends import CasadiBackend
+    from dualsteer.runtime.solvers import CasadiBackend
     tic = time.perf_counter()
     CasadiBackend(Model.load(model))
     construct = time.perf_counter() - tic
@@ -92,7 +92,7 @@ def casadi_c(model: str, folder: str) -> dict:
 
     import casadi as ca
     from dualsteer.runtime.model import Model
-    from dualsteer.runtime.solvers.backends import CasadiBackend
+    from dualsteer.runtime.solvers import CasadiBackend
     be = CasadiBackend(Model.load(model))
     folder = Path(folder)
     tic = time.perf_counter()

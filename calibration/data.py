@@ -83,8 +83,7 @@ class Measurement:
         s = self.channels[name]
         if len(s.t) < 2:
             raise DataError(f"{self.path}: column {name!r}: a measured input needs at least two samples")
-        return Profile("table", (0, 0, 0, 0, 0, 0), tuple(float(v) for v in s.t),
-                       tuple(float(v) for v in s.values))
+        return Profile.table(s.t, s.values)
 
     def write_csv(self, path: str | Path) -> Path:
         """One CSV with ``t`` and every channel; empty cells where a channel was not sampled."""

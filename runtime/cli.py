@@ -26,7 +26,7 @@ def _simulate(args) -> int:
     from .files import check_output_folder, load_scenario
     from .model import Model
     from .simulation import simulate
-    from .solvers.initial import InitialConditionError
+    from .solvers import InitialConditionError
 
     try:
         scenario = load_scenario(args.scenario)
@@ -55,7 +55,7 @@ def _simulate(args) -> int:
     print(f"{scenario.name}: {result.t[-1]:.2f} s simulated on {args.backend} in {s['wall_time']:.2f} s "
           f"({rtf:.1f}x real time, {s['steps']} steps); largest loop-closure residual "
           f"{result.constraint_residual['position_m']:.1e} m")
-    if not result.complete and result.failure.get("status") == "tipped":
+    if not result.complete and result.failure.get("kind") == "event":       # e.g. tipped over
         print(f"dualsteer: {result.failure['cause']}; results up to then are in {out} "
               "(summary.json: status incomplete, tip_over)", file=sys.stderr)
         return EXIT_SOLVER_FAILED

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import sys
-import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -12,20 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from . import tipping
-from .files import (
-    RUN_MARKER,
-    PackedInputs,
-    ParameterSet,
-    Scenario,
-    data_path,
-    load_parameters,
-    load_scenario,
-    output_folder,
-)
+from .files import RUN_MARKER, ParameterSet, Scenario, data_path, load_parameters, load_scenario, output_folder
 from .model import Model
-from .solvers import initial as ic
-from .solvers.backends import backend as make_backend
-from .solvers.integrate import integrate_ida, integrate_idas
+from .solvers import Event, prepare, solver
 from .viewing import RunViews
 
 DEFAULT_PARAMS = {"tractor": "vega85.toml", "toy": "toy.toml"}
@@ -145,84 +134,59 @@ def simulate(scenario: Scenario | str | Path, params: ParameterSet | str | Path 
     """Run a scenario (a :class:`Scenario`, a file, or a bundled scenario by name:
     ``"figure8"``); ``params`` (a :class:`ParameterSet`, a file or a bundled set by
     name) defaults to the scenario's, else the model's bundled set; ``backend`` is
-    ``"numba"`` (IDA) or ``"casadi"`` (IDAS); ``label`` names the run in overlaid plots."""
+    ``"numba"`` (IDA) or ``"casadi"`` (IDAS); ``label`` names the run in overlaid plots.
+    A run of a vehicle with wheels stops when it tips over (:func:`tip_over_event`)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     model = Model.load(scenario.model)
     if not isinstance(params, ParameterSet):
-        path = params or scenario.params or default_parameters(model)
-        params = load_parameters(path, model)
-    else:
-        params = params.for_model(model)
-    be = make_backend(model, backend)
-    p = params.vector()
-    profiles = [scenario.inputs[name] for name in model.input_names]
-    packed = PackedInputs.pack(profiles)
-    u0 = packed.evaluate(0.0, np.zeros(len(profiles)))
-    tic = time.perf_counter()
-    y_guess = ic.initial_guess(model, params, scenario.initial)
-    state = ic.consistent(model, be, p, u0, 0.0, y_guess, settle=scenario.initial.settle)
-    ic_time = time.perf_counter() - tic
-    times = scenario.output_times()
-    bar = None
-    if progress:
-        from tqdm import tqdm
-
-        class Bar(tqdm):
-            # no monitor thread: in tqdm 4.70 it outlives the bar, and a live thread keeps
-            # standard_plots from rendering half of the figures in a forked child
-            monitor_interval = 0
-
-        bar = Bar(total=float(times[-1]), unit="s sim", file=sys.stderr, leave=False,
-                   bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]")
-
-    def advance(t):
-        if bar is not None:
-            bar.update(float(t) - bar.n)
-
-    stop = None
-    if tipping.has_wheels(model):
-        watch = tipping.TipWatch(model, params)
-        u_stop = np.zeros(len(profiles))
-
-        def stop(t, y, yp):
-            packed.evaluate(t, u_stop)
-            return watch.tipped(t, be.outputs(t, y, yp, p, u_stop))
-    try:
-        if backend == "numba":
-            traj = integrate_ida(model, be, p, packed, state.y, state.yp, times, scenario.breakpoints(),
-                                 scenario.solver, advance, stop=stop)
-        else:
-            traj = integrate_idas(model, be, p, profiles, state.y, state.yp, times,
-                                  scenario.breakpoints(), scenario.solver, advance)
-    finally:
-        if bar is not None:
-            bar.close()
-    outputs = np.empty((len(traj.t), len(model.output_names)))
-    u = np.zeros(len(profiles))
-    pos_rows, vel_rows = model.rows("position"), model.rows("velocity")
-    worst_pos = worst_vel = 0.0
-    for k, (tk, yk, ypk) in enumerate(zip(traj.t, traj.y, traj.yp)):
-        packed.evaluate(tk, u)
-        be.outputs(tk, yk, ypk, p, u, outputs[k])
-        r = be.residual(tk, yk, ypk, p, u)
-        if len(pos_rows):
-            worst_pos = max(worst_pos, float(np.max(np.abs(r[pos_rows]))))
-            worst_vel = max(worst_vel, float(np.max(np.abs(r[vel_rows]))))
-    tip = tipping.margin(model, params, traj.t, outputs)
-    if tip is not None and tip["tipped"] is not None:        # the end of the run: the tractor tipped
-        keep = traj.t <= tip["tipped"]["time"] + 1e-12
-        traj.t, traj.y, traj.yp, outputs = traj.t[keep], traj.y[keep], traj.yp[keep], outputs[keep]
-        traj.complete = False
-        traj.failure = {"time": tip["tipped"]["time"], "cause": tip["tipped"]["message"], "status": "tipped",
-                        "states": []}
-    traj.stats["real_time_factor"] = float(traj.t[-1] / traj.stats["wall_time"]) \
-        if traj.stats["wall_time"] > 0 else None
-    traj.stats["initial_conditions_time"] = ic_time
-    return Result(model, scenario, params, backend, traj.t, traj.y, traj.yp, outputs, traj.complete,
-                  traj.stats, traj.failure,
+        params = load_parameters(params or scenario.params or default_parameters(model), model)
+    problem = prepare(model, params, scenario, backend=backend)
+    events = [e for e in (tip_over_event(model, problem.params),) if e is not None]
+    with _progress_bar(progress, float(problem.times[-1])) as advance:
+        solution = solver(backend).solve(problem, events=events, progress=advance)
+    outputs = solution.outputs()
+    stats = solution.statistics.as_dict()
+    t = solution.t
+    stats["real_time_factor"] = float(t[-1] / stats["wall_time"]) if stats["wall_time"] > 0 else None
+    stats["initial_conditions_time"] = problem.initial_time
+    state = problem.initial
+    return Result(model, scenario, problem.params, backend, t, solution.y, solution.yp, outputs, solution.complete,
+                  stats, solution.failure.as_dict() if solution.failure else None,
                   initial={"settle_iterations": state.settle_iterations,
                            "consistency_iterations": state.consistency_iterations,
                            "residual_by_row_kind": state.max_residual},
-                  constraint_residual={"position_m": worst_pos, "velocity": worst_vel}, label=label,
-                  tip_over=tip)
+                  constraint_residual=solution.constraint_residuals(), label=label,
+                  tip_over=tipping.margin(model, problem.params, t, outputs))
+
+
+def tip_over_event(model: Model, params: ParameterSet) -> Event | None:
+    """The terminal event "tip-over" (:class:`dualsteer.runtime.tipping.TipWatch`:
+    two wheels of a side or an axle lifted and the mass centre beyond the line
+    through the other two); None for a model without wheels."""
+    if not tipping.has_wheels(model):
+        return None
+    watch = tipping.TipWatch(model, params)
+    return Event("tip-over", lambda t, y, yp, out: watch.tipped(t, out) is not None, direction=1, terminal=True,
+                 message=watch.tipped)
+
+
+@contextmanager
+def _progress_bar(show: bool, total: float):
+    """``advance(t)`` for the solver: a tqdm bar on stderr (or nothing)."""
+    if not show:
+        yield None
+        return
+    from tqdm import tqdm
+
+    class Bar(tqdm):
+        # no monitor thread: in tqdm 4.70 it outlives the bar, and a live thread keeps
+        # standard_plots from rendering half of the figures in a forked child
+        monitor_interval = 0
+
+    bar = Bar(total=total, unit="s sim", file=sys.stderr, leave=False,
+              bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]")
+    try:
+        yield lambda t: bar.update(float(t) - bar.n)
+    finally:
+        bar.close()

@@ -40,8 +40,8 @@ import numpy as np
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import RUN_MARKER, Initial, ParameterSet, check_output_folder, output_folder
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.solvers import initial as ic
-from dualsteer.runtime.solvers.backends import backend as make_backend
+from dualsteer.runtime.solvers import backend as make_backend
+from dualsteer.runtime.solvers import consistent, initial_guess
 
 from .equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_parameters, steering_systems
 from .option_range import option_range
@@ -179,8 +179,8 @@ class _Statics:
     def _level_state(self) -> np.ndarray:
         m = self.model
         init = Initial(pressure=self.preload, states={"gamma": self.gamma})
-        y = ic.initial_guess(m, self.params, init)
-        st = ic.consistent(m, self.be, self.p_base, np.zeros(len(m.input_names)), 0.0, y, settle=True)
+        y = initial_guess(m, self.params, init)
+        st = consistent(m, self.be, self.p_base, np.zeros(len(m.input_names)), 0.0, y, settle=True)
         y = st.y.copy()
         y[m.states_in("u", "u_dep", "a_dep")] = 0.0
         for s in self.systems:

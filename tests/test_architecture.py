@@ -79,7 +79,9 @@ def test_calibration_builds_on_the_runtime_one_way():
 def test_relative_imports_resolve_as_expected():
     """The resolver above is right (or the two tests before it prove nothing)."""
     found = dict.fromkeys(m for p, m in _imports("runtime") if p.name == "simulation.py")
-    assert "dualsteer.runtime.solvers.backends" in found and "numpy" in found
+    assert "dualsteer.runtime.solvers" in found and "dualsteer.runtime.files" in found and "numpy" in found
+    inside = dict.fromkeys(m for p, m in _imports("runtime") if p.name == "interface.py")
+    assert "dualsteer.runtime.solvers.ida" in inside and "dualsteer.runtime.errors" in inside
 
 
 def test_stage_folders_are_only_imported_through_dualsteer():
@@ -122,7 +124,7 @@ def test_import_dualsteer_is_cheap():
 
 # Rooms: subpackages with a public API in their __init__.  Code outside a room imports
 # the room's package, never one of its modules (the tests may look inside).
-ROOMS = ("dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
+ROOMS = ("dualsteer.runtime.solvers", "dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
          "dualsteer.studies.stability", "dualsteer.studies.equilibrium")
 PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "dualsteer", "bench", "validation", "tools")
 
@@ -148,3 +150,45 @@ def test_every_public_name_of_a_room_resolves():
         package = importlib.import_module(room)
         for name in package.__all__:
             assert getattr(package, name) is not None, (room, name)
+
+
+SOLVER_INTERNALS = ("casadi_c", "casadi_fwd", "casadi_points", "idas", "idas_call", "ida", "initial", "integrate",
+                    "backends", "semi_explicit", "sensitivities", "budget", "events", "problem", "solution",
+                    "interface")
+
+
+def test_nothing_outside_the_solver_layer_imports_its_internals():
+    """The solver layer is entered through ``dualsteer.runtime.solvers`` only
+    (package code: runtime, calibration, studies, bench, validation, tools; the
+    tests may look inside): no import of one of its modules, by any spelling."""
+    internal = {f"dualsteer.runtime.solvers.{m}" for m in SOLVER_INTERNALS}
+    bad = []
+    for folder in PACKAGE_CODE:
+        for path, module in _imports(folder):
+            inside = _under(_module_of(path), "dualsteer.runtime.solvers")
+            if not inside and any(_under(module, m) for m in internal):
+                bad.append((str(path.relative_to(ROOT)), module))
+    assert bad == []
+    # and the resolver sees such an import where there is one
+    found = {m for p, m in _imports("runtime") if p.name == "problem.py"}
+    assert "dualsteer.runtime.solvers.initial" in found and "dualsteer.runtime.solvers.backends" in found
+
+
+def test_no_source_outside_the_solver_layer_names_its_modules_in_an_import():
+    """The same by text (an import inside a string, exec, importlib): no line of
+    package code outside runtime/solvers imports a solver module by name."""
+    import re
+    pattern = re.compile(r"(import|from)\s+[\w.]*solvers[\w.]*\.(%s)\b|solvers\s+import\s+.*\b(%s)\b"
+                         % ("|".join(SOLVER_INTERNALS), "|".join(SOLVER_INTERNALS)))
+    bad = []
+    for folder in PACKAGE_CODE:
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            if _under(_module_of(path), "dualsteer.runtime.solvers"):
+                continue
+            for k, line in enumerate(path.read_text().splitlines(), 1):
+                if pattern.search(line):
+                    bad.append(f"{path.relative_to(ROOT)}:{k}: {line.strip()}")
+    assert bad == []
+    assert pattern.search("from dualsteer.runtime.solvers import casadi_c, idas")
+    assert pattern.search("from .solvers.integrate import integrate_ida")
+    assert not pattern.search("from dualsteer.runtime.solvers import prepare, solver")

@@ -130,31 +130,25 @@ def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):
     """IDAGetErrWeights through bench/ida_probe.py: after each step IDA's weights
     are 1 / (rtol |y| + atol) of the solution the step started from."""
     import numpy as np
-    from dualsteer.runtime.files.profiles import PackedInputs
     from dualsteer.runtime.files.scenario import load_scenario
-    from dualsteer.runtime.solvers import initial as ic
-    from dualsteer.runtime.solvers.backends import NumbaBackend
-    from dualsteer.runtime.solvers.integrate import absolute_tolerances, integrate_ida
+    from dualsteer.runtime.solvers import absolute_tolerances, prepare, solver
 
     from bench.ida_probe import IdaProbe
     scen = load_scenario("toy_lift")
-    be, p = NumbaBackend(toy), toy_params.vector()
-    packed = PackedInputs.pack([scen.inputs[n] for n in toy.input_names])
-    st = ic.consistent(toy, be, p, packed.evaluate(0.0, np.zeros(1)), 0.0,
-                       ic.initial_guess(toy, toy_params, scen.initial))
+    times = np.linspace(0.0, 0.5, 11)
+    problem = prepare(toy, toy_params, scen, times=times)
     atol = absolute_tolerances(toy, scen.solver)
-    seen = {"y": st.y, "checked": 0, "errors": 0.0}
+    seen = {"y": problem.y0, "checked": 0, "errors": 0.0}
 
-    def monitor(solver, r):
-        probe = seen.setdefault("probe", IdaProbe(solver, toy.n))
-        probe.check_time(r.t)
+    def monitor(step):
+        probe = seen.setdefault("probe", IdaProbe(step.native, toy.n))
+        probe.check_time(step.t)
         expected = 1.0 / (scen.solver.rtol * np.abs(seen["y"]) + atol)
         np.testing.assert_allclose(probe.error_weights(), expected, rtol=1e-10)
         seen["errors"] = max(seen["errors"], float(np.max(np.abs(probe.local_errors()))))
-        seen["y"] = r.y
+        seen["y"] = step.y
         seen["checked"] += 1
 
-    times = np.linspace(0.0, 0.5, 11)
-    traj = integrate_ida(toy, be, p, packed, st.y, st.yp, times, [], scen.solver, monitor=monitor)
-    assert traj.complete and seen["checked"] == traj.stats["steps"] > 10
+    traj = solver("numba").solve(problem, step_callback=monitor)
+    assert traj.complete and seen["checked"] == traj.statistics.steps > 10
     assert seen["errors"] > 0 and seen["probe"].error_test_failures() >= 0 and seen["probe"].last_order() >= 1

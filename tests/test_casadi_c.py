@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import simulate
-from dualsteer.runtime.solvers import casadi_c, idas
+from dualsteer.runtime.solvers import casadi_c, casadi_points
+from dualsteer.runtime.solvers.semi_explicit import semi_explicit_dae
 
 
 @pytest.fixture()
@@ -33,7 +34,7 @@ def test_library_name_carries_the_source_hash():
 
 def test_a_foreign_library_is_rejected_and_the_vm_used(tmp_path, monkeypatch, fresh_cache, capsys):
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model)
+    form = semi_explicit_dae(model)
     good = casadi_c.library_path(model)
     casadi_c.dae_function(model, form.functions)          # make sure the toy's library exists
     tractor_lib = casadi_c.library_path(Model.load("tractor"))
@@ -64,7 +65,7 @@ def test_the_sensitivity_library_forward_derivative_is_casadis_for_any_seed():
     import casadi as ca
 
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model, sparse_lu=True)
+    form = semi_explicit_dae(model, sparse_lu=True)
     selected = [0, 3]
     lib = casadi_c.sensitivity_functions(model, form.functions, selected)
     assert lib is not None and lib["path"].exists()
@@ -96,7 +97,7 @@ def test_per_step_the_jacobian_is_kept_for_the_iterates_of_a_step():
     from dualsteer.runtime.solvers import casadi_fwd
 
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model, sparse_lu=True)
+    form = semi_explicit_dae(model, sparse_lu=True)
     selected = [0, 3]
     lib = casadi_c.sensitivity_functions(model, form.functions, selected)
     fast, ref = ca.external("fwd1_daeF", str(lib["path"])), form.functions["fwd1_daeF"]
@@ -135,7 +136,7 @@ def test_output_channels_at_many_points_in_one_call():
     from dualsteer.runtime.solvers import casadi_fwd
 
     model = Model.load("toy")
-    form = idas.semi_explicit_dae(model, sparse_lu=True)
+    form = semi_explicit_dae(model, sparse_lu=True)
     lib = casadi_c.sensitivity_functions(model, form.functions, [2])
     f = form.functions
     rng = np.random.default_rng(2)
@@ -144,7 +145,7 @@ def test_output_channels_at_many_points_in_one_call():
     p = rng.uniform(0.2, 1.2, f["outputs"].size1_in(3))
     dx, dz = rng.normal(size=(form.nx, npts * k)), rng.normal(size=(form.nz, npts * k))
     dp = rng.normal(size=(len(p), k))
-    out, dout, y, yp = casadi_fwd.points(lib["path"], f["outputs"].size1_out(0), model.n, t, x, z, p, u,
+    out, dout, y, yp = casadi_points.points(lib["path"], f["outputs"].size1_out(0), model.n, t, x, z, p, u,
                                          dx, dz, dp, k=k)
     for j in range(npts):
         at = [t[:, j], x[:, j], z[:, j], p, u[:, j]]

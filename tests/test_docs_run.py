@@ -1,5 +1,5 @@
-"""Every command and Python block of docs/terrain.md, docs/stability.md and
-docs/hydraulics.md runs as written; the circuit diagrams in docs/hydraulics.md
+"""Every command and Python block of docs/terrain.md, docs/stability.md,
+docs/hydraulics.md and docs/model.md runs as written; the circuit diagrams in docs/hydraulics.md
 are the ones the circuit data draws today."""
 import os
 import re
@@ -11,7 +11,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-DOCS = {name: (ROOT / "docs" / name).read_text() for name in ("terrain.md", "stability.md", "hydraulics.md")}
+DOCS = {name: (ROOT / "docs" / name).read_text()
+        for name in ("terrain.md", "stability.md", "hydraulics.md", "model.md")}
 
 
 def commands(text):

@@ -47,26 +47,53 @@ def test_idas_input_coefficients_give_the_profile_on_every_interval(tmp_path):
     grid interval) are the profile's value at every midpoint, for every kind, and
     the right form: a ramp or a table is linear only between its ends, a sine
     oscillates only from its start."""
-    from dualsteer.runtime.solvers import idas
-
     csv = tmp_path / "u.csv"
     csv.write_text("t,valve\n0,0\n1,1\n2.5,-2\n")
-    profs = [parse_profile(p, "x", tmp_path) for p in PROFILES]
-    profs.append(parse_profile({"kind": "csv", "file": "u.csv", "column": "valve"}, "x", tmp_path))
+    specs = PROFILES + [{"kind": "csv", "file": "u.csv", "column": "valve"}]
     mids = np.concatenate([np.linspace(-0.5, 3.0, 71), [0.0, 0.2, 0.5, 1.0, 2.0, 2.5]])
-    for prof in profs:
-        a, b, amp, w, phi = idas.coefficients(prof, mids)
+    for spec in specs:
+        prof = parse_profile(spec, "x", tmp_path)
+        a, b, amp, w, phi = prof.coefficients(mids)
         np.testing.assert_allclose(a + b * mids + amp * np.sin(w * mids + phi), [prof.value(m) for m in mids],
-                                   atol=1e-12, err_msg=prof.kind)
-        if prof.kind == "ramp":
-            outside = (mids <= prof.coef[0]) | (mids >= prof.coef[1])
-        elif prof.kind == "sine":
-            outside = mids < prof.coef[4]
-        elif prof.times:                   # a table, from a file or not
-            outside = (mids <= prof.times[0]) | (mids >= prof.times[-1])
-        else:                              # constant, step
+                                   atol=1e-12, err_msg=spec["kind"])
+        if spec["kind"] == "ramp":          # linear on [start, end)
+            outside = (mids < spec["start"]) | (mids >= spec["end"])
+        elif spec["kind"] == "sine":        # oscillating from its start
+            outside = mids < spec.get("start", 0.0)
+        elif spec["kind"] in ("table", "csv"):
+            times = spec.get("time", [0.0, 1.0, 2.5])
+            outside = (mids < times[0]) | (mids >= times[-1])
+        else:                               # constant, step
             outside = np.ones(len(mids), dtype=bool)
-        assert np.all(b[outside] == 0) and np.all(amp[outside] == 0), prof.kind
+        assert np.all(b[outside] == 0) and np.all(amp[outside] == 0), spec["kind"]
+        assert np.all(b[~outside] != 0) or spec["kind"] == "sine", spec["kind"]
+        assert np.all(amp[~outside] != 0) or spec["kind"] != "sine"
+
+
+def test_every_evaluation_of_a_profile_is_the_same_arithmetic_as_its_kind(tmp_path):
+    """The one representation (pieces a + b s + A sin(w s + phi)) gives, in numpy,
+    numba and the IDAS coefficients, the numbers of each kind's own formula, to
+    the last bit (a ramp from + (to - from) (t - start) / (end - start), a sine
+    offset + amplitude sin(omega (t - start) + phase), a table linear between
+    samples and held outside)."""
+    import math
+
+    ramp, sine, table = (parse_profile(PROFILES[k], "x", tmp_path) for k in (2, 3, 5))
+    packed = PackedInputs.pack([ramp, sine, table])
+    out = np.zeros(3)
+    for t in np.concatenate([np.linspace(-0.5, 3.0, 151), [0.5, 2.0, 0.2, 1.0, 2.5]]):
+        t = float(t)
+        r = 0.0 if t < 0.5 else 4.0 if t >= 2.0 else 0.0 + (4.0 - 0.0) * ((t - 0.5) / (2.0 - 0.5))
+        s = 1.0 if t < 0.2 else 1.0 + 2.0 * math.sin(0.5 * (t - 0.2) + 0.3)
+        k = min(max(int(np.searchsorted([0.0, 1.0, 2.5], t, side="right")) - 1, 0), 1)
+        ts, vs = [0.0, 1.0, 2.5], [0.0, 1.0, -2.0]
+        tb = vs[0] if t < ts[0] else vs[-1] if t >= ts[-1] else vs[k] + (vs[k + 1] - vs[k]) * ((t - ts[k]) / (ts[k + 1] - ts[k]))
+        assert [ramp.value(t), sine.value(t), table.value(t)] == [r, s, tb], t
+        assert list(packed.evaluate(t, out)) == [r, s, tb], t
+    a, b, amp, w, phi = ramp.coefficients([1.0])[:, 0]
+    assert (b, a) == (4.0 / 1.5, 0.0 - 4.0 / 1.5 * 0.5)
+    a, b, amp, w, phi = sine.coefficients([1.0])[:, 0]
+    assert (a, amp, w, phi) == (1.0, 2.0, 0.5, 0.3 - 0.5 * 0.2)
 
 
 @pytest.mark.parametrize("spec, fragment", [

@@ -9,7 +9,7 @@ import tomllib
 import pytest
 from dualsteer.runtime.files.scenario import scenario_from_table
 from dualsteer.runtime.simulation import simulate
-from dualsteer.runtime.solvers.integrate import STALL_WINDOW
+from dualsteer.runtime.solvers import STALL_WINDOW
 
 
 def scenario(root, name, **changes):

@@ -138,6 +138,26 @@ def test_a_run_that_tips_stops_and_says_so(root, tmp_path, backend):
     assert summary["failure"]["cause"] == tipped["message"]
 
 
+@pytest.mark.slow
+def test_both_backends_stop_at_the_tip_over_at_the_same_time(root, tmp_path):
+    """On the 50 deg slope IDA and IDAS stop the run at the tip-over within one
+    output interval of each other (the event is located between output times,
+    on each backend by re-integrating the interval: they agree far closer); the
+    run's last point is the tip-over, the point before it is not tipped."""
+    scen = _steep(root, tmp_path, 50.0)
+    runs = [ds.simulate(scen, backend=b) for b in ("numba", "casadi")]
+    interval = 1.0 / ds.load_scenario(scen).output_rate
+    times = []
+    for r in runs:
+        assert not r.complete and r.failure["kind"] == "event" and r.failure["event"] == "tip-over"
+        assert r.tip_over["tipped"]["time"] == r.t[-1] == r.failure["time"]
+        assert r.failure["cause"] == r.tip_over["tipped"]["message"]
+        assert r.t[-1] - r.t[-2] <= interval + 1e-12               # the located point after the last output time
+        times.append(r.t[-1])
+    assert abs(times[0] - times[1]) < interval
+    assert abs(times[0] - times[1]) < 0.01 * interval             # located, not just bracketed
+
+
 def test_a_slope_beyond_80_degrees_is_refused(tmp_path, root):
     bad = tmp_path / "cliff.toml"
     bad.write_text(f'extends = "{root}/params/vega85.toml"\n[terrain]\nslope = 1.6\n')

@@ -63,7 +63,7 @@ class Context:
 
     @cached_property
     def numba(self):
-        from dualsteer.runtime.solvers.backends import NumbaBackend
+        from dualsteer.runtime.solvers import NumbaBackend
         return NumbaBackend(self.model)
 
     def run(self, key: str, make: Callable):

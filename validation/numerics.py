@@ -146,19 +146,12 @@ def output_rate_independence(ctx) -> list[Check]:
 def constraint_residuals(run, mask) -> tuple[float, float]:
     """Largest position and velocity constraint residuals at the output points in ``mask``."""
     from dualsteer.runtime.files import PackedInputs
-    from dualsteer.runtime.solvers.backends import backend
+    from dualsteer.runtime.solvers import backend, constraint_residuals
     model = run.model
-    be = backend(model, run.backend)
-    p = run.params.vector()
     packed = PackedInputs.pack([run.scenario.inputs[n] for n in model.input_names])
-    u = np.zeros(len(model.input_names))
-    pos_rows, vel_rows = model.rows("position"), model.rows("velocity")
-    pos = vel = 0.0
-    for k in np.flatnonzero(mask):
-        packed.evaluate(run.t[k], u)
-        r = be.residual(run.t[k], run.y[k], run.yp[k], p, u)
-        pos, vel = max(pos, float(np.max(np.abs(r[pos_rows])))), max(vel, float(np.max(np.abs(r[vel_rows]))))
-    return pos, vel
+    worst = constraint_residuals(model, backend(model, run.backend), run.params.vector(), packed.evaluate,
+                                 run.t[mask], run.y[mask], run.yp[mask])
+    return worst["position_m"], worst["velocity"]
 
 
 @check("Numerics", slow=True)

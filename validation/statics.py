@@ -102,14 +102,12 @@ def without_camber_thrust(params):
 def settled(model, backend, params, gamma: float = 0.0):
     """Outputs (name -> value) of the tractor settled on its tyres at rest."""
     from dualsteer.runtime.files import scenario_from_table
-    from dualsteer.runtime.solvers import initial as ic
+    from dualsteer.runtime.solvers import prepare
     scen = scenario_from_table({"model": model.name, "duration": 1.0,
                                 "initial": {"states": {"gamma": gamma}}})
-    p = params.vector()
-    u = np.zeros(len(model.input_names))
-    y0 = ic.initial_guess(model, params, scen.initial)
-    st = ic.consistent(model, backend, p, u, 0.0, y0)
-    return dict(zip(model.output_names, backend.outputs(0.0, st.y, st.yp, p, u))), st
+    problem = prepare(model, params, scen, backend=backend)
+    outputs = backend.outputs(0.0, problem.y0, problem.yp0, problem.p, problem.inputs(0.0))
+    return dict(zip(model.output_names, outputs)), problem.initial
 
 
 @check("Statics")

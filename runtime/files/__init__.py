@@ -8,7 +8,7 @@ _API = {
     "SolverOptions": ".scenario", "Initial": ".scenario", "ScenarioError": ".scenario",
     "load_parameters": ".params", "ParameterSet": ".params", "ParameterError": ".params",
     "POSITIVE": ".params", "NON_NEGATIVE": ".params",
-    "Profile": ".profiles", "PackedInputs": ".profiles", "ProfileError": ".profiles",
+    "Profile": ".piecewise", "PackedInputs": ".piecewise", "ProfileError": ".profiles",
     "parse_profile": ".profiles",
     "data_path": ".data", "bundled": ".data", "resolve": ".data",
     "load_run": ".run", "RunData": ".run", "RunError": ".run", "RUN_MARKER": ".run",

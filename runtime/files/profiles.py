@@ -1,25 +1,20 @@
 """Typed input profiles (never Python from a file): constant, step, ramp, sine,
-piecewise-linear table, CSV file.
-
-Each profile is evaluated three ways with the same arithmetic: ``value(t)`` in
-numpy, packed into arrays for the numba evaluator :func:`eval_inputs` (used
-inside the IDA residual), and as a CasADi expression of t (:meth:`casadi`).
-"""
+piecewise-linear table, CSV file, parsed and validated into the one
+representation of :mod:`dualsteer.runtime.files.piecewise` (pieces between
+breakpoints), from which every evaluation derives."""
 from __future__ import annotations
 
-import bisect
 import csv
 import math
-from dataclasses import dataclass
 from pathlib import Path
 
-import numba as nb
-import numpy as np
-
 from ..errors import InputError, quoted, shown
+from .piecewise import PackedInputs, Profile
 from .textfile import read_text
 
-KINDS = {"constant": 0, "step": 1, "ramp": 2, "sine": 3, "table": 4, "csv": 4}
+__all__ = ["KINDS", "PackedInputs", "Profile", "ProfileError", "parse_profile"]
+
+KINDS = ("constant", "step", "ramp", "sine", "table", "csv")
 FIELDS = {
     "constant": {"value"},
     "step": {"time", "before", "after"},
@@ -40,68 +35,6 @@ REQUIRED = {
 
 class ProfileError(InputError):
     pass
-
-
-@dataclass(frozen=True)
-class Profile:
-    kind: str
-    coef: tuple[float, ...]          # kind-specific coefficients (6)
-    times: tuple[float, ...] = ()    # table abscissae
-    values: tuple[float, ...] = ()   # table ordinates
-
-    def value(self, t: float) -> float:
-        c = self.coef
-        if self.kind == "constant":
-            return c[0]
-        if self.kind == "step":
-            return c[1] if t < c[0] else c[2]
-        if self.kind == "ramp":
-            if t <= c[0]:
-                return c[2]
-            if t >= c[1]:
-                return c[3]
-            return c[2] + (c[3] - c[2]) * ((t - c[0]) / (c[1] - c[0]))
-        if self.kind == "sine":
-            return c[3] + (c[0] * math.sin(c[1] * (t - c[4]) + c[2]) if t >= c[4] else 0.0)
-        ts, vs = self.times, self.values
-        if t <= ts[0]:
-            return vs[0]
-        if t >= ts[-1]:
-            return vs[-1]
-        j = bisect.bisect_right(ts, t) - 1
-        return vs[j] + (vs[j + 1] - vs[j]) * ((t - ts[j]) / (ts[j + 1] - ts[j]))
-
-    def breakpoints(self) -> list[float]:
-        """Times where the profile or its slope jumps (the solver stops there)."""
-        c = self.coef
-        if self.kind == "step":
-            return [c[0]]
-        if self.kind == "ramp":
-            return [c[0], c[1]]
-        if self.kind == "sine":
-            return [c[4]] if c[4] > 0 else []
-        if self.kind in ("table", "csv"):
-            return list(self.times)
-        return []
-
-    def casadi(self, t):
-        import casadi as ca
-        c = self.coef
-        if self.kind == "constant":
-            return ca.SX(c[0])
-        if self.kind == "step":
-            return ca.if_else(t < c[0], c[1], c[2])
-        if self.kind == "ramp":
-            inner = c[2] + (c[3] - c[2]) * ((t - c[0]) / (c[1] - c[0]))
-            return ca.if_else(t <= c[0], c[2], ca.if_else(t >= c[1], c[3], inner))
-        if self.kind == "sine":
-            return c[3] + ca.if_else(t >= c[4], c[0] * ca.sin(c[1] * (t - c[4]) + c[2]), 0.0)
-        ts, vs = self.times, self.values
-        out = ca.SX(vs[0])
-        for k in range(len(ts) - 1):
-            seg = vs[k] + (vs[k + 1] - vs[k]) * ((t - ts[k]) / (ts[k + 1] - ts[k]))
-            out = ca.if_else(t >= ts[k], seg, out)
-        return ca.if_else(t >= ts[-1], vs[-1], out)
 
 
 def _finite(where, key, value) -> float:
@@ -125,7 +58,7 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
 
     whole = f" key {quoted(key)}:" if key else ""
     if isinstance(spec, (int, float)) and not isinstance(spec, bool):
-        return Profile("constant", (_finite(where, key or "value", spec), 0, 0, 0, 0, 0))
+        return Profile.constant(_finite(where, key or "value", spec))
     if not isinstance(spec, dict):
         raise ProfileError(f"{where}:{whole} must be a number or a table with 'kind' "
                            f"({', '.join(KINDS)}), got {shown(spec)}")
@@ -143,9 +76,9 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
                            f"profile")
     num = lambda k, default=None: _finite(where, field(k), spec[k]) if k in spec else default
     if kind == "constant":
-        return Profile(kind, (num("value"), 0, 0, 0, 0, 0))
+        return Profile.constant(num("value"))
     if kind == "step":
-        return Profile(kind, (num("time"), num("before"), num("after"), 0, 0, 0))
+        return Profile.step(num("time"), num("before"), num("after"))
     if kind == "ramp":
         if num("end") <= num("start"):
             raise ProfileError(f"{where}: key {quoted(field('end'))}: must be after 'start'")
@@ -153,7 +86,7 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
             if not math.isfinite(num(b) - num(a)):
                 raise ProfileError(f"{where}: key {quoted(field(b))}: {b} - {a} must be a finite "
                                    f"number, got {shown(spec[b])} - {shown(spec[a])}")
-        return Profile(kind, (num("start"), num("end"), num("from"), num("to"), 0, 0))
+        return Profile.ramp(num("start"), num("end"), num("from"), num("to"))
     if kind == "sine":
         if "omega" in spec and "frequency" in spec:
             raise ProfileError(f"{where}: key {quoted(field('frequency'))}: give either omega "
@@ -165,8 +98,7 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
         if not math.isfinite(abs(num("amplitude")) + abs(num("offset", 0.0))):
             raise ProfileError(f"{where}: key {quoted(field('amplitude'))}: offset +- amplitude must "
                                f"be finite, got {shown(spec['amplitude'])}")
-        return Profile(kind, (num("amplitude"), omega, num("phase", 0.0), num("offset", 0.0),
-                              num("start", 0.0), 0))
+        return Profile.sine(num("amplitude"), omega, num("phase", 0.0), num("offset", 0.0), num("start", 0.0))
     if kind == "table":
         ts, vs = spec["time"], spec["value"]
         if not isinstance(ts, list) or not isinstance(vs, list) or len(ts) != len(vs) or len(ts) < 2:
@@ -186,7 +118,7 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
         if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
             raise ProfileError(f"{what}: differences between neighbours must be finite numbers "
                                f"(values within about +-1e308)")
-    return Profile("table", (0, 0, 0, 0, 0, 0), tuple(ts), tuple(vs))
+    return Profile.table(ts, vs)
 
 
 def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
@@ -244,65 +176,3 @@ def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
             raise ProfileError(f"{path}: line {lines[k]}: column {quoted(time_col)} must be strictly "
                                f"increasing, got {ts[k - 1]:g} then {ts[k]:g}")
     return ts, vs
-
-
-@dataclass(frozen=True)
-class PackedInputs:
-    """All input profiles of a run as arrays for :func:`eval_inputs`."""
-
-    kinds: np.ndarray     # int64 (n,)
-    coef: np.ndarray      # float64 (n, 6)
-    start: np.ndarray     # int64 (n,) offset into tab_t / tab_v
-    length: np.ndarray    # int64 (n,)
-    tab_t: np.ndarray
-    tab_v: np.ndarray
-
-    @classmethod
-    def pack(cls, profiles: list[Profile]) -> "PackedInputs":
-        n = len(profiles)
-        kinds = np.array([KINDS[p.kind] for p in profiles], dtype=np.int64)
-        coef = np.array([p.coef for p in profiles], dtype=float).reshape(n, 6)
-        start, length, ts, vs = [], [], [], []
-        for p in profiles:
-            start.append(len(ts))
-            length.append(len(p.times))
-            ts.extend(p.times)
-            vs.extend(p.values)
-        return cls(kinds, coef, np.array(start, dtype=np.int64), np.array(length, dtype=np.int64),
-                   np.array(ts + [0.0]), np.array(vs + [0.0]))
-
-    def evaluate(self, t: float, out: np.ndarray) -> np.ndarray:
-        eval_inputs(t, self.kinds, self.coef, self.start, self.length, self.tab_t, self.tab_v, out)
-        return out
-
-
-@nb.njit(cache=True)
-def eval_inputs(t, kinds, coef, start, length, tab_t, tab_v, out):
-    for i in range(kinds.shape[0]):
-        k = kinds[i]
-        c = coef[i]
-        if k == 0:
-            out[i] = c[0]
-        elif k == 1:
-            out[i] = c[1] if t < c[0] else c[2]
-        elif k == 2:
-            if t <= c[0]:
-                out[i] = c[2]
-            elif t >= c[1]:
-                out[i] = c[3]
-            else:
-                out[i] = c[2] + (c[3] - c[2]) * ((t - c[0]) / (c[1] - c[0]))
-        elif k == 3:
-            out[i] = c[3] + (c[0] * math.sin(c[1] * (t - c[4]) + c[2]) if t >= c[4] else 0.0)
-        else:
-            s = start[i]
-            m = length[i]
-            if t <= tab_t[s]:
-                out[i] = tab_v[s]
-            elif t >= tab_t[s + m - 1]:
-                out[i] = tab_v[s + m - 1]
-            else:
-                j = s
-                while tab_t[j + 1] < t:
-                    j += 1
-                out[i] = tab_v[j] + (tab_v[j + 1] - tab_v[j]) * ((t - tab_t[j]) / (tab_t[j + 1] - tab_t[j]))

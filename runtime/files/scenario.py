@@ -206,9 +206,7 @@ def scenario_from_table(table: dict, path: Path | None = None) -> Scenario:
             inputs[input_name] = parse_profile(spec, where, base, key=f"inputs.{input_name}")
         except ProfileError as exc:
             raise ScenarioError(str(exc)) from None
-        prof = inputs[input_name]
-        if prof.kind == "sine":          # the argument omega (t - start) + phase over the run
-            amplitude, omega, phase, offset, start = prof.coef[:5]
+        for omega, start, phase in inputs[input_name].oscillations():   # omega (t - start) + phase
             if not math.isfinite(abs(omega) * max(abs(start), abs(duration - start)) + abs(phase)):
                 raise ScenarioError(f"{where}: key {quoted(f'inputs.{input_name}.omega')}: omega (t - start) "
                                     f"+ phase must stay finite for t in 0..{duration:g} s, got omega = "

@@ -47,7 +47,6 @@ class CasadiBackend:
 
     def __init__(self, model: Model):
         self.model = model
-        self.module = model.casadi()
         self.functions = _casadi_functions(model.name)
         self.n = model.n
 

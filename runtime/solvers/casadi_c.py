@@ -6,7 +6,7 @@ derives from the DAE up *by name* in the same library before deriving it
 itself (``External::factory``, ``External::get_forward``; read in CasADi
 3.8's source and checked by tests/test_casadi_c.py).  So a library holds,
 for the semi-explicit DAE ``dae(t, x, z, p, u) -> (ode, alg)`` of
-:mod:`dualsteer.runtime.solvers.idas`:
+:mod:`dualsteer.runtime.solvers.semi_explicit`:
 
 * ``dae`` (the oracle: a thin wrapper around ``daeF``),
 * ``daeF`` (the residual IDAS evaluates at every Newton iteration),
@@ -34,7 +34,7 @@ linked from one object file per model (everything but the set's parameter
 columns, compiled once) and a small one per set (compiled in about a second;
 the newest :data:`SETS_KEPT` are kept), and the *exact* library (built only
 when the sensitivity corrector needs the exact Newton matrix of the augmented
-system, see :mod:`dualsteer.runtime.solvers.idas`) ``fwd1_daeF``, ``jtimesF`` and
+system, see :mod:`dualsteer.runtime.solvers.idas_call`) ``fwd1_daeF``, ``jtimesF`` and
 ``fwd1_jtimesF`` (Jacobian-times-vector and its forward derivative: second
 derivatives, the slowest to compile).
 
@@ -103,7 +103,8 @@ def _library_key(name: str) -> str:
     model = Model.load(name)
     import casadi as ca
     source = resources.files(f"{generated.__name__}.{model.name}").joinpath("casadi_model.py").read_bytes()
-    me = Path(__file__).with_name("idas.py").read_bytes() + Path(__file__).with_name("casadi_fwd.py").read_bytes()
+    me = b"".join(Path(__file__).with_name(f).read_bytes() for f in ("semi_explicit.py", "casadi_fwd.py",
+                                                                      "casadi_points.py"))
     text = b"|".join([source, me, LAYOUT.encode(), ca.__version__.encode(),
                       " ".join(CFLAGS + OBJECT_CFLAGS + SET_CFLAGS + LINK_FLAGS).encode(),
                       (compiler() or "").encode(), sysconfig.get_platform().encode()])
@@ -287,14 +288,14 @@ SENSITIVITY_FUNCTIONS = ("dae", "outputs", "fwd1_outputs", "states")
 
 def _points_agree(path: Path, functions: dict, rng) -> bool:
     """ds_points (outputs, y and y', output sensitivities at many points) gives the SX functions' numbers."""
-    from . import casadi_fwd
+    from . import casadi_points
 
     o, f1, st = functions["outputs"], functions["fwd1_outputs"], functions["states"]
     n, k = 3, 2
     args = [rng.uniform(0.2, 1.2, (o.size1_in(i), n)) for i in range(5)]
     args[3] = args[3][:, :1]
     seeds = [rng.normal(size=(o.size1_in(i), n * k)) for i in (1, 2)] + [rng.normal(size=(o.size1_in(3), k))]
-    out, dout, y, yp = casadi_fwd.points(path, o.size1_out(0), st.size1_out(0), *args, *seeds, k=k)
+    out, dout, y, yp = casadi_points.points(path, o.size1_out(0), st.size1_out(0), *args, *seeds, k=k)
     ok = True
     for j in range(n):
         at = [a[:, min(j, a.shape[1] - 1)] for a in args]
@@ -325,7 +326,7 @@ def build_sensitivity_library(model: Model, functions: dict, selected, path: Pat
     """The sensitivity library of the parameters ``selected``: the model's object
     file (built once) linked with the set's C (its parameter columns and the
     forward derivative of :mod:`dualsteer.runtime.solvers.casadi_fwd`)."""
-    from . import casadi_fwd
+    from . import casadi_fwd, casadi_points
 
     kind = _kind("sensitivity", functions)
     obj = object_path(model, kind)
@@ -333,7 +334,7 @@ def build_sensitivity_library(model: Model, functions: dict, selected, path: Pat
         print(f"compiling the CasADi C code of model {model.name} with sensitivities (first use only, "
               "about a minute) ...", file=sys.stderr)
         build_object(model, casadi_fwd.object_functions(functions), obj, cc, kind,
-                     extra=casadi_fwd.points_source(functions["outputs"], functions["fwd1_outputs"],
+                     extra=casadi_points.points_source(functions["outputs"], functions["fwd1_outputs"],
                                                     functions["states"]))
     jac_sel = casadi_fwd.selected_jacobian(functions["daeF"], selected)
     extra = casadi_fwd.forward_source(functions["daeF"], functions["jacF"], functions["fwd1_daeF_ad"], jac_sel,
@@ -360,7 +361,7 @@ def sensitivity_functions(model: Model, functions: dict, selected, compiled: boo
     (indices into p): name -> ``external`` for :data:`SENSITIVITY_FUNCTIONS`
     (the oracle ``dae`` finds ``daeF``, ``jacF`` and the fast ``fwd1_daeF`` in
     the same library) and ``"path"``: the library (for
-    :func:`dualsteer.runtime.solvers.casadi_fwd.points`); None where the virtual
+    :func:`dualsteer.runtime.solvers.casadi_points.points`); None where the virtual
     machine runs instead (no C compiler, ``compiled=False``, a failed build;
     said once)."""
     import casadi as ca

@@ -32,8 +32,6 @@ linked with the model's object file, :func:`dualsteer.runtime.solvers.casadi_c.s
 """
 from __future__ import annotations
 
-from functools import lru_cache
-
 import numpy as np
 
 FORWARD_INPUTS = ("t", "x", "z", "p", "u", "out_ode", "out_alg", "fwd_t", "fwd_x", "fwd_z", "fwd_p", "fwd_u")
@@ -50,7 +48,7 @@ def selected_jacobian(daeF, selected):
     return ca.Function("jac_p_selected", args, [ca.jacobian(res, args[3][list(selected)])], names, ["jac"])
 
 
-def _array(name: str, values, ctype: str = "casadi_int", suffix: str = "") -> str:
+def c_array(name: str, values, ctype: str = "casadi_int", suffix: str = "") -> str:
     values = [int(v) for v in values] or [0]
     body = ", ".join(f"{v}{suffix}" for v in values)
     return f"static const {ctype} {name}[{len(values)}] = {{{body}}};\n"
@@ -101,7 +99,16 @@ def object_functions(functions: dict) -> list:
 def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
     """C of ``fwd1_daeF`` (CasADi's external-function API) for a set of parameters
     ``selected`` (indices into p); it calls ``jacF`` and ``fwd1_daeF_ad`` (the
-    model's object file) and ``jac_p_selected`` (the same C file)."""
+    model's object file) and ``jac_p_selected`` (the same C file): the
+    declarations and tables, then the cache of the Jacobian, ``daeF`` and
+    ``jacF`` around it, ``fwd1_daeF``, and the external-function API."""
+    tables, n_jac, n_ps = _tables(daeF, jacF, fwd_ad, jac_sel, selected)
+    return "".join([tables, _cache_c(n_jac, n_ps), _dae_c(), _forward_c(), _api_c()])
+
+
+def _tables(daeF, jacF, fwd_ad, jac_sel, selected) -> tuple[str, int, int]:
+    """The C declarations and constant tables of :func:`forward_source`, and the
+    numbers of nonzeros of jacF and of the set's parameter columns."""
     nx, nz, n_p, nu = (daeF.size1_in(i) for i in (1, 2, 3, 4))
     for i, n in enumerate((1, nx, nz, n_p, nu)):
         assert daeF.sparsity_in(i).is_dense() and daeF.size1_in(i) == n and daeF.size2_in(i) == 1
@@ -121,11 +128,18 @@ def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
          "int mem);\n",
          "extern int fwd1_daeF_ad_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, "
          "casadi_int* sz_w);\n",
-         _array("ds_selected", selected), _array("ds_slot", slot),
-         _array("ds_off_set", [0 if i >= 0 else 0xFFFFFFFFFFFFFFFF for i in slot], "unsigned long long", "ULL")]
-    # jacF's four blocks (ode, x), (alg, x), (ode, z), (alg, z), written one after the other into a
-    # buffer, as one matrix d(ode, alg)/d(x, z) by rows (CSR): column indices and, per nonzero, its
-    # place in the buffer
+         c_array("ds_selected", selected), c_array("ds_slot", slot),
+         c_array("ds_off_set", [0 if i >= 0 else 0xFFFFFFFFFFFFFFFF for i in slot], "unsigned long long", "ULL")]
+    n_jac = _jacobian_tables(c, jacF, nx, nz)
+    n_ps = _parameter_tables(c, jac_sel)
+    _layout_tables(c, daeF, fwd_ad)
+    return "".join(c), n_jac, n_ps
+
+
+def _jacobian_tables(c: list, jacF, nx: int, nz: int) -> int:
+    """jacF's four blocks (ode, x), (alg, x), (ode, z), (alg, z), written one
+    after the other into a buffer, as one matrix d(ode, alg)/d(x, z) by rows
+    (CSR): column indices and, per nonzero, its place in the buffer."""
     triplets, block_off = [], [0]
     for k, (row_off, col_off) in enumerate(((0, 0), (nx, 0), (0, nx), (nx, nx))):
         colind, row = _ccs(jacF.sparsity_out(k))
@@ -134,33 +148,46 @@ def forward_source(daeF, jacF, fwd_ad, jac_sel, selected) -> str:
                 triplets.append((row[q] + row_off, col + col_off, block_off[-1] + q))
         block_off.append(block_off[-1] + len(row))
     n_jac = block_off[-1]
-    c.append(_array("ds_block_off", block_off))    # where the four blocks start in the buffer
+    c.append(c_array("ds_block_off", block_off))    # where the four blocks start in the buffer
     triplets.sort()
     rowptr = np.searchsorted([t[0] for t in triplets], np.arange(nx + nz + 1))
-    c.append(_array("ds_rowptr", rowptr, "int"))
-    c.append(_array("ds_col", [t[1] for t in triplets], "int"))
-    c.append(_array("ds_src", [t[2] for t in triplets], "int"))
+    c.append(c_array("ds_rowptr", rowptr, "int"))
+    c.append(c_array("ds_col", [t[1] for t in triplets], "int"))
+    c.append(c_array("ds_src", [t[2] for t in triplets], "int"))
+    return n_jac
+
+
+def _parameter_tables(c: list, jac_sel) -> int:
+    """The set's parameter columns (CCS)."""
     colind, row = _ccs(jac_sel.sparsity_out(0))
-    c.append(_array("ds_ps_colind", colind, "int"))
-    c.append(_array("ds_ps_row", row, "int"))
-    n_ps = len(row)
-    # the output layouts of daeF (the forward outputs have the same sparsity)
+    c.append(c_array("ds_ps_colind", colind, "int"))
+    c.append(c_array("ds_ps_row", row, "int"))
+    return len(row)
+
+
+def _layout_tables(c: list, daeF, fwd_ad) -> None:
+    """The output layouts of daeF (the forward outputs have the same sparsity), and
+    the sparsity of fwd1_daeF's 12 inputs and 2 outputs."""
     ode_rows = list(daeF.sparsity_out(0).row())
     alg_rows = list(daeF.sparsity_out(1).row())
     assert list(fwd_ad.sparsity_out(0).row()) == ode_rows and list(fwd_ad.sparsity_out(1).row()) == alg_rows
-    c.append(_array("ds_ode_rows", ode_rows, "int"))
-    c.append(_array("ds_alg_rows", alg_rows, "int"))
+    c.append(c_array("ds_ode_rows", ode_rows, "int"))
+    c.append(c_array("ds_alg_rows", alg_rows, "int"))
     c.append(f"#define DS_NNZ_ODE {len(ode_rows)}\n#define DS_NNZ_ALG {len(alg_rows)}\n")
     # sparsity of the 12 inputs and 2 outputs, CasADi's compact form for dense vectors
     for i in range(fwd_ad.n_in()):
         sp = fwd_ad.sparsity_in(i)
-        c.append(_array(f"ds_sp_in{i}", [sp.size1(), sp.size2(), 1] if sp.is_dense()
+        c.append(c_array(f"ds_sp_in{i}", [sp.size1(), sp.size2(), 1] if sp.is_dense()
                         else [sp.size1(), sp.size2(), *sp.colind(), *sp.row()]))
     for i in range(2):
         sp = fwd_ad.sparsity_out(i)
-        c.append(_array(f"ds_sp_out{i}", [sp.size1(), sp.size2(), 1] if sp.is_dense()
+        c.append(c_array(f"ds_sp_out{i}", [sp.size1(), sp.size2(), 1] if sp.is_dense()
                         else [sp.size1(), sp.size2(), *sp.colind(), *sp.row()]))
-    c.append(f"""
+
+
+def _cache_c(n_jac: int, n_ps: int) -> str:
+    """The per-thread cache of daeF's Jacobian and the point it holds; ``ds_fill``."""
+    return f"""
 typedef struct {{
   int valid;
   casadi_real key[DS_NKEY];
@@ -235,7 +262,12 @@ static int ds_fill(ds_cache_t* c, const casadi_real** arg, casadi_real* ode, cas
   return 0;
 }}
 
-/* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
+"""
+
+
+def _dae_c() -> str:
+    """``daeF`` and ``jacF`` as IDAS calls them, around the cache."""
+    return f"""/* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
    together with the Jacobian, kept for fwd1_daeF and jacF; at the other iterates of a step alone */
 CASADI_SYMBOL_EXPORT int daeF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
                               int mem) {{
@@ -279,7 +311,12 @@ CASADI_SYMBOL_EXPORT int jacF_work(casadi_int* sz_arg, casadi_int* sz_res, casad
   return jacF_raw_work(sz_arg, sz_res, sz_iw, sz_w);
 }}
 
-CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
+"""
+
+
+def _forward_c() -> str:
+    """``fwd1_daeF``: the kept Jacobian times the seeds (CasADi's AD for the rest)."""
+    return f"""CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
                                         casadi_int* sz_w) {{
   casadi_int a[3], r[3], iw[3], w[3];
   daeF_jacF_work(&a[0], &r[0], &iw[0], &w[0]);
@@ -356,7 +393,12 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
   return 0;
 }}
 
-{_forwarders("daeF", "daeF_raw")}{_forwarders("jacF", "jacF_raw")}
+"""
+
+
+def _api_c() -> str:
+    """The external-function API of the wrappers and of ``fwd1_daeF``."""
+    return f"""{_forwarders("daeF", "daeF_raw")}{_forwarders("jacF", "jacF_raw")}
 CASADI_SYMBOL_EXPORT casadi_int fwd1_daeF_n_in(void) {{ return 12; }}
 CASADI_SYMBOL_EXPORT casadi_int fwd1_daeF_n_out(void) {{ return 2; }}
 CASADI_SYMBOL_EXPORT casadi_real fwd1_daeF_default_in(casadi_int i) {{ return 0; }}
@@ -384,82 +426,7 @@ CASADI_SYMBOL_EXPORT const casadi_int* fwd1_daeF_sparsity_out(casadi_int i) {{
     default: return 0;
   }}
 }}
-""")
-    return "".join(c)
-
-
-def points_source(outputs, fwd1_outputs, states) -> str:
-    """C of ``ds_points``: the output channels, y and y' and the output
-    sensitivities at many points in one call (through ctypes, see
-    :func:`points`; CasADi's ``map`` of the same functions takes longer to
-    build than to evaluate at 300 points x 10 directions)."""
-    nx, nz, n_p, nu = (outputs.size1_in(i) for i in (1, 2, 3, 4))
-    nout, ny = outputs.size1_out(0), states.size1_out(0)
-    assert [fwd1_outputs.name_in(i) for i in range(fwd1_outputs.n_in())] == \
-        ["t", "x", "z", "p", "u", "out_out", "fwd_t", "fwd_x", "fwd_z", "fwd_p", "fwd_u"]
-    for f in (outputs, states):
-        for i in range(5):
-            assert f.sparsity_in(i).is_dense()
-    out_rows = list(outputs.sparsity_out(0).row())
-    assert list(fwd1_outputs.sparsity_out(0).row()) == out_rows
-    y_rows, yp_rows = list(states.sparsity_out(0).row()), list(states.sparsity_out(1).row())
-    return "".join([
-        "\n/* ds_points: generated by dualsteer.runtime.solvers.casadi_fwd; not edited by hand. */\n",
-        "#include <stdlib.h>\n#include <string.h>\n",
-        _array("ds_out_rows", out_rows), _array("ds_y_rows", y_rows), _array("ds_yp_rows", yp_rows),
-        f"""
-static void ds_scatter(const casadi_real* v, const casadi_int* rows, casadi_int nnz, casadi_int n, casadi_real* dense) {{
-  casadi_int i;
-  memset(dense, 0, n * sizeof(casadi_real));
-  for (i = 0; i < nnz; ++i) dense[rows[i]] = v[i];
-}}
-
-static casadi_int ds_points_max(casadi_int a, casadi_int b) {{ return a > b ? a : b; }}
-
-/* At n points j (t[j], x[:, j], z[:, j], p, u[:, j]), column-major: out[:, j] = outputs, y[:, j] and
-   yp[:, j] = states (if y is not null), and for k directions d (seeds dx[:, j k + d], dz[:, j k + d],
-   dp[:, d]) dout[:, j k + d] = fwd1_outputs.  Returns 0, or 1 when a function failed. */
-CASADI_SYMBOL_EXPORT int ds_points(long long n, long long k, const double* t, const double* x, const double* z,
-                                   const double* p, const double* u, const double* dx, const double* dz,
-                                   const double* dp, double* out, double* dout, double* y, double* yp) {{
-  casadi_int sa, sr, si, sw, A = 0, R = 0, I = 0, W = 0, j, d;
-  int status = 1;
-  outputs_work(&sa, &sr, &si, &sw); A = ds_points_max(A, sa); R = ds_points_max(R, sr); I = ds_points_max(I, si); W = ds_points_max(W, sw);
-  fwd1_outputs_work(&sa, &sr, &si, &sw); A = ds_points_max(A, sa); R = ds_points_max(R, sr); I = ds_points_max(I, si); W = ds_points_max(W, sw);
-  states_work(&sa, &sr, &si, &sw); A = ds_points_max(A, sa); R = ds_points_max(R, sr); I = ds_points_max(I, si); W = ds_points_max(W, sw);
-  const casadi_real** arg = malloc((A + 1) * sizeof(*arg));
-  casadi_real** res = malloc((R + 1) * sizeof(*res));
-  casadi_int* iw = malloc((I + 1) * sizeof(*iw));
-  casadi_real* w = malloc((W + 1) * sizeof(*w));
-  casadi_real* v = malloc(({max(nout, 2 * ny)} + 1) * sizeof(*v));
-  casadi_real* vo = malloc(({nout} + 1) * sizeof(*vo));
-  if (!arg || !res || !iw || !w || !v || !vo) goto done;
-  for (j = 0; j < n; ++j) {{
-    arg[0] = t + j; arg[1] = x + j * {nx}; arg[2] = z + j * {nz}; arg[3] = p; arg[4] = u + j * {nu};
-    res[0] = vo;
-    if (outputs(arg, res, iw, w, 0)) goto done;
-    ds_scatter(vo, ds_out_rows, {len(out_rows)}, {nout}, out + j * {nout});
-    if (y) {{
-      res[0] = v; res[1] = v + {ny};
-      if (states(arg, res, iw, w, 0)) goto done;
-      ds_scatter(v, ds_y_rows, {len(y_rows)}, {ny}, y + j * {ny});
-      ds_scatter(v + {ny}, ds_yp_rows, {len(yp_rows)}, {ny}, yp + j * {ny});
-    }}
-    arg[5] = vo;
-    for (d = 0; d < k; ++d) {{
-      arg[6] = 0; arg[7] = dx + (j * k + d) * {nx}; arg[8] = dz + (j * k + d) * {nz}; arg[9] = dp + d * {n_p};
-      arg[10] = 0;
-      res[0] = v;
-      if (fwd1_outputs(arg, res, iw, w, 0)) goto done;
-      ds_scatter(v, ds_out_rows, {len(out_rows)}, {nout}, dout + (j * k + d) * {nout});
-    }}
-  }}
-  status = 0;
-done:
-  free(arg); free(res); free(iw); free(w); free(v); free(vo);
-  return status;
-}}
-"""])
+"""
 
 
 def set_per_step(path, per_step: bool) -> None:
@@ -471,38 +438,3 @@ def set_per_step(path, per_step: bool) -> None:
     import ctypes
 
     ctypes.CDLL(str(path)).ds_set_per_step(ctypes.c_int(1 if per_step else 0))
-
-
-@lru_cache(maxsize=None)
-def _points_function(path: str):
-    import ctypes
-
-    f = ctypes.CDLL(path).ds_points
-    f.restype = ctypes.c_int
-    f.argtypes = [ctypes.c_longlong, ctypes.c_longlong] + [ctypes.c_void_p] * 12
-    return f
-
-
-def points(path, nout: int, ny: int, t, x, z, p, u, dx=None, dz=None, dp=None, k: int = 0,
-           states: bool = True):
-    """``ds_points`` of the library at ``path`` (see :func:`points_source`) at the
-    columns of x: (out, dout, y, yp), arrays nout x n, nout x n k, ny x n, ny x n
-    (None where not asked for); raises RuntimeError when a function failed."""
-    import ctypes
-
-    f64 = (lambda a: None if a is None else np.asfortranarray(a, dtype=np.float64))
-    x, z, u = f64(x), f64(z), f64(u)
-    n = x.shape[1]
-    t, p = f64(np.reshape(t, (1, n))), f64(np.reshape(p, (-1, 1)))
-    dx, dz, dp = f64(dx), f64(dz), f64(dp)
-    out, dout = np.zeros((nout, n), order="F"), np.zeros((nout, n * k), order="F")
-    y = np.zeros((ny, n), order="F") if states else None
-    yp = np.zeros((ny, n), order="F") if states else None
-    ptr = (lambda a: None if a is None or a.size == 0 else a.ctypes.data_as(ctypes.c_void_p))
-    if k and (dx is None or dx.shape[1] != n * k or dz.shape[1] != n * k or dp.shape[1] != k):
-        raise ValueError("points: seeds dx, dz of n k columns and dp of k columns needed")
-    status = _points_function(str(path))(n, k, ptr(t), ptr(x), ptr(z), ptr(p), ptr(u), ptr(dx), ptr(dz),
-                                         ptr(dp), ptr(out), ptr(dout), ptr(y), ptr(yp))
-    if status:
-        raise RuntimeError("evaluating the output channels failed")
-    return out, (dout if k else None), y, yp

@@ -315,7 +315,7 @@ def stability(source="vega85", speeds="0.5:10:0.25", circle: float | None = None
         raise InputError(f"--circle: the radius must be a finite number > 0 [m], got {circle!r}")
     if preload is None and scenario is not None and scenario.initial.pressure is not None:
         preload = scenario.initial.pressure
-    from dualsteer.runtime.solvers.backends import backend as make_backend
+    from dualsteer.runtime.solvers import backend as make_backend
     be = make_backend(params.model, backend)
     points, skipped = [], []
     guess = None

@@ -6,7 +6,7 @@ The start is the steady state plus ``amplitude`` times the real part of the
 mode shape (scaled so that the state that moves most, measured in its
 typical size, moves by ``amplitude`` of it) on the differential states; the
 algebraic states and the derivatives are then made consistent
-(runtime.solvers.initial).  The inputs stay at their trim values.  The fit is
+(the solver layer's ``prepare``).  The inputs stay at their trim values.  The fit is
 ``c + e^(sigma t) (a cos(omega t) + b sin(omega t))`` (or ``c + a e^(sigma t)``
 for a real mode) by variable projection: sigma and omega by nonlinear least
 squares, the linear coefficients solved inside.
@@ -17,9 +17,8 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from dualsteer.runtime.files import PackedInputs, Profile, SolverOptions
-from dualsteer.runtime.solvers import initial as ic
-from dualsteer.runtime.solvers.integrate import integrate_ida
+from dualsteer.runtime.files import SolverOptions
+from dualsteer.runtime.solvers import prepare, solver
 
 from .linearise import LinearModel
 from .modes import Mode
@@ -47,10 +46,6 @@ class PerturbedRun:
         return abs(self.fitted.imag - abs(self.eigenvalue.imag)) / abs(self.eigenvalue.imag)
 
 
-def _constant_inputs(u) -> PackedInputs:
-    return PackedInputs.pack([Profile("constant", (float(v), 0, 0, 0, 0, 0)) for v in u])
-
-
 def perturbed_run(lin: LinearModel, mode: Mode, amplitude: float = 0.1, periods: float = 6.0,
                   duration: float | None = None, rtol: float = 1e-9) -> PerturbedRun:
     """Simulate the nonlinear model from the steady state displaced along ``mode``."""
@@ -72,17 +67,16 @@ def perturbed_run(lin: LinearModel, mode: Mode, amplitude: float = 0.1, periods:
     y0 = st.y.copy()
     for name, value in zip(lin.names[:lin.differential], direction[:lin.differential]):
         y0[m.state_index[name]] += amplitude * value
-    p = st.p
-    state = ic.consistent(m, be, p, st.u, 0.0, y0, settle=False)
     lam = mode.eigenvalue
     if duration is None:
         duration = periods * 2 * math.pi / abs(lam.imag) if mode.oscillatory else periods / abs(lam.real)
     step = (2 * math.pi / abs(lam.imag) if mode.oscillatory else 1.0 / abs(lam.real)) / 40.0
     times = np.arange(0.0, duration + 0.5 * step, step)
     opts = SolverOptions(rtol=rtol, atol=1e-3, max_step=step, max_steps=200_000)
-    traj = integrate_ida(m, be, p, _constant_inputs(st.u), state.y, state.yp, times, [], opts)
+    problem = prepare(m, st.params, st.u, backend=be, initial=y0, times=times, options=opts)
+    traj = solver("numba").solve(problem)
     if not traj.complete:
-        raise RuntimeError(f"perturbation run failed at t = {traj.failure['time']:.3f} s: {traj.failure['cause']}")
+        raise RuntimeError(f"perturbation run failed at t = {traj.failure.time:.3f} s: {traj.failure.cause}")
     i = m.state_index[signal]
     response = traj.y[:, i] - st.y[i]
     fitted = fit_damped(traj.t, response, lam, mode.oscillatory)

@@ -37,8 +37,8 @@ import numpy as np
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import Initial, ParameterSet
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.solvers import initial as ic
-from dualsteer.runtime.solvers.backends import backend as make_backend
+from dualsteer.runtime.solvers import InitialConditionError, consistent, initial_guess
+from dualsteer.runtime.solvers import backend as make_backend
 
 from ..equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_parameters, steering_systems
 from ..equilibrium import as_parameters as _as_parameters
@@ -274,7 +274,7 @@ class _Problem:
 
     def initial_guess(self):
         """The settled static state with the wheels rolling at the speed and the
-        held angles (runtime.solvers.initial)."""
+        held angles (the solver layer's initial guess and consistent state)."""
         m = self.model
         states = {}
         if self.moving:
@@ -282,11 +282,11 @@ class _Problem:
             if "delta_FL" in m.state_index:
                 states["delta_FL"] = self.delta
         init = Initial(speed=self.speed, pressure=self.preload, states=states)
-        y = ic.initial_guess(m, self.params, init)
+        y = initial_guess(m, self.params, init)
         u = np.zeros(len(m.input_names))
         try:
-            st = ic.consistent(m, self.backend, self.p, u, 0.0, y, settle=True)
-        except ic.InitialConditionError as exc:
+            st = consistent(m, self.backend, self.p, u, 0.0, y, settle=True)
+        except InitialConditionError as exc:
             raise SteadyStateError(f"steady state of model {m.name}: no static equilibrium to start from "
                                    f"({exc})") from None
         y = st.y.copy()

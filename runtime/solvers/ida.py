@@ -1,0 +1,155 @@
+"""SUNDIALS IDA (scikit-sundae) on the numba backend: the integration of a
+:class:`~dualsteer.runtime.solvers.problem.Problem` over output times.
+
+IDA is stepped from here, one step at a time: it stops exactly at the input
+profiles' breakpoints and at the end; the output times are interpolated by IDA
+itself (its own polynomial of the order in use), so the output rate does not
+limit the step size.  The solver-effort budget (:mod:`.budget`) is checked
+after every step: the mean step over the last STALL_WINDOW steps, more than
+``max_steps`` steps before an output time, the wall clock.
+"""
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from .backends import readonly
+from .budget import STALL_WINDOW, absolute_tolerances, offending, smallest_mean_step, too_small_cause, \
+    wall_clock_cause
+from .solution import Failure, FailureKind, Statistics
+
+SOLVER = "SUNDIALS IDA (scikit-sundae)"
+
+
+@dataclass(frozen=True)
+class Step:
+    """An accepted IDA step, as ``step_callback`` sees it; ``native`` is the
+    scikit-sundae solver (for diagnostics that read IDA's internals: bench/ida_probe.py)."""
+
+    t: float
+    y: np.ndarray
+    yp: np.ndarray
+    native: object
+
+
+def _solver(problem, opts):
+    from sksundae.ida import IDA
+
+    model = problem.model
+    module = model.numba()
+    p_ro = readonly(problem.p)
+    u_buf = np.zeros(len(model.input_names))
+    u_ro = u_buf.view()
+    u_ro.flags.writeable = False
+    counters = {"residuals": 0, "jacobians": 0}
+    res_fn, jac_fn = module.residual, module.iteration_matrix
+    evaluate = problem.packed.evaluate
+
+    def resfn(t, y, yp, res):
+        evaluate(t, u_buf)
+        res_fn(t, y, yp, p_ro, u_ro, res)
+        counters["residuals"] += 1
+
+    def jacfn(t, y, yp, res, cj, JJ):
+        evaluate(t, u_buf)
+        jac_fn(t, y, yp, p_ro, u_ro, cj, JJ)
+        counters["jacobians"] += 1
+
+    solver = IDA(resfn, jacfn=jacfn, rtol=opts.rtol, atol=absolute_tolerances(model, opts), max_step=opts.max_step,
+                 max_num_steps=opts.max_steps, algebraic_idx=np.flatnonzero(model.algebraic), linsolver="dense")
+    return solver, counters
+
+
+class _Stepper:
+    """IDA stepped toward output times within the budget; the last step's (t, y, y')."""
+
+    def __init__(self, problem, times, y0, yp0, step_callback):
+        self.model, self.opts = problem.model, problem.options
+        self.solver, self.counters = _solver(problem, self.opts)
+        self.atol = absolute_tolerances(self.model, self.opts)
+        self.deadline = time.perf_counter() + self.opts.max_wall_time
+        self.h_min, self.how = smallest_mean_step(self.opts, times)
+        self.recent = deque([float(times[0])], maxlen=STALL_WINDOW + 1)     # times of the last steps
+        t_end = float(times[-1])
+        self.stops = sorted({float(b) for b in problem.breakpoints if times[0] < b < t_end} | {t_end})
+        self.next_stop = 0
+        self.steps = 0
+        self.step_callback = step_callback
+        self.solver.init_step(float(times[0]), np.array(y0, dtype=float), np.array(yp0, dtype=float))
+        self.t, self.y, self.yp = float(times[0]), y0, yp0
+
+    def _fail(self, kind, t, cause, y, yp, dt) -> Failure:
+        return Failure(float(t), cause, kind, offending(self.model, y, yp, self.atol, dt))
+
+    def advance(self, t_out: float) -> Failure | None:
+        """Step until the last step reaches ``t_out`` (stopping exactly at the
+        breakpoints and the end); a Failure when a step fails or the budget is spent."""
+        opts = self.opts
+        reached = 1e-12 * max(1.0, abs(t_out))
+        interval_steps = 0
+        while self.t < t_out - reached:
+            while self.stops[self.next_stop] <= self.t + 1e-12 * max(1.0, abs(self.t)):
+                self.next_stop += 1
+            tstop = self.stops[self.next_stop]
+            r = self.solver.step(tstop, method="onestep", tstop=tstop)
+            if not r.success:
+                return self._fail(FailureKind.SOLVER_ERROR, self.t, str(r.message), self.y, self.yp,
+                                  r.t - self.t if r.t else 0)
+            self.steps += 1
+            interval_steps += 1
+            dt = r.t - self.t
+            if self.step_callback is not None:
+                self.step_callback(Step(float(r.t), r.y, r.yp, self.solver))
+            if interval_steps > opts.max_steps:
+                return self._fail(FailureKind.TOO_MUCH_WORK, r.t,
+                                  f"more than {opts.max_steps} steps before the next output time {t_out:g} s "
+                                  f"(too much work; step size {dt:.3g} s)", r.y, r.yp, dt)
+            self.recent.append(float(r.t))
+            advanced = self.recent[-1] - self.recent[0]
+            if len(self.recent) > STALL_WINDOW and advanced < STALL_WINDOW * self.h_min:
+                return self._fail(FailureKind.BUDGET_STEPS, r.t, too_small_cause(self.how, advanced, STALL_WINDOW),
+                                  r.y, r.yp, dt)
+            if time.perf_counter() > self.deadline:
+                return self._fail(FailureKind.BUDGET_WALL_CLOCK, r.t, wall_clock_cause(opts), r.y, r.yp, dt)
+            self.t, self.y, self.yp = float(r.t), r.y, r.yp
+        return None
+
+    def output(self, t_out: float):
+        """(y, y') at ``t_out``, reached by the last step: its end, or IDA's interpolant inside it."""
+        if abs(self.t - t_out) <= 1e-12 * max(1.0, abs(t_out)):
+            return self.y, self.yp
+        r = self.solver.step(t_out, method="normal")
+        return r.y, r.yp
+
+    def statistics(self, wall: float) -> Statistics:
+        opts = self.opts
+        return Statistics(SOLVER, self.steps, self.counters["residuals"], self.counters["jacobians"], wall,
+                          opts.rtol, opts.atol, opts.max_step, opts.min_step_ratio, opts.max_wall_time)
+
+
+def integrate(problem, times, y0, yp0, on_output=None, step_callback=None, progress=None):
+    """IDA from (times[0], y0, yp0) over the output ``times``; ``on_output(t,
+    y, yp)`` at every output time (True: stop there), ``step_callback(Step)``
+    after every accepted step, ``progress(t)`` at every output time.  Returns
+    (t, y, yp, Statistics, Failure or None): what was computed, up to a failure."""
+    tic = time.perf_counter()
+    stepper = _Stepper(problem, times, y0, yp0, step_callback)
+    ts, ys, yps = [float(times[0])], [np.array(y0)], [np.array(yp0)]
+    failure = None
+    for t_out in times[1:]:
+        t_out = float(t_out)
+        failure = stepper.advance(t_out)
+        if failure:
+            break
+        y, yp = stepper.output(t_out)
+        ts.append(t_out)
+        ys.append(y)
+        yps.append(yp)
+        if progress:
+            progress(t_out)
+        if on_output is not None and on_output(t_out, y, yp):
+            break
+    return np.array(ts), np.array(ys), np.array(yps), stepper.statistics(time.perf_counter() - tic), failure

@@ -1,0 +1,121 @@
+"""One solver interface over both backends: ``solver(name).solve(problem,
+times, sensitivities=..., events=..., step_callback=..., progress=...)`` ->
+:class:`~dualsteer.runtime.solvers.solution.Solution`.
+
+* ``"numba"`` (or ``"ida"``): SUNDIALS IDA through scikit-sundae on the numba
+  residual and iteration matrix (:mod:`.ida`); ``step_callback(step)`` after
+  every accepted step; no sensitivities.
+* ``"casadi"`` (or ``"idas"``): SUNDIALS IDAS through CasADi on the compiled C
+  of the semi-explicit form (:mod:`.idas`); sensitivities (:mod:`.sensitivities`).
+
+A solve never raises for a solver failure: the solution holds what was
+computed and its :class:`~dualsteer.runtime.solvers.solution.Failure`.  A
+signal (Ctrl-C) is never a failure: :class:`~dualsteer.runtime.interrupt.Interrupted`
+propagates.
+"""
+from __future__ import annotations
+
+from ..errors import InputError
+from ..interrupt import raise_if_pending
+from . import ida, idas
+from .events import EventWatch
+from .solution import Solution
+
+
+class SolverOptionError(InputError):
+    """An option the solver does not offer (one line)."""
+
+
+class Solver:
+    """The interface; :func:`solver` makes one."""
+
+    name = ""
+
+    def solve(self, problem, times=None, *, sensitivities=None, events=(), step_callback=None,
+              progress=None) -> Solution:
+        """Integrate ``problem`` over ``times`` (default: the problem's; they
+        start at its t0).  ``sensitivities``: a
+        :class:`~dualsteer.runtime.solvers.sensitivities.Sensitivities` request
+        (IDAS only); ``events``: :class:`~dualsteer.runtime.solvers.events.Event`
+        and :class:`~dualsteer.runtime.solvers.events.TimeEvent` objects;
+        ``step_callback(step)`` after every accepted step (IDA only);
+        ``progress(t)`` as the run advances."""
+        times = problem.output_times(times)
+        if sensitivities is not None and (events or step_callback is not None):
+            raise SolverOptionError("sensitivities: not together with events or a step callback")
+        try:
+            if sensitivities is not None:
+                return self._sensitivities(problem, times, sensitivities)
+            watch = EventWatch(problem, events, times,
+                               lambda t0, y0, yp0, grid: self._segment(problem, t0, y0, yp0, grid))
+            t, y, yp, stats, failure = self._integrate(problem, watch.grid, watch.after if watch.active else None,
+                                                       step_callback, progress)
+        except (SystemError, TypeError):
+            # a signal handler's exception inside a CasADi (SWIG) call comes out as one of these
+            raise_if_pending()
+            raise
+        return watch.solution(problem, t, y, yp, stats, failure)
+
+    def _integrate(self, problem, grid, on_output, step_callback, progress):
+        raise NotImplementedError
+
+    def _segment(self, problem, t0, y0, yp0, grid):
+        raise NotImplementedError
+
+    def _sensitivities(self, problem, times, request) -> Solution:
+        raise SolverOptionError(f"sensitivities: IDAS only (backend casadi); the {self.name} backend "
+                                "integrates no sensitivities")
+
+
+class IdaSolver(Solver):
+    """SUNDIALS IDA (scikit-sundae) on the numba backend."""
+
+    name = "numba"
+
+    def _integrate(self, problem, grid, on_output, step_callback, progress):
+        return ida.integrate(problem, grid, problem.y0, problem.yp0, on_output, step_callback, progress)
+
+    def _segment(self, problem, t0, y0, yp0, grid):
+        t, y, yp, stats, failure = ida.integrate(problem, grid, y0, yp0)
+        return (None, None, stats) if failure else (y[1:], yp[1:], stats)
+
+
+class IdasSolver(Solver):
+    """SUNDIALS IDAS (CasADi) on the compiled C of the semi-explicit form
+    (``compiled=False``: CasADi's virtual machine; None: compiled where a C
+    compiler works); ``chunk`` [s]: the chunks a failed run is repeated in."""
+
+    name = "casadi"
+
+    def __init__(self, compiled: bool | None = None, chunk: float = 1.0):
+        self.compiled = compiled
+        self.chunk = chunk
+
+    def _integrate(self, problem, grid, on_output, step_callback, progress):
+        if step_callback is not None:
+            raise SolverOptionError("step_callback: IDA only (backend numba); IDAS steps inside CasADi")
+        return idas.integrate(problem, grid, problem.y0, problem.yp0, on_output, progress, self.chunk, self.compiled)
+
+    def _segment(self, problem, t0, y0, yp0, grid):
+        return idas.segment(problem, t0, y0, yp0, grid, self.compiled)
+
+    def _sensitivities(self, problem, times, request) -> Solution:
+        from . import sensitivities
+
+        return sensitivities.solve(problem, times, request, self.compiled)
+
+
+SOLVERS = {"numba": IdaSolver, "ida": IdaSolver, "casadi": IdasSolver, "idas": IdasSolver}
+
+
+def solver(name: str = "numba", **options) -> Solver:
+    """The solver of a backend: ``"numba"`` (IDA) or ``"casadi"`` (IDAS; options
+    ``compiled``, ``chunk``)."""
+    if name not in SOLVERS:
+        raise SolverOptionError(f"solver {name!r}: allowed numba, casadi")
+    return SOLVERS[name](**options)
+
+
+def solve(problem, times=None, **kw) -> Solution:
+    """``solver(problem's backend).solve(problem, times, ...)``."""
+    return solver(problem.backend.name).solve(problem, times, **kw)
