@@ -267,57 +267,57 @@ static int ds_fill(ds_cache_t* c, const casadi_real** arg, casadi_real* ode, cas
 
 def _dae_c() -> str:
     """``daeF`` and ``jacF`` as IDAS calls them, around the cache."""
-    return f"""/* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
+    return """/* daeF as IDAS calls it: at the first point of a step (per step) or at every new point (per point)
    together with the Jacobian, kept for fwd1_daeF and jacF; at the other iterates of a step alone */
 CASADI_SYMBOL_EXPORT int daeF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
-                              int mem) {{
+                              int mem) {
   ds_cache_t* c = ds_cache();
   if (!c) return 1;
   if (c->valid && ds_same_point(arg, c->key, 0)) return daeF_raw(arg, res, iw, w, 0);
   return ds_fill(c, arg, res[0], res[1], arg + 5, res + 2, iw, w);
-}}
+}
 
-CASADI_SYMBOL_EXPORT int daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
+CASADI_SYMBOL_EXPORT int daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {
   /* its 5 inputs and 2 outputs, then the scratch of ds_fill (5 and 6 pointers) or of daeF_raw */
   casadi_int a[3], r[3], iw[3], w[3], i, A = 5, R = 6, I = 0, W = 0;
   daeF_raw_work(&a[0], &r[0], &iw[0], &w[0]);
   daeF_jacF_work(&a[1], &r[1], &iw[1], &w[1]);
   jac_p_selected_work(&a[2], &r[2], &iw[2], &w[2]);
-  for (i = 0; i < 3; ++i) {{
+  for (i = 0; i < 3; ++i) {
     A = ds_max(A, a[i]); R = ds_max(R, r[i]); I = ds_max(I, iw[i]); W = ds_max(W, w[i]);
-  }}
+  }
   if (sz_arg) *sz_arg = 5 + A;
   if (sz_res) *sz_res = 2 + R;
   if (sz_iw) *sz_iw = I;
   if (sz_w) *sz_w = W;
   return 0;
-}}
+}
 
 /* jacF (IDAS's iteration matrix): the kept Jacobian if it is this point's, bit for bit */
 CASADI_SYMBOL_EXPORT int jacF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
-                              int mem) {{
+                              int mem) {
   ds_cache_t* c = ds_cache_of_thread;
   casadi_int b;
-  if (c && c->valid && ds_same_point(arg, c->key, 1)) {{
-    for (b = 0; b < 4; ++b) {{
+  if (c && c->valid && ds_same_point(arg, c->key, 1)) {
+    for (b = 0; b < 4; ++b) {
       if (res[b]) memcpy(res[b], c->buf + ds_block_off[b], (ds_block_off[b + 1] - ds_block_off[b]) * sizeof(casadi_real));
-    }}
+    }
     return 0;
-  }}
+  }
   return jacF_raw(arg, res, iw, w, 0);
-}}
+}
 
-CASADI_SYMBOL_EXPORT int jacF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {{
+CASADI_SYMBOL_EXPORT int jacF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw, casadi_int* sz_w) {
   return jacF_raw_work(sz_arg, sz_res, sz_iw, sz_w);
-}}
+}
 
 """
 
 
 def _forward_c() -> str:
     """``fwd1_daeF``: the kept Jacobian times the seeds (CasADi's AD for the rest)."""
-    return f"""CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
-                                        casadi_int* sz_w) {{
+    return """CASADI_SYMBOL_EXPORT int fwd1_daeF_work(casadi_int* sz_arg, casadi_int* sz_res, casadi_int* sz_iw,
+                                        casadi_int* sz_w) {
   casadi_int a[3], r[3], iw[3], w[3];
   daeF_jacF_work(&a[0], &r[0], &iw[0], &w[0]);
   jac_p_selected_work(&a[1], &r[1], &iw[1], &w[1]);
@@ -327,10 +327,10 @@ def _forward_c() -> str:
   if (sz_iw) *sz_iw = ds_max(ds_max(iw[0], iw[1]), iw[2]);
   if (sz_w) *sz_w = ds_max(ds_max(w[0], w[1]), DS_NP + DS_NNZ_ODE + DS_NNZ_ALG + w[2]);
   return 0;
-}}
+}
 
 CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, casadi_int* iw, casadi_real* w,
-                                   int mem) {{
+                                   int mem) {
   ds_cache_t* c = ds_cache();
   casadi_real d[DS_NX + DS_NZ], sd[DS_NX + DS_NZ];
   const casadi_real** sarg = arg + 12;
@@ -338,48 +338,48 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
   const casadi_real *ft = arg[7], *fx = arg[8], *fz = arg[9], *fp = arg[10], *fu = arg[11];
   casadi_int i, k, s, other = 0;
   if (!c) return 1;
-  if (!c->valid || !ds_same_point(arg, c->key, 0)) {{
+  if (!c->valid || !ds_same_point(arg, c->key, 0)) {
     if (ds_fill(c, arg, 0, 0, sarg, sres, iw, w)) return 1;
-  }}
+  }
   for (i = 0; i < DS_NX; ++i) sd[i] = fx ? fx[i] : 0;
   for (i = 0; i < DS_NZ; ++i) sd[DS_NX + i] = fz ? fz[i] : 0;
-  {{
+  {
     /* four partial sums per row: a single one is bound by the latency of its additions */
     const casadi_real* jv = c->j;
-    for (i = 0; i < DS_NX + DS_NZ; ++i) {{
+    for (i = 0; i < DS_NX + DS_NZ; ++i) {
       casadi_real a0 = 0, a1 = 0, a2 = 0, a3 = 0;
       const int end = ds_rowptr[i + 1];
-      for (k = ds_rowptr[i]; k + 3 < end; k += 4) {{
+      for (k = ds_rowptr[i]; k + 3 < end; k += 4) {
         a0 += jv[k] * sd[ds_col[k]];
         a1 += jv[k + 1] * sd[ds_col[k + 1]];
         a2 += jv[k + 2] * sd[ds_col[k + 2]];
         a3 += jv[k + 3] * sd[ds_col[k + 3]];
-      }}
+      }
       for (; k < end; ++k) a0 += jv[k] * sd[ds_col[k]];
       d[i] = (a0 + a1) + (a2 + a3);
-    }}
-  }}
-  if (fp) {{
-    for (s = 0; s < DS_NS; ++s) {{
+    }
+  }
+  if (fp) {
+    for (s = 0; s < DS_NS; ++s) {
       casadi_real v = fp[ds_selected[s]];
       if (v == 0) continue;
       for (k = ds_ps_colind[s]; k < ds_ps_colind[s + 1]; ++k) d[ds_ps_row[k]] += c->ps[k] * v;
-    }}
-    {{
+    }
+    {
       /* a seed on a parameter outside the set? (a scan without branches; -0.0 is zero) */
       unsigned long long bits = 0, b;
-      for (i = 0; i < DS_NP; ++i) {{
+      for (i = 0; i < DS_NP; ++i) {
         memcpy(&b, fp + i, sizeof b);
         bits |= (b << 1) & ds_off_set[i];
-      }}
+      }
       if (bits) other = 1;
-    }}
-  }}
+    }
+  }
   if (ft && ft[0] != 0) other = 1;
   if (fu) for (i = 0; i < DS_NU; ++i) if (fu[i] != 0) other = 1;
   if (res[0]) for (i = 0; i < DS_NNZ_ODE; ++i) res[0][i] = d[ds_ode_rows[i]];
   if (res[1]) for (i = 0; i < DS_NNZ_ALG; ++i) res[1][i] = d[DS_NX + ds_alg_rows[i]];
-  if (other) {{
+  if (other) {
     /* seeds in t, u or on parameters outside the set: CasADi's forward derivative */
     casadi_real *prest = w, *ode = w + DS_NP, *alg = ode + DS_NNZ_ODE;
     for (i = 0; i < DS_NP; ++i) prest[i] = (fp && ds_slot[i] < 0) ? fp[i] : 0;
@@ -389,9 +389,9 @@ CASADI_SYMBOL_EXPORT int fwd1_daeF(const casadi_real** arg, casadi_real** res, c
     if (fwd1_daeF_ad(sarg, sres, iw, alg + DS_NNZ_ALG, 0)) return 1;
     if (res[0]) for (i = 0; i < DS_NNZ_ODE; ++i) res[0][i] += ode[i];
     if (res[1]) for (i = 0; i < DS_NNZ_ALG; ++i) res[1][i] += alg[i];
-  }}
+  }
   return 0;
-}}
+}
 
 """
 

@@ -11,6 +11,7 @@ import numpy as np
 
 from .casadi_fwd import c_array
 
+
 def points_source(outputs, fwd1_outputs, states) -> str:
     """C of ``ds_points``: the output channels, y and y' and the output
     sensitivities at many points in one call (through ctypes, see
@@ -102,7 +103,12 @@ def points(path, nout: int, ny: int, t, x, z, p, u, dx=None, dz=None, dp=None, k
     (None where not asked for); raises RuntimeError when a function failed."""
     import ctypes
 
-    f64 = (lambda a: None if a is None else np.asfortranarray(a, dtype=np.float64))
+    def f64(a):
+        return None if a is None else np.asfortranarray(a, dtype=np.float64)
+
+    def ptr(a):
+        return None if a is None or a.size == 0 else a.ctypes.data_as(ctypes.c_void_p)
+
     x, z, u = f64(x), f64(z), f64(u)
     n = x.shape[1]
     t, p = f64(np.reshape(t, (1, n))), f64(np.reshape(p, (-1, 1)))
@@ -110,7 +116,6 @@ def points(path, nout: int, ny: int, t, x, z, p, u, dx=None, dz=None, dp=None, k
     out, dout = np.zeros((nout, n), order="F"), np.zeros((nout, n * k), order="F")
     y = np.zeros((ny, n), order="F") if states else None
     yp = np.zeros((ny, n), order="F") if states else None
-    ptr = (lambda a: None if a is None or a.size == 0 else a.ctypes.data_as(ctypes.c_void_p))
     if k and (dx is None or dx.shape[1] != n * k or dz.shape[1] != n * k or dp.shape[1] != k):
         raise ValueError("points: seeds dx, dz of n k columns and dp of k columns needed")
     status = _points_function(str(path))(n, k, ptr(t), ptr(x), ptr(z), ptr(p), ptr(u), ptr(dx), ptr(dz),

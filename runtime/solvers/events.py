@@ -26,6 +26,7 @@ cause is the event's message.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 from typing import Callable
 
@@ -114,10 +115,15 @@ class EventWatch:
         self.hits: list[EventHit] = []
         self.stop: EventHit | None = None
         self.located = []                                  # statistics of the re-integrations
+        self.check_seconds = 0.0                           # [s] in the checks, re-integrations aside
         self._u = np.zeros(len(problem.profiles))
         self._last = None
+        self._outputs_of = {}                              # t -> the outputs at that grid point
+        self._prefetched = {}
         if self.state_events:
+            tic = time.perf_counter()
             self._last = (t0, problem.y0, problem.yp0, self._values(t0, problem.y0, problem.yp0))
+            self.check_seconds += time.perf_counter() - tic
 
     @property
     def active(self) -> bool:
@@ -128,11 +134,28 @@ class EventWatch:
         return pr.backend.outputs(t, y, yp, pr.p, pr.inputs(t, self._u))
 
     def _values(self, t, y, yp):
-        out = self._outputs(t, y, yp)
+        out = self._prefetched.pop(t, None)
+        if out is None:
+            out = self._outputs(t, y, yp)
+        self._outputs_of[t] = out
         return [e.value(t, y, yp, out) for e in self.state_events]
+
+    def prefetch(self, t, Y, YP) -> None:
+        """The outputs at many grid points to come, in one call of the backend
+        (IDAS hands over its points after each integration)."""
+        if not self.state_events or len(t) == 0:
+            return
+        tic = time.perf_counter()
+        pr = self.problem
+        U = np.array([pr.inputs(tk) for tk in t])
+        for tk, out in zip(t, pr.backend.outputs_many(np.asarray(t, dtype=float), Y, YP, pr.p, U)):
+            self._prefetched[float(tk)] = out
+        self.check_seconds += time.perf_counter() - tic
 
     def after(self, t: float, y, yp) -> bool:
         """Check the events at a grid point (in order, after the start); True: stop here."""
+        tic = time.perf_counter()
+        located = sum(s.wall_time for s in self.located)
         t = float(t)
         hits = []
         if self.state_events:
@@ -146,12 +169,15 @@ class EventWatch:
             hits.append(EventHit(e.name, t, f"time event {e.name} at t = {t:.6g} s", e.terminal,
                                  np.array(y), np.array(yp)))
         hits.sort(key=lambda h: h.time)
+        stop = False
         for h in hits:
             self.hits.append(h)
             if h.terminal:
                 self.stop = h
-                return True
-        return False
+                stop = True
+                break
+        self.check_seconds += time.perf_counter() - tic - (sum(s.wall_time for s in self.located) - located)
+        return stop
 
     def _locate(self, event: Event, a, b) -> EventHit:
         """Bisection on re-integrations from the bracket's first point."""
@@ -172,7 +198,9 @@ class EventWatch:
             else:            # the re-integration does not change sign: keep the bracket found
                 break
         t, y, yp = b[0], np.array(b[1]), np.array(b[2])
-        return EventHit(event.name, t, event.text(t, self._outputs(t, y, yp)), event.terminal, y, yp)
+        out = self._outputs(t, y, yp)
+        self._outputs_of[t] = out
+        return EventHit(event.name, t, event.text(t, out), event.terminal, y, yp)
 
     def solution(self, problem, t, y, yp, statistics, failure):
         """The solution from the integrated grid points (t, y, yp): the output
@@ -192,4 +220,7 @@ class EventWatch:
                 failure = Failure(self.stop.time, self.stop.message, FailureKind.EVENT, (), self.stop.name)
         for s in self.located:
             statistics.add(s)
-        return Solution(problem, t, y, yp, statistics, failure, tuple(self.hits))
+        known = None
+        if self.state_events and all(float(tk) in self._outputs_of for tk in t):
+            known = np.array([self._outputs_of[float(tk)] for tk in t]).reshape(len(t), -1)
+        return Solution(problem, t, y, yp, statistics, failure, tuple(self.hits), known_outputs=known)

@@ -17,8 +17,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .backends import readonly
-from .budget import STALL_WINDOW, absolute_tolerances, offending, smallest_mean_step, too_small_cause, \
-    wall_clock_cause
+from .budget import (
+    STALL_WINDOW,
+    absolute_tolerances,
+    offending,
+    smallest_mean_step,
+    too_small_cause,
+    wall_clock_cause,
+)
 from .solution import Failure, FailureKind, Statistics
 
 SOLVER = "SUNDIALS IDA (scikit-sundae)"
@@ -130,11 +136,13 @@ class _Stepper:
                           opts.rtol, opts.atol, opts.max_step, opts.min_step_ratio, opts.max_wall_time)
 
 
-def integrate(problem, times, y0, yp0, on_output=None, step_callback=None, progress=None):
-    """IDA from (times[0], y0, yp0) over the output ``times``; ``on_output(t,
-    y, yp)`` at every output time (True: stop there), ``step_callback(Step)``
-    after every accepted step, ``progress(t)`` at every output time.  Returns
-    (t, y, yp, Statistics, Failure or None): what was computed, up to a failure."""
+def integrate(problem, times, y0, yp0, watch=None, step_callback=None, progress=None):
+    """IDA from (times[0], y0, yp0) over the output ``times``;
+    ``watch.after(t, y, yp)`` at every output time (the events,
+    :class:`~dualsteer.runtime.solvers.events.EventWatch`; True: stop there,
+    its time is part of the wall time), ``step_callback(Step)`` after every
+    accepted step, ``progress(t)`` at every output time.  Returns (t, y, yp,
+    Statistics, Failure or None): what was computed, up to a failure."""
     tic = time.perf_counter()
     stepper = _Stepper(problem, times, y0, yp0, step_callback)
     ts, ys, yps = [float(times[0])], [np.array(y0)], [np.array(yp0)]
@@ -150,6 +158,6 @@ def integrate(problem, times, y0, yp0, on_output=None, step_callback=None, progr
         yps.append(yp)
         if progress:
             progress(t_out)
-        if on_output is not None and on_output(t_out, y, yp):
+        if watch is not None and watch.after(t_out, y, yp):
             break
     return np.array(ts), np.array(ys), np.array(yps), stepper.statistics(time.perf_counter() - tic), failure

@@ -3,11 +3,13 @@ integration of a :class:`~dualsteer.runtime.solvers.problem.Problem` over
 output times.
 
 One IDAS call over the whole output grid (its fastest: no restarts); the
-output points are then handed to ``on_output`` in order, and the solution is
-cut where it says stop.  If the call fails, the run is repeated in chunks of
-``chunk`` seconds, to keep what can be computed and to locate the failure
-(``on_output`` after each chunk, so an event before the failure ends the run
-there).  The solver-effort budget becomes IDAS's step limit per output
+output points are then handed to the events' watch in order (their output
+channels in one call), and the solution is cut where it says stop.  If the
+call fails, the run is repeated in chunks of ``chunk`` seconds, to keep what
+can be computed and to locate the failure (the watch after each chunk, so an
+event before the failure ends the run there).  The checks of the events come
+after the integration and are not in its wall time (the re-integrations that
+locate an event are).  The solver-effort budget becomes IDAS's step limit per output
 interval, and the wall-clock limit interrupts a call in flight
 (:class:`~dualsteer.runtime.solvers.budget.WallClock`).
 """
@@ -19,7 +21,14 @@ import time
 import numpy as np
 
 from . import idas_call
-from .budget import OverBudget, WallClock, absolute_tolerances, offending, smallest_mean_step, wall_clock_cause
+from .budget import (
+    OverBudget,
+    WallClock,
+    absolute_tolerances,
+    offending,
+    smallest_mean_step,
+    wall_clock_cause,
+)
 from .semi_explicit import semi_explicit_dae
 from .solution import Failure, FailureKind, Statistics
 
@@ -74,19 +83,22 @@ def _cause(exc: RuntimeError, opts, budget_steps: int, how: str, interval: float
 
 
 class _Points:
-    """The output points kept so far; ``add`` hands each to ``on_output``."""
+    """The output points kept so far; ``add`` hands them to the events' watch."""
 
-    def __init__(self, t0, y0, yp0, on_output):
+    def __init__(self, t0, y0, yp0, watch):
         self.t, self.y, self.yp = [float(t0)], [y0], [yp0]
-        self.on_output = on_output
+        self.watch = watch
 
     def add(self, points) -> bool:
-        """Append output points; True when ``on_output`` stops the run."""
+        """Append output points; True when the watch stops the run."""
+        points = list(points)
+        if self.watch is not None:
+            self.watch.prefetch([g for g, _, _ in points], [yy for _, yy, _ in points], [yyp for _, _, yyp in points])
         for g, yy, yyp in points:
             self.t.append(float(g))
             self.y.append(yy)
             self.yp.append(yyp)
-            if self.on_output is not None and self.on_output(float(g), yy, yyp):
+            if self.watch is not None and self.watch.after(float(g), yy, yyp):
                 return True
         return False
 
@@ -96,9 +108,10 @@ class _Points:
                        offending(model, self.y[-1], self.yp[-1], absolute_tolerances(model, opts), dt))
 
 
-def integrate(problem, times, y0, yp0, on_output=None, progress=None, chunk: float = 1.0, compiled=None):
-    """IDAS from (times[0], y0, yp0) over the output ``times``; ``on_output(t,
-    y, yp)`` for every output point in order (True: stop there),
+def integrate(problem, times, y0, yp0, watch=None, progress=None, chunk: float = 1.0, compiled=None):
+    """IDAS from (times[0], y0, yp0) over the output ``times``;
+    ``watch.after(t, y, yp)`` for every output point in order (the events,
+    :class:`~dualsteer.runtime.solvers.events.EventWatch`; True: stop there),
     ``progress(t)`` as the run advances.  Returns (t, y, yp, Statistics,
     Failure or None): what was computed, up to a failure."""
     model, opts = problem.model, problem.options
@@ -109,7 +122,7 @@ def integrate(problem, times, y0, yp0, on_output=None, progress=None, chunk: flo
                    compiled)
     tic = time.perf_counter()
     y0, yp0 = np.asarray(y0, dtype=float), np.asarray(yp0, dtype=float)
-    points = _Points(times[0], y0, yp0, on_output)
+    points = _Points(times[0], y0, yp0, watch)
     failure = None
     try:
         clock.arm()
@@ -125,7 +138,8 @@ def integrate(problem, times, y0, yp0, on_output=None, progress=None, chunk: flo
         failure = points.failure(model, opts, wall_clock_cause(opts), FailureKind.BUDGET_WALL_CLOCK, interval)
     finally:
         clock.disarm()
-    stats = calls.statistics(opts, time.perf_counter() - tic)
+    checks = watch.check_seconds if watch is not None else 0.0
+    stats = calls.statistics(opts, time.perf_counter() - tic - checks)
     return np.array(points.t), np.array(points.y), np.array(points.yp), stats, failure
 
 

@@ -39,11 +39,13 @@ class InitialState:
 
 
 STALLED_ITERATIONS = 5
+RESTART_FRACTION = 1e-3      # a re-start's consistency Newton stops at this fraction of the tolerances
 ROUND_OFF_RESIDUAL = 1e-9    # [residual norm] below this a residual that no step lowers is converged
 
 
-def _newton(fun, jac, z0, tol=1e-13, max_iter=60, what="system"):
-    """Newton with a simple backtracking on the residual norm."""
+def _newton(fun, jac, z0, tol=1e-13, max_iter=60, what="system", small=None):
+    """Newton with a simple backtracking on the residual norm; converged when
+    every step is below ``tol`` (relative to 1 + |z|), or ``small(step, z)``."""
     z = z0.copy()
     r = fun(z)
     best, best_norm, norms = z, np.linalg.norm(r), []
@@ -64,7 +66,7 @@ def _newton(fun, jac, z0, tol=1e-13, max_iter=60, what="system"):
                 break
             step *= 0.5
         z, r = z_new, r_new
-        if np.all(np.abs(step * dz) <= tol * (1.0 + np.abs(z))):
+        if small(step * dz, z) if small is not None else np.all(np.abs(step * dz) <= tol * (1.0 + np.abs(z))):
             return z, it
         # At the residual's round-off floor the line search still accepts steps that lower
         # the norm by round-off, and in a nearly singular direction (a state the residual
@@ -157,7 +159,13 @@ def _at_rest(model: Model, y) -> np.ndarray:
     return y_rest
 
 
-def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
+def consistent(model: Model, backend, p, u, t0, y, settle=True, tolerance=None) -> InitialState:
+    """The consistent state at ``t0`` from ``y`` (see the module's docstring).
+    ``tolerance``: None (Newton to round-off), or (rtol, atol per state) of an
+    integrator (a re-start from a solution's state): the consistency Newton
+    stops when its steps are below a thousandth of them (the derivatives of a
+    differential state measured by its own tolerance, as IDA's initial-condition
+    search does)."""
     n = model.n
     alg = np.flatnonzero(model.algebraic)
     diff = np.flatnonzero(~model.algebraic)
@@ -214,7 +222,16 @@ def consistent(model: Model, backend, p, u, t0, y, settle=True) -> InitialState:
         J1 = backend.iteration_matrix(t0, yy, yyp, p, u, 1.0)
         return np.hstack([J0[:, alg], (J1 - J0)[:, diff]])
 
-    z, cons_it = _newton(fun, jac, np.concatenate([y[alg], yp[diff]]), what="consistent initial conditions")
+    small = None
+    if tolerance is not None:
+        rtol, atol = tolerance
+        floor = RESTART_FRACTION * np.concatenate([atol[alg], atol[diff]])
+
+        def small(dz, z):
+            return bool(np.all(np.abs(dz) <= floor + RESTART_FRACTION * rtol * np.abs(z)))
+
+    z, cons_it = _newton(fun, jac, np.concatenate([y[alg], yp[diff]]), what="consistent initial conditions",
+                         small=small)
     y, yp = split(z)
     res = backend.residual(t0, y, yp, p, u)
     kinds = model.row_kinds

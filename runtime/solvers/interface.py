@@ -48,7 +48,7 @@ class Solver:
                 return self._sensitivities(problem, times, sensitivities)
             watch = EventWatch(problem, events, times,
                                lambda t0, y0, yp0, grid: self._segment(problem, t0, y0, yp0, grid))
-            t, y, yp, stats, failure = self._integrate(problem, watch.grid, watch.after if watch.active else None,
+            t, y, yp, stats, failure = self._integrate(problem, watch.grid, watch if watch.active else None,
                                                        step_callback, progress)
         except (SystemError, TypeError):
             # a signal handler's exception inside a CasADi (SWIG) call comes out as one of these
@@ -56,7 +56,7 @@ class Solver:
             raise
         return watch.solution(problem, t, y, yp, stats, failure)
 
-    def _integrate(self, problem, grid, on_output, step_callback, progress):
+    def _integrate(self, problem, grid, watch, step_callback, progress):
         raise NotImplementedError
 
     def _segment(self, problem, t0, y0, yp0, grid):
@@ -72,8 +72,8 @@ class IdaSolver(Solver):
 
     name = "numba"
 
-    def _integrate(self, problem, grid, on_output, step_callback, progress):
-        return ida.integrate(problem, grid, problem.y0, problem.yp0, on_output, step_callback, progress)
+    def _integrate(self, problem, grid, watch, step_callback, progress):
+        return ida.integrate(problem, grid, problem.y0, problem.yp0, watch, step_callback, progress)
 
     def _segment(self, problem, t0, y0, yp0, grid):
         t, y, yp, stats, failure = ida.integrate(problem, grid, y0, yp0)
@@ -91,10 +91,10 @@ class IdasSolver(Solver):
         self.compiled = compiled
         self.chunk = chunk
 
-    def _integrate(self, problem, grid, on_output, step_callback, progress):
+    def _integrate(self, problem, grid, watch, step_callback, progress):
         if step_callback is not None:
             raise SolverOptionError("step_callback: IDA only (backend numba); IDAS steps inside CasADi")
-        return idas.integrate(problem, grid, problem.y0, problem.yp0, on_output, progress, self.chunk, self.compiled)
+        return idas.integrate(problem, grid, problem.y0, problem.yp0, watch, progress, self.chunk, self.compiled)
 
     def _segment(self, problem, t0, y0, yp0, grid):
         return idas.segment(problem, t0, y0, yp0, grid, self.compiled)

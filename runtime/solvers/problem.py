@@ -13,10 +13,19 @@ from functools import cached_property
 
 import numpy as np
 
-from ..files import Initial, PackedInputs, ParameterSet, Profile, Scenario, SolverOptions, load_parameters
+from ..files import (
+    Initial,
+    PackedInputs,
+    ParameterSet,
+    Profile,
+    Scenario,
+    SolverOptions,
+    load_parameters,
+)
 from ..model import Model
 from . import initial as ic
 from .backends import backend as make_backend
+from .budget import absolute_tolerances
 
 
 @dataclass(eq=False)
@@ -76,7 +85,8 @@ class Problem:
         """The problem from state ``y`` at ``t0`` (a shooting segment, a
         controller's next sample) with ``inputs`` changed (name -> profile or
         number).  Without ``yp`` the differential states of ``y`` are kept and
-        the algebraic states and y' made consistent for the inputs at t0 (a
+        the algebraic states and y' made consistent for the inputs at t0, to a
+        thousandth of the solver's tolerances (a
         :class:`~dualsteer.runtime.solvers.initial.InitialConditionError` if
         there is no such state); with ``yp`` (y, yp) is taken as consistent.
         ``times``: the output times (default: the problem's after t0, with t0
@@ -88,12 +98,14 @@ class Problem:
             times = np.concatenate([[t0], later])
         problem = replace(self, profiles=profiles, t0=t0, times=np.asarray(times, dtype=float), start=None,
                           settle=False, initial=None, initial_time=0.0)
-        problem.breakpoints = _breakpoints(profiles, self.scenario, t0)
+        if inputs is not None:                       # the new profiles' breakpoints
+            problem.breakpoints = _breakpoints(profiles, None, t0)
         y = np.array(y, dtype=float)
         if yp is None:
             u0 = problem.inputs(t0)
             tic = time.perf_counter()
-            state = ic.consistent(self.model, self.backend, self.p, u0, t0, y, settle=False)
+            tolerance = (self.options.rtol, absolute_tolerances(self.model, self.options))
+            state = ic.consistent(self.model, self.backend, self.p, u0, t0, y, settle=False, tolerance=tolerance)
             problem.y0, problem.yp0, problem.initial = state.y, state.yp, state
             problem.initial_time = time.perf_counter() - tic
         else:
@@ -112,7 +124,10 @@ def _profiles(model: Model, inputs, base=None) -> tuple[Profile, ...]:
     """Profiles in the model's input order from a mapping (name -> profile or
     number; the others from ``base``, else 0), a sequence or an array (one per input)."""
     names = model.input_names
-    as_profile = (lambda v: v if isinstance(v, Profile) else Profile.constant(float(v)))
+
+    def as_profile(v) -> Profile:
+        return v if isinstance(v, Profile) else Profile.constant(float(v))
+
     if isinstance(inputs, Mapping):
         unknown = sorted(set(inputs) - set(names))
         if unknown:

@@ -260,7 +260,9 @@ def _at_points(form, k, D, p, compiled, T, X, Z, U, dX, dZ):
     Y, YP = (np.asarray(v) for v in f["states"].map(n, "serial")(*args))
     douts = None
     if k:
-        rep = (lambda a: np.repeat(a, k, axis=1))
+        def rep(a):
+            return np.repeat(a, k, axis=1)
+
         douts = np.asarray(f["fwd1_outputs"].map(n * k, "serial")(
             *(rep(a) for a in args), rep(outs), np.zeros((1, n * k)), dX, dZ, np.tile(D, (1, n)),
             np.zeros((U.shape[0], n * k))))

@@ -130,12 +130,9 @@ class Solution:
         """The output channels at every point (len(t) x n_outputs), evaluated
         by the problem's backend once."""
         if self.known_outputs is None:
-            be, p = self.problem.backend, self.problem.p
-            out = np.empty((len(self.t), len(self.problem.model.output_names)))
-            u = np.zeros(len(self.problem.profiles))
-            for k, (tk, yk, ypk) in enumerate(zip(self.t, self.y, self.yp)):
-                be.outputs(tk, yk, ypk, p, self.problem.inputs(tk, u), out[k])
-            self.known_outputs = out
+            pr = self.problem
+            U = np.array([pr.inputs(tk) for tk in self.t]).reshape(len(self.t), -1)
+            self.known_outputs = pr.backend.outputs_many(self.t, self.y, self.yp, pr.p, U)
         return self.known_outputs
 
     def constraint_residuals(self) -> dict:
