@@ -156,7 +156,7 @@ class PackedInputs:
                    np.array(starts + [0.0]), np.array(rows + [_row()]).reshape(-1, ROW))
 
     def evaluate(self, t: float, out: np.ndarray) -> np.ndarray:
-        _kernel()(t, self.first, self.count, self.starts, self.rows, out)
+        (_JITTED[0] if _JITTED else _kernel())(t, self.first, self.count, self.starts, self.rows, out)
         return out
 
 

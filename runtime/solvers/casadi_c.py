@@ -65,6 +65,7 @@ import numpy as np
 
 from dualsteer import generated
 
+from ..interrupt import raise_if_pending
 from ..model import Model
 
 CFLAGS = ("-O1", "-fno-semantic-interposition", "-fPIC", "-shared")
@@ -277,6 +278,7 @@ def dae_function(model: Model, functions: dict, compiled: bool | None = None, ki
             path.unlink(missing_ok=True)
             raise OSError(f"compiled library {path.name} disagrees with the SX functions (removed)")
     except (OSError, RuntimeError) as exc:
+        raise_if_pending()                      # a Ctrl-C while building or loading is no build failure
         _notice(model, f"compiling the CasADi functions failed ({str(exc).strip().splitlines()[-1]})")
         return functions["dae_sx"], False
     _LOADED[key] = ext
@@ -386,6 +388,7 @@ def sensitivity_functions(model: Model, functions: dict, selected, compiled: boo
             path.unlink(missing_ok=True)
             raise OSError(f"compiled library {path.name} disagrees with the SX functions (removed)")
     except (OSError, RuntimeError) as exc:
+        raise_if_pending()                      # a Ctrl-C while building or loading is no build failure
         _notice(model, f"compiling the CasADi functions failed ({str(exc).strip().splitlines()[-1]})")
         return None
     lib["path"] = path

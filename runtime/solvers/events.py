@@ -109,9 +109,9 @@ class EventWatch:
         stop = min((t for t, es in self.instants.items() if any(e.terminal for e in es)), default=t_end)
         grid = np.union1d(times[times <= stop], [t for t in self.instants if t <= stop])
         self.grid = grid
+        self.times = times                                 # the output times asked for (the budget's interval)
         self.end = t_end
         self.requested = np.isin(grid, times)
-        self.interval = float(times[1] - times[0]) if len(times) > 1 else 0.0
         self.hits: list[EventHit] = []
         self.stop: EventHit | None = None
         self.located = []                                  # statistics of the re-integrations

@@ -72,12 +72,12 @@ def _solver(problem, opts):
 class _Stepper:
     """IDA stepped toward output times within the budget; the last step's (t, y, y')."""
 
-    def __init__(self, problem, times, y0, yp0, step_callback):
+    def __init__(self, problem, times, y0, yp0, step_callback, budget_times):
         self.model, self.opts = problem.model, problem.options
         self.solver, self.counters = _solver(problem, self.opts)
         self.atol = absolute_tolerances(self.model, self.opts)
         self.deadline = time.perf_counter() + self.opts.max_wall_time
-        self.h_min, self.how = smallest_mean_step(self.opts, times)
+        self.h_min, self.how = smallest_mean_step(self.opts, times if budget_times is None else budget_times)
         self.recent = deque([float(times[0])], maxlen=STALL_WINDOW + 1)     # times of the last steps
         t_end = float(times[-1])
         self.stops = sorted({float(b) for b in problem.breakpoints if times[0] < b < t_end} | {t_end})
@@ -93,35 +93,42 @@ class _Stepper:
     def advance(self, t_out: float) -> Failure | None:
         """Step until the last step reaches ``t_out`` (stopping exactly at the
         breakpoints and the end); a Failure when a step fails or the budget is spent."""
-        opts = self.opts
+        # locals in the loop: it runs once per IDA step
+        solver, stops, recent, opts = self.solver, self.stops, self.recent, self.opts
+        callback, h_min, deadline, next_stop = self.step_callback, self.h_min, self.deadline, self.next_stop
+        t, y, yp = self.t, self.y, self.yp
         reached = 1e-12 * max(1.0, abs(t_out))
         interval_steps = 0
-        while self.t < t_out - reached:
-            while self.stops[self.next_stop] <= self.t + 1e-12 * max(1.0, abs(self.t)):
-                self.next_stop += 1
-            tstop = self.stops[self.next_stop]
-            r = self.solver.step(tstop, method="onestep", tstop=tstop)
+        failure = None
+        while t < t_out - reached:
+            while stops[next_stop] <= t + 1e-12 * max(1.0, abs(t)):
+                next_stop += 1
+            tstop = stops[next_stop]
+            r = solver.step(tstop, method="onestep", tstop=tstop)
             if not r.success:
-                return self._fail(FailureKind.SOLVER_ERROR, self.t, str(r.message), self.y, self.yp,
-                                  r.t - self.t if r.t else 0)
-            self.steps += 1
+                failure = self._fail(FailureKind.SOLVER_ERROR, t, str(r.message), y, yp, r.t - t if r.t else 0)
+                break
             interval_steps += 1
-            dt = r.t - self.t
-            if self.step_callback is not None:
-                self.step_callback(Step(float(r.t), r.y, r.yp, self.solver))
+            dt = r.t - t
+            if callback is not None:
+                callback(Step(float(r.t), r.y, r.yp, solver))
             if interval_steps > opts.max_steps:
-                return self._fail(FailureKind.TOO_MUCH_WORK, r.t,
-                                  f"more than {opts.max_steps} steps before the next output time {t_out:g} s "
-                                  f"(too much work; step size {dt:.3g} s)", r.y, r.yp, dt)
-            self.recent.append(float(r.t))
-            advanced = self.recent[-1] - self.recent[0]
-            if len(self.recent) > STALL_WINDOW and advanced < STALL_WINDOW * self.h_min:
-                return self._fail(FailureKind.BUDGET_STEPS, r.t, too_small_cause(self.how, advanced, STALL_WINDOW),
-                                  r.y, r.yp, dt)
-            if time.perf_counter() > self.deadline:
-                return self._fail(FailureKind.BUDGET_WALL_CLOCK, r.t, wall_clock_cause(opts), r.y, r.yp, dt)
-            self.t, self.y, self.yp = float(r.t), r.y, r.yp
-        return None
+                failure = self._fail(FailureKind.TOO_MUCH_WORK, r.t,
+                                     f"more than {opts.max_steps} steps before the next output time {t_out:g} s "
+                                     f"(too much work; step size {dt:.3g} s)", r.y, r.yp, dt)
+                break
+            recent.append(float(r.t))
+            if len(recent) > STALL_WINDOW and recent[-1] - recent[0] < STALL_WINDOW * h_min:
+                failure = self._fail(FailureKind.BUDGET_STEPS, r.t,
+                                     too_small_cause(self.how, recent[-1] - recent[0], STALL_WINDOW), r.y, r.yp, dt)
+                break
+            if time.perf_counter() > deadline:
+                failure = self._fail(FailureKind.BUDGET_WALL_CLOCK, r.t, wall_clock_cause(opts), r.y, r.yp, dt)
+                break
+            t, y, yp = float(r.t), r.y, r.yp
+        self.steps += interval_steps
+        self.t, self.y, self.yp, self.next_stop = t, y, yp, next_stop
+        return failure
 
     def output(self, t_out: float):
         """(y, y') at ``t_out``, reached by the last step: its end, or IDA's interpolant inside it."""
@@ -136,15 +143,17 @@ class _Stepper:
                           opts.rtol, opts.atol, opts.max_step, opts.min_step_ratio, opts.max_wall_time)
 
 
-def integrate(problem, times, y0, yp0, watch=None, step_callback=None, progress=None):
+def integrate(problem, times, y0, yp0, watch=None, step_callback=None, progress=None, budget_times=None):
     """IDA from (times[0], y0, yp0) over the output ``times``;
     ``watch.after(t, y, yp)`` at every output time (the events,
     :class:`~dualsteer.runtime.solvers.events.EventWatch`; True: stop there,
     its time is part of the wall time), ``step_callback(Step)`` after every
-    accepted step, ``progress(t)`` at every output time.  Returns (t, y, yp,
-    Statistics, Failure or None): what was computed, up to a failure."""
+    accepted step, ``progress(t)`` at every output time; ``budget_times``: the
+    output times the budget's interval comes from (default ``times``; these
+    may hold time events' instants too).  Returns (t, y, yp, Statistics,
+    Failure or None): what was computed, up to a failure."""
     tic = time.perf_counter()
-    stepper = _Stepper(problem, times, y0, yp0, step_callback)
+    stepper = _Stepper(problem, times, y0, yp0, step_callback, budget_times)
     ts, ys, yps = [float(times[0])], [np.array(y0)], [np.array(yp0)]
     failure = None
     for t_out in times[1:]:

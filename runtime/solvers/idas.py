@@ -108,15 +108,17 @@ class _Points:
                        offending(model, self.y[-1], self.yp[-1], absolute_tolerances(model, opts), dt))
 
 
-def integrate(problem, times, y0, yp0, watch=None, progress=None, chunk: float = 1.0, compiled=None):
+def integrate(problem, times, y0, yp0, watch=None, progress=None, chunk: float = 1.0, compiled=None,
+              budget_times=None):
     """IDAS from (times[0], y0, yp0) over the output ``times``;
     ``watch.after(t, y, yp)`` for every output point in order (the events,
     :class:`~dualsteer.runtime.solvers.events.EventWatch`; True: stop there),
-    ``progress(t)`` as the run advances.  Returns (t, y, yp, Statistics,
-    Failure or None): what was computed, up to a failure."""
+    ``progress(t)`` as the run advances; ``budget_times``: the output times the
+    budget's interval comes from (default ``times``).  Returns (t, y, yp,
+    Statistics, Failure or None): what was computed, up to a failure."""
     model, opts = problem.model, problem.options
     times = np.asarray(times, dtype=float)
-    budget_steps, how, interval = _budget(opts, times)
+    budget_steps, how, interval = _budget(opts, times if budget_times is None else np.asarray(budget_times))
     clock = WallClock(opts.max_wall_time)
     calls = _Calls(problem, idas_call.IdasOptions(opts.rtol, opts.atol, opts.max_step, budget_steps), clock,
                    compiled)

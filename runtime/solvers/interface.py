@@ -73,7 +73,8 @@ class IdaSolver(Solver):
     name = "numba"
 
     def _integrate(self, problem, grid, watch, step_callback, progress):
-        return ida.integrate(problem, grid, problem.y0, problem.yp0, watch, step_callback, progress)
+        return ida.integrate(problem, grid, problem.y0, problem.yp0, watch, step_callback, progress,
+                             budget_times=watch.times if watch is not None else None)
 
     def _segment(self, problem, t0, y0, yp0, grid):
         t, y, yp, stats, failure = ida.integrate(problem, grid, y0, yp0)
@@ -94,7 +95,8 @@ class IdasSolver(Solver):
     def _integrate(self, problem, grid, watch, step_callback, progress):
         if step_callback is not None:
             raise SolverOptionError("step_callback: IDA only (backend numba); IDAS steps inside CasADi")
-        return idas.integrate(problem, grid, problem.y0, problem.yp0, watch, progress, self.chunk, self.compiled)
+        return idas.integrate(problem, grid, problem.y0, problem.yp0, watch, progress, self.chunk, self.compiled,
+                              budget_times=watch.times if watch is not None else None)
 
     def _segment(self, problem, t0, y0, yp0, grid):
         return idas.segment(problem, t0, y0, yp0, grid, self.compiled)

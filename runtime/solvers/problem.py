@@ -57,6 +57,10 @@ class Problem:
     initial_time: float = 0.0
     scenario: Scenario | None = field(default=None, repr=False)
 
+    def __repr__(self) -> str:
+        return (f"Problem(model {self.model.name!r} on {self.backend.name}, t0 = {self.t0:g} s, "
+                f"{len(self.times)} output times to {self.times[-1]:g} s)")
+
     @cached_property
     def packed(self) -> PackedInputs:
         """The profiles as arrays for the numba kernel (the IDA residual)."""

@@ -117,6 +117,10 @@ class Solution:
     sensitivities: "SensitivityResult | None" = None
     known_outputs: np.ndarray | None = field(default=None, repr=False)
 
+    def __repr__(self) -> str:
+        end = "complete" if self.failure is None else f"{self.failure.kind.value} at {self.failure.time:g} s"
+        return f"Solution({len(self.t)} points, t = {self.t[0]:g} .. {self.t[-1]:g} s, {end})"
+
     @property
     def complete(self) -> bool:
         return self.failure is None
