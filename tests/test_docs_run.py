@@ -1,5 +1,5 @@
 """Every command and Python block of docs/terrain.md, docs/stability.md,
-docs/hydraulics.md and docs/fmu.md runs as written; the circuit diagrams in docs/hydraulics.md
+docs/hydraulics.md, docs/fmu.md and docs/model.md runs as written; the circuit diagrams in docs/hydraulics.md
 are the ones the circuit data draws today."""
 import os
 import re
@@ -12,7 +12,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = {name: (ROOT / "docs" / name).read_text()
-        for name in ("terrain.md", "stability.md", "hydraulics.md", "fmu.md")}
+        for name in ("terrain.md", "stability.md", "hydraulics.md", "fmu.md", "model.md")}
 
 
 def commands(text):
