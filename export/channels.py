@@ -1,12 +1,7 @@
-"""Which trajectory channels an FMU outputs by default, and the model names it
-relies on: kept here in one place (issue 21 will put the vehicle's wheels and
-articulation channel into the manifest)."""
+"""Which trajectory channels an FMU outputs by default, and the vehicle's names
+it relies on, all read from the model's vehicle description (``model.vehicle``,
+which derive records in the manifest)."""
 from __future__ import annotations
-
-WHEELS = ("FL", "FR", "BL", "BR")        # wheel loads: f"{wheel}.Fz"
-FRAMES = ("V1", "V2")                    # front and rear frame: positions and yaw
-ARTICULATION = "gamma"                   # [rad] articulation angle channel
-STEER_PREFIX = "delta_"                  # steer angle channels: delta_FL, delta_FR
 
 
 def trajectory_channels(model) -> list[str]:
@@ -15,21 +10,47 @@ def trajectory_channels(model) -> list[str]:
 
 
 def default_outputs(model) -> list[str]:
-    """Positions and yaw of the frames, articulation, steer angles, pressures and
+    """Positions and yaw of the frames, articulation and steer angles, pressures and
     wheel loads, where the model has them; every output of a model without any."""
     names = model.output_names
     units = model.output_units
-    chosen = [f"{f}.{a}" for f in FRAMES for a in ("x", "y", "z", "yaw")]
-    chosen.append(ARTICULATION)
-    chosen += [n for n in names if n.startswith(STEER_PREFIX)]
+    vehicle = model.vehicle
+    chosen = [f"{f}.{a}" for f in vehicle.drawing.frames for a in ("x", "y", "z", "yaw")]
+    chosen += list(vehicle.angles)
     chosen += [n for n in names if units[n] == "Pa"]
-    chosen += [f"{w}.Fz" for w in WHEELS]
+    chosen += [w.channel("Fz") for w in vehicle.wheels]
     present = [n for n in dict.fromkeys(chosen) if n in names]
     return present if len(present) > 4 else list(names)
 
 
-# States of a vehicle model that the initial guess sets from the scenario-like start values
-# (dualsteer.runtime.solvers.initial.initial_guess reads the same names).
-VEHICLE_STATES = {"x": "V1_x", "y": "V1_y", "heading": "V1_yaw", "speed": "V1_vx", "z": "V1_z",
-                  "roll": "V1_roll", "pitch": "V1_pitch"}
-SPIN_RATES = tuple(f"spin_{w}_dot" for w in WHEELS)
+def vehicle_states(model) -> dict[str, str]:
+    """The base body's states that the initial guess sets from the start values
+    (dualsteer.runtime.solvers.initial_guess reads the same ones); empty without a base."""
+    base = model.vehicle.base
+    if base is None:
+        return {}
+    return {"x": base.x, "y": base.y, "heading": base.yaw, "speed": base.vx, "z": base.z,
+            "roll": base.roll, "pitch": base.pitch}
+
+
+def spin_rates(model) -> list[str]:
+    """The wheels' spin speeds [rad/s] (set to speed / tyre radius at the start)."""
+    return [w.spin_rate for w in model.vehicle.wheels]
+
+
+def tyre_key(model, what: str) -> str | None:
+    """The parameter key of a tyre property every wheel shares (``radius``,
+    ``vertical_stiffness``, ``contact_width``); None if the wheels differ or there are none."""
+    keys = {w.tyre.get(what) for w in model.vehicle.wheels}
+    return keys.pop() if len(keys) == 1 else None
+
+
+def tip_pairs(model) -> list[tuple[int, int]]:
+    """The tip-over check's pairs of wheels that lift together (each side, each axle),
+    as indices into ``model.vehicle.wheels``; the FMU's C check handles four wheels
+    in two pairs of sides and two of axles (runtime/tipping.py's groups)."""
+    wheels = model.vehicle.wheels
+    index = {w.name: i for i, w in enumerate(wheels)}
+    groups = [tuple(index[w.name] for w in ws) for ws in (*model.vehicle.sides.values(),
+                                                           *model.vehicle.axles.values())]
+    return [g for g in groups if len(g) == 2]

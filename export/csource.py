@@ -9,7 +9,7 @@ from pathlib import Path
 
 from dualsteer.runtime import tipping
 
-from .channels import SPIN_RATES, VEHICLE_STATES, WHEELS
+from .channels import spin_rates, tip_pairs, tyre_key, vehicle_states
 from .variables import FmuVariables
 
 FIXED_SOURCES = ("fmu.c", "bdf.c", "initial.c", "tipping.c")
@@ -180,36 +180,39 @@ def model_data_header(v: FmuVariables, guid: str, identifier: str) -> str:
     pindex = {name: i for i, name in enumerate(model.parameter_names)}
     define("DS_P_TANK", pindex.get("circuit.tank_pressure", -1))
     if v.vehicle():
-        for key, name in VEHICLE_STATES.items():
+        for key, name in vehicle_states(model).items():
             define(f"DS_IX_{ {'heading': 'YAW', 'speed': 'VX'}.get(key, key.upper()) }", idx.get(name, -1))
-        spins = [idx[s] for s in SPIN_RATES if s in idx]
+        spins = [idx[s] for s in spin_rates(model) if s in idx]
         define("DS_NSPIN", len(spins))
         table("int", "ds_spin_dot", _ints(spins))
-        for macro, key in (("RADIUS", "tyre.radius"), ("KZ", "tyre.vertical_stiffness"),
-                           ("CONTACT_WIDTH", "tyre.contact_width"), ("GRAVITY", "gravity"),
+        for macro, key in (("RADIUS", tyre_key(model, "radius")), ("KZ", tyre_key(model, "vertical_stiffness")),
+                           ("CONTACT_WIDTH", tyre_key(model, "contact_width")), ("GRAVITY", "gravity"),
                            ("SLOPE", "terrain.slope"), ("SLOPE_HEADING", "terrain.slope_heading")):
             define(f"DS_P_{macro}", pindex.get(key, -1))
         masses = [i for i, name in enumerate(model.parameter_names) if name.endswith(".mass")]
         define("DS_NMASS", len(masses))
         table("int", "ds_mass_p", _ints(masses))
-    # the tip-over check (runtime/tipping.py)
-    tip = tipping.has_wheels(model)
+    # the tip-over check (runtime/tipping.py): four wheels in two side and two axle pairs
+    pairs = tip_pairs(model)
+    tip = tipping.has_wheels(model) and len(model.vehicle.wheels) == 4 and len(pairs) == 4
     define("DS_TIP", int(tip))
     if tip:
         names = model.output_names
+        wheels = model.vehicle.wheels
         bodies = sorted({k.split(".")[1] for k in model.parameter_keys
                          if k.startswith("bodies.") and k.endswith(".mass")})
         define("DS_NBODY", len(bodies))
         table("int", "ds_body_mass_p", _ints(pindex[f"bodies.{b}.mass"] for b in bodies))
         lines.append("static const int ds_body_xy[][2] = {"
                      + ", ".join(f"{{{names.index(f'{b}.x')}, {names.index(f'{b}.y')}}}" for b in bodies) + "};")
-        table("int", "ds_tip_fz", _ints(names.index(f"{w}.Fz") for w in WHEELS))
-        table("int", "ds_tip_pen", _ints(names.index(f"{w}.penetration") for w in WHEELS))
-        wheel_body = tipping.WHEELS
+        table("int", "ds_tip_fz", _ints(names.index(w.channel("Fz")) for w in wheels))
+        table("int", "ds_tip_pen", _ints(names.index(w.channel("penetration")) for w in wheels))
         lines.append("static const int ds_tip_wxy[][2] = {"
-                     + ", ".join(f"{{{names.index(f'{wheel_body[w]}.x')}, {names.index(f'{wheel_body[w]}.y')}}}"
-                                 for w in WHEELS) + "};")
-        table("char *const", "ds_wheel_names", _strings(WHEELS))
+                     + ", ".join(f"{{{names.index(f'{w.body}.x')}, {names.index(f'{w.body}.y')}}}"
+                                 for w in wheels) + "};")
+        lines.append("static const int ds_tip_pairs[4][2] = {"
+                     + ", ".join(f"{{{i}, {j}}}" for i, j in pairs) + "};")
+        table("char *const", "ds_wheel_names", _strings(w.name for w in wheels))
     lines += ["", "#endif", ""]
     return "\n".join(lines)
 

@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 from dualsteer.runtime.errors import quoted
 from dualsteer.runtime.files import NON_NEGATIVE, POSITIVE, SolverOptions
 
-from .channels import SPIN_RATES, VEHICLE_STATES, default_outputs, trajectory_channels
+from .channels import default_outputs, spin_rates, trajectory_channels, vehicle_states
 
 SOLVER = (("rtol", "1", "relative tolerance of the integrator"),
           ("atol", "1", "factor on each state's own absolute tolerance (docs/model.md, Tolerances)"),
@@ -124,7 +124,8 @@ class FmuVariables:
                                          "initial.pressure)", ("flag", "tank")))
 
     def vehicle(self) -> bool:
-        return all(s in self.model.state_index for s in ("V1_x", "V1_y", "V1_yaw", "V1_vx", "V1_z"))
+        """A vehicle with a base body free in space (its pose and speed start the run)."""
+        return self.model.vehicle.base is not None
 
     def terrain(self) -> bool:
         return self.vehicle() and "terrain.slope" in self.model.parameter_keys
@@ -138,10 +139,11 @@ class FmuVariables:
         idx = self.model.state_index
         derived = set()
         if self.vehicle():
-            derived |= {VEHICLE_STATES[k] for k in ("x", "y", "heading", "speed", "z")}
-            derived |= {s for s in SPIN_RATES if s in idx}
+            base = vehicle_states(self.model)
+            derived |= {base[k] for k in ("x", "y", "heading", "speed", "z")}
+            derived |= {s for s in spin_rates(self.model) if s in idx}
             if self.terrain():
-                derived |= {VEHICLE_STATES["roll"], VEHICLE_STATES["pitch"]}
+                derived |= {base["roll"], base["pitch"]}
         derived |= {self.model.state_names[i] for i in self.pressure_states()}
         return derived
 

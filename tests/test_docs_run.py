@@ -6,6 +6,7 @@ import re
 import shlex
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 import pytest
@@ -21,7 +22,8 @@ def commands(text):
 
 
 CASES = [(doc, c) for doc, text in DOCS.items() for c in commands(text)]
-BLOCKS = [(doc, b) for doc, text in DOCS.items() for b in re.findall(r"```python\n(.*?)```", text, flags=re.S)]
+BLOCKS = [(doc, textwrap.dedent(b)) for doc, text in DOCS.items()      # a block in a list item is indented
+          for b in re.findall(r"```python\n(.*?)```", text, flags=re.S)]
 
 
 def test_the_docs_show_their_commands():

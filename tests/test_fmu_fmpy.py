@@ -8,6 +8,8 @@ The FMU is built once per session (its model C is compiled once per content
 and kept in generated/tractor/__pycache__)."""
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -137,9 +139,10 @@ def test_initial_conditions_that_cannot_be_found_are_an_error(tractor_fmu):
 @pytest.mark.slow
 def test_a_tipped_tractor_is_a_discard_with_the_runtimes_message(tmp_path):
     """Dropped onto a 50 deg side slope (tests/test_terrain.py) the tractor tips: at a
-    communication step of the native output interval (50 ms: the same check times) the
-    FMU logs the runtime's tip-over message, returns fmi2Discard with fmi2Terminated
-    and keeps the state at that time."""
+    communication step of the native output interval (50 ms) the FMU logs the runtime's
+    tip-over message, returns fmi2Discard with fmi2Terminated and keeps the state at that
+    time.  The FMU checks at its communication points, the native run locates the
+    tip-over between its output times: the two agree within one step."""
     import math
 
     base = ds.load_parameters("vega85_side_slope", model="tractor_terrain")
@@ -148,12 +151,14 @@ def test_a_tipped_tractor_is_a_discard_with_the_runtimes_message(tmp_path):
     scenario = ds.load_scenario({"model": "tractor_terrain", "duration": 3.0, "output_rate": 20.0,
                                  "initial": {"speed": 0.0, "settle": False}, "solver": {"max_step": 0.02}})
     native = ds.simulate(scenario, params=steep)
-    assert native.failure["status"] == "tipped"
+    assert native.failure["kind"] == "event" and native.failure["event"] == "tip-over"
     fmu = ds.export_fmu("tractor_terrain", params=steep, out=tmp_path / "terrain.fmu").path
     run = run_with_fmpy(fmu, scenario, step=0.05)
     assert not run.complete and run.status == FMI_DISCARD
-    assert run.messages == [(FMI_DISCARD, native.failure["cause"])]
-    assert run.t[-1] == pytest.approx(native.t[-1])
+    assert [level for level, _ in run.messages] == [FMI_DISCARD]
+    when = f"t = {run.t[-1]:.3f} s"
+    assert run.messages[0][1] == re.sub(r"t = [0-9.]+ s", when, native.failure["cause"])
+    assert native.t[-1] <= run.t[-1] < native.t[-1] + 0.05 + 1e-9
 
 
 def test_fmpy_builds_the_fmu_from_its_own_sources(tmp_path):

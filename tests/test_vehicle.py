@@ -122,6 +122,6 @@ def test_the_names_are_what_the_check_below_looks_for():
     assert _named("derive", names)            # the check finds them where they belong
 
 
-@pytest.mark.parametrize("folder", ["runtime", "studies", "calibration"])
+@pytest.mark.parametrize("folder", ["runtime", "studies", "calibration", "export"])
 def test_no_table_outside_derive_names_a_vehicle(folder):
     assert _named(folder, _vehicle_names()) == []

@@ -1,14 +1,14 @@
 /* The tip-over check of dualsteer/runtime/tipping.py (TipWatch.tipped), on the
  * FMU's output vector at a communication point: two wheels of one side or of
  * one axle lifted (penetration <= 0) and the mass centre, seen from above,
- * beyond the line through the other two wheels. */
+ * beyond the line through the other two wheels.  The wheels and their pairs
+ * (ds_tip_pairs, model_data.h) come from the model's vehicle description. */
 #include "instance.h"
 
 #include <stdio.h>
 #include <string.h>
 
 #if DS_TIP
-static const int pairs[4][2] = {{0, 2}, {1, 3}, {0, 1}, {2, 3}};   /* FL-BL, FR-BR, FL-FR, BL-BR */
 
 static double sign(double x) { return (x > 0) - (x < 0); }
 #endif
@@ -31,7 +31,7 @@ int ds_tipped(ds_instance *c, double t, const double *out) {
     centre[0] /= mass;
     centre[1] /= mass;
     for (int k = 0; k < 4; k++) {
-        int i = pairs[k][0], j = pairs[k][1];
+        int i = ds_tip_pairs[k][0], j = ds_tip_pairs[k][1];   /* a side or an axle */
         if (!(up[i] && up[j])) continue;
         int rest[2], nr = 0;
         for (int w = 0; w < 4; w++)
