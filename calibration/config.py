@@ -1,6 +1,7 @@
 """The calibration file (``calib.toml``): parameter set, tests, free
 parameters, channels, windows.  Relative file names are relative to the
-calibration file.  Everything not named stays as in the parameter set.
+calibration file (a scenario or parameter set may also be a bundled name).
+Everything not named stays as in the parameter set.
 
 ::
 
@@ -16,7 +17,7 @@ calibration file.  Everything not named stays as in the parameter set.
     [free."bodies.V2.mass"]                # a key of the parameter file, or key[i]
     min = 300.0                            # bounds [SI]
     max = 1500.0
-    # prior = 650.0, prior_sd = 100.0      # optional Gaussian prior
+    # prior = 650.0, prior_sd = 100.0      # optional Gaussian prior (within the bounds)
     # tie = ["..."]                        # keys that share this value
 
     [channels."V1.x"]
@@ -26,20 +27,33 @@ calibration file.  Everything not named stays as in the parameter set.
     [fit]
     max_iterations = 25
     max_relative = 0.5                     # 95 % half-width above which a parameter is not identifiable
+    accept_lack_of_fit = false             # true: keep a fit whose cost the noise cannot explain
+
+Everything is checked here, before any simulation: the types of all keys;
+the windows within each test; every sample of the fitted channels and measured
+inputs within its test (:meth:`~.data.Measurement.check_span`) and some of them
+in the windows; bounds, priors and start values of the free parameters valid
+for the parameter set (both bounds are tried).
 """
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dualsteer.runtime.errors import InputError, finite_number
-from dualsteer.runtime.files import ParameterSet, Scenario, load_parameters, load_scenario, resolve
+from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
+from dualsteer.runtime.files import (
+    ParameterSet,
+    Scenario,
+    load_parameters,
+    load_scenario,
+    read_toml,
+    resolve_near,
+)
 from dualsteer.runtime.model import Model
 
 from .data import Measurement, load_measurement
-from .parameters import Direction, directions
+from .parameters import Direction, checked_values, directions
 
 
 class ConfigError(InputError):
@@ -83,163 +97,246 @@ class Calibration:
     max_iterations: int = 25
     max_relative: float = 0.5
     tolerance: float = 1e-4
+    accept_lack_of_fit: bool = False
     directions: list[Direction] = field(default_factory=list)
+
+    def files(self) -> list[Path]:
+        """Every file the calibration reads: itself, the scenarios (and their input
+        CSVs), the measured files and mappings, the parameter files."""
+        found = [self.path] if self.path is not None else []
+        for t in self.tests:
+            found += t.scenario.files() + t.measurement.files()
+        return found + self.params.files()
 
 
 TOP = {"params", "description", "tests", "free", "channels", "fit"}
-FIT_KEYS = {"max_iterations", "max_relative", "tolerance"}
+TEST_KEYS = {"name", "scenario", "measured", "mapping", "inputs", "windows"}
+FREE_KEYS = {"min", "max", "prior", "prior_sd", "tie"}
+CHANNEL_KEYS = {"noise", "weight", "offset"}
+FIT_KEYS = {"max_iterations", "max_relative", "tolerance", "accept_lack_of_fit"}
+MAX_ITERATIONS = 1000
 
 
-def _num(where, value, positive=False):
-    if not finite_number(value):
-        raise ConfigError(f"{where}: must be a finite number, got {value!r}")
-    if positive and value <= 0:
-        raise ConfigError(f"{where}: must be > 0, got {value!r}")
-    return float(value)
+class _Checks:
+    """One-line rejections naming the calibration file and the key."""
+
+    def __init__(self, where: str):
+        self.where = where
+
+    def fail(self, key: str | None, what: str):
+        raise ConfigError(f"{self.where}: key {quoted(key)}: {what}" if key else f"{self.where}: {what}")
+
+    def table(self, value, key: str, allowed: set, what: str) -> dict:
+        if not isinstance(value, dict):
+            self.fail(key, f"must be a table ({what}), got {shown(value)}")
+        bad = sorted(set(value) - allowed)
+        if bad:
+            self.fail(f"{key}.{bad[0]}", f"unknown (allowed: {', '.join(sorted(allowed))})")
+        return value
+
+    def number(self, value, key: str, positive: bool = False) -> float:
+        if not finite_number(value):
+            self.fail(key, f"must be a finite number, got {shown(value)}")
+        if positive and value <= 0:
+            self.fail(key, f"must be > 0, got {shown(value)}")
+        return float(value)
+
+    def string(self, value, key: str, what: str) -> str:
+        if not isinstance(value, str) or not value.strip() or "\0" in value:
+            self.fail(key, f"{what} (a string), got {shown(value)}")
+        return value
+
+    def flag(self, value, key: str) -> bool:
+        if not isinstance(value, bool):
+            self.fail(key, f"must be true or false, got {shown(value)}")
+        return value
 
 
 def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calibration:
     """A calibration file, or a table with its keys (``base``: folder for relative names)."""
     if isinstance(path, dict):
         table, file = path, None
+        if base is not None and not isinstance(base, (str, Path)):
+            raise ConfigError(f"load_calibration: base must be a folder name, got {shown(base)}")
         base = Path(base) if base else Path.cwd()
         where = "<calibration>"
-    else:
+    elif isinstance(path, (str, Path)):
         file = Path(path)
-        try:
-            with file.open("rb") as fh:
-                table = tomllib.load(fh)
-        except FileNotFoundError:
-            raise ConfigError(f"{file}: file not found") from None
-        except tomllib.TOMLDecodeError as exc:
-            raise ConfigError(f"{file}: not valid TOML ({exc})") from None
+        table = read_toml(file, ConfigError)
         base = file.parent
         where = str(file)
-    bad = set(table) - TOP
+    else:
+        raise ConfigError(f"load_calibration: a calibration file (TOML) or a table of its keys, got "
+                          f"{shown(path)}")
+    ck = _Checks(where)
+    bad = sorted(set(table) - TOP)
     if bad:
-        raise ConfigError(f"{where}: key {sorted(bad)[0]!r}: unknown (allowed: {', '.join(sorted(TOP))})")
+        ck.fail(bad[0], f"unknown (allowed: {', '.join(sorted(TOP))})")
+    if not isinstance(table.get("description", ""), str):
+        ck.fail("description", f"must be a string, got {shown(table['description'])}")
     tests_t = table.get("tests")
     if not isinstance(tests_t, list) or not tests_t:
-        raise ConfigError(f"{where}: key 'tests': at least one [[tests]] table is required")
+        ck.fail("tests", f"at least one [[tests]] table is required, got {shown(tests_t)}")
     tests, model = [], None
     for k, t in enumerate(tests_t):
-        w = f"{where}: key 'tests[{k}]"
-        if not isinstance(t, dict):
-            raise ConfigError(f"{w}': must be a table")
-        bad = set(t) - {"name", "scenario", "measured", "mapping", "inputs", "windows"}
-        if bad:
-            raise ConfigError(f"{w}.{sorted(bad)[0]}': unknown (allowed: inputs, mapping, measured, name, "
-                              "scenario, windows)")
-        for req in ("scenario", "measured"):
-            if not isinstance(t.get(req), str):
-                raise ConfigError(f"{w}.{req}': required (a file name)")
-        sc_path = base / t["scenario"]
-        scenario = load_scenario(sc_path if sc_path.exists() else t["scenario"])
+        key = f"tests[{k}]"
+        ck.table(t, key, TEST_KEYS, "scenario, measured, ...")
+        scenario_name = ck.string(t.get("scenario"), f"{key}.scenario", "required: a scenario file or bundled name")
+        measured = ck.string(t.get("measured"), f"{key}.measured", "required: the measured file (.csv or .mf4)")
+        scenario = load_scenario(resolve_near(base, scenario_name, "scenarios"))
         m_here = Model.load(scenario.model)
         if model is not None and m_here.name != model.name:
-            raise ConfigError(f"{w}.scenario': model {m_here.name}, but the first test uses {model.name}")
+            ck.fail(f"{key}.scenario", f"model {m_here.name}, but the first test uses {model.name}")
         model = m_here
-        mapping = base / t["mapping"] if isinstance(t.get("mapping"), str) else None
-        measurement = load_measurement(base / t["measured"], model, mapping)
+        mapping = None
+        if "mapping" in t:
+            mapping = base / ck.string(t["mapping"], f"{key}.mapping", "the mapping table of an MDF file")
+        measurement = load_measurement(base / measured, model, mapping)
+        name = t.get("name", scenario.name)
+        if not isinstance(name, str) or not name.strip() or not name.isprintable() or len(name) > 100 \
+                or any(c in name for c in "/\\"):
+            ck.fail(f"{key}.name", f"a plain name of up to 100 characters without / or \\, got {shown(name)}")
         inputs = t.get("inputs", [])
         if not isinstance(inputs, list) or not all(isinstance(i, str) for i in inputs):
-            raise ConfigError(f"{w}.inputs': a list of model input names")
-        for name in inputs:
-            if name not in model.input_names:
-                raise ConfigError(f"{w}.inputs': {name!r} is not an input of model {model.name} "
-                                  f"(allowed: {', '.join(model.input_names)})")
-            if name not in measurement.channels:
-                raise ConfigError(f"{w}.inputs': {name!r} is not in {measurement.path}")
-            scenario.inputs[name] = measurement.input_profile(name)
-        windows = t.get("windows", [[0.0, scenario.duration]])
-        if not isinstance(windows, list) or not all(isinstance(x, list) and len(x) == 2 for x in windows):
-            raise ConfigError(f"{w}.windows': a list of [start, end] pairs in s")
-        wins = []
-        for a, b in windows:
-            a, b = _num(f"{w}.windows'", a), _num(f"{w}.windows'", b)
-            if b <= a:
-                raise ConfigError(f"{w}.windows': end must be after start, got [{a}, {b}]")
-            wins.append((a, min(b, scenario.duration)))
-        tests.append(TestSpec(str(t.get("name", scenario.name)), scenario, measurement, inputs, wins))
-    p = table.get("params") or (str(tests[0].scenario.params) if tests[0].scenario.params else None)
-    if p is None:
-        raise ConfigError(f"{where}: key 'params': required (the parameter set with the start values)")
-    pp = base / p
-    params = load_parameters(pp if pp.exists() else resolve(p, "params"), model)
+            ck.fail(f"{key}.inputs", f"a list of model input names, got {shown(inputs)}")
+        for input_name in inputs:
+            if input_name not in model.input_names:
+                ck.fail(f"{key}.inputs", f"{shown(input_name)} is not an input of model {model.name} "
+                                         f"(allowed: {', '.join(model.input_names)})")
+            if input_name not in measurement.channels:
+                ck.fail(f"{key}.inputs", f"{shown(input_name)} is not in {measurement.path}")
+        if len(set(inputs)) != len(inputs):
+            ck.fail(f"{key}.inputs", "lists an input twice")
+        tests.append(TestSpec(name, scenario, measurement, inputs, _windows(ck, t, key, scenario.duration)))
+    names = [t.name for t in tests]
+    for k, n in enumerate(names):
+        if names.index(n) != k:
+            ck.fail(f"tests[{k}].name", f"two tests are called {shown(n)}; give one another name")
+    params = _parameters(ck, table, base, tests, model)
+    for t in tests:
+        for input_name in t.inputs:
+            t.scenario.inputs[input_name] = t.measurement.input_profile(input_name)
+    free, dirs = _free(ck, table.get("free"), params)
+    channels = _channels(ck, table.get("channels"), model, tests)
+    for k, t in enumerate(tests):
+        fitted = [c.name for c in channels]
+        t.measurement.check_span(fitted + t.inputs, t.scenario.duration,
+                                 f"test {shown(t.name)} (scenario {t.scenario.path or t.scenario.name})")
+        in_windows = 0
+        for c in fitted:
+            if c in t.measurement.channels:
+                ts = t.measurement.channels[c].t
+                in_windows += sum(int(((ts >= a) & (ts <= b)).sum()) for a, b in t.windows)
+        if not in_windows:
+            ck.fail(f"tests[{k}].windows" if "windows" in tests_t[k] else f"tests[{k}].measured",
+                    f"no sample of the fitted channels ({', '.join(fitted)}) lies in the test's windows "
+                    f"{shown([list(w) for w in t.windows])} s")
+    cal = Calibration(file, params, tests, free, channels, directions=dirs)
+    _fit_options(ck, table.get("fit", {}), cal)
+    return cal
 
-    free_t = table.get("free")
+
+def _windows(ck: _Checks, t: dict, key: str, duration: float) -> list[tuple[float, float]]:
+    """The fitted time windows of a test: [start, end] pairs within 0..duration [s]."""
+    if "windows" not in t:
+        return [(0.0, duration)]
+    windows = t["windows"]
+    key = f"{key}.windows"
+    if not isinstance(windows, list) or not windows or \
+            not all(isinstance(x, list) and len(x) == 2 for x in windows):
+        ck.fail(key, f"a non-empty list of [start, end] pairs in s, got {shown(windows)}")
+    out = []
+    for a, b in windows:
+        a, b = ck.number(a, key), ck.number(b, key)
+        if b <= a:
+            ck.fail(key, f"end must be after start, got [{a:g}, {b:g}]")
+        if a < 0 or b > duration * (1 + 1e-12):
+            ck.fail(key, f"[{a:g}, {b:g}] must lie within the test, 0 to {duration:g} s (the scenario's "
+                         f"duration)")
+        out.append((a, b))
+    return out
+
+
+def _parameters(ck: _Checks, table: dict, base: Path, tests: list[TestSpec], model: Model) -> ParameterSet:
+    given = table.get("params")
+    if given is None:
+        if tests[0].scenario.params is None:
+            ck.fail("params", "required (the parameter set with the start values)")
+        return load_parameters(tests[0].scenario.params, model)
+    ck.string(given, "params", "the parameter set with the start values: a file or a bundled name")
+    return load_parameters(resolve_near(base, given, "params"), model)
+
+
+def _free(ck: _Checks, free_t, params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
     if not isinstance(free_t, dict) or not free_t:
-        raise ConfigError(f"{where}: key 'free': at least one [free.\"<key>\"] table is required")
+        ck.fail("free", f"at least one [free.\"<key>\"] table is required, got {shown(free_t)}")
     free = []
     for key, spec in free_t.items():
-        w = f"{where}: key 'free.{key}"
-        if not isinstance(spec, dict):
-            raise ConfigError(f"{w}': must be a table (min, max, prior, prior_sd, tie)")
-        bad = set(spec) - {"min", "max", "prior", "prior_sd", "tie"}
-        if bad:
-            raise ConfigError(f"{w}.{sorted(bad)[0]}': unknown (allowed: max, min, prior, prior_sd, tie)")
+        k = f"free.{key}"
+        ck.table(spec, k, FREE_KEYS, "min, max, prior, prior_sd, tie")
         for req in ("min", "max"):
             if req not in spec:
-                raise ConfigError(f"{w}.{req}': required (bound in SI units)")
-        lo, hi = _num(f"{w}.min'", spec["min"]), _num(f"{w}.max'", spec["max"])
+                ck.fail(f"{k}.{req}", "required (bound in SI units)")
+        lo, hi = ck.number(spec["min"], f"{k}.min"), ck.number(spec["max"], f"{k}.max")
         if hi <= lo:
-            raise ConfigError(f"{w}.max': must be above min ({lo}), got {hi}")
+            ck.fail(f"{k}.max", f"must be above min ({lo:g}), got {hi:g}")
         tie = spec.get("tie", [])
         if not isinstance(tie, list) or not all(isinstance(x, str) for x in tie):
-            raise ConfigError(f"{w}.tie': a list of keys")
-        prior = spec.get("prior")
-        prior_sd = spec.get("prior_sd")
+            ck.fail(f"{k}.tie", f"a list of keys, got {shown(tie)}")
+        prior, prior_sd = spec.get("prior"), spec.get("prior_sd")
         if (prior is None) != (prior_sd is None):
-            raise ConfigError(f"{w}': give both prior and prior_sd, or neither")
+            ck.fail(k, "give both prior and prior_sd, or neither")
         if prior is not None:
-            prior, prior_sd = _num(f"{w}.prior'", prior), _num(f"{w}.prior_sd'", prior_sd, positive=True)
+            prior, prior_sd = ck.number(prior, f"{k}.prior"), ck.number(prior_sd, f"{k}.prior_sd", positive=True)
+            if not lo <= prior <= hi:
+                ck.fail(f"{k}.prior", f"must lie within the bounds [{lo:g}, {hi:g}], got {prior:g}")
         free.append(FreeParameter(key, tie, lo, hi, prior, prior_sd))
-    dirs = directions(params, [[f.key] + f.tie for f in free], where=f"{where}: free")
+    dirs = directions(params, [[f.key] + f.tie for f in free], where=f"{ck.where}: free")
     for f, d in zip(free, dirs):
+        k = f"free.{f.key}"
         if not f.low <= d.value <= f.high:
-            raise ConfigError(f"{where}: key 'free.{f.key}': start value {d.value:g} (parameter set) is outside "
-                              f"[{f.low:g}, {f.high:g}]")
+            ck.fail(k, f"start value {d.value:g} (parameter set) is outside [{f.low:g}, {f.high:g}]")
         if d.positive and f.low <= 0:
-            raise ConfigError(f"{where}: key 'free.{f.key}.min': a positive quantity needs min > 0, got {f.low:g}")
+            ck.fail(f"{k}.min", f"a positive quantity needs min > 0, got {f.low:g}")
+        for bound, value in (("min", f.low), ("max", f.high)):      # the fit may reach either
+            checked_values(params, [d], [value], f"{ck.where}: key {quoted(f'{k}.{bound}')}")
+    return free, dirs
 
-    chans_t = table.get("channels")
+
+def _channels(ck: _Checks, chans_t, model: Model, tests: list[TestSpec]) -> list[ChannelSpec]:
     if not isinstance(chans_t, dict) or not chans_t:
-        raise ConfigError(f"{where}: key 'channels': at least one [channels.\"<name>\"] table is required")
+        ck.fail("channels", f"at least one [channels.\"<name>\"] table is required, got {shown(chans_t)}")
     channels = []
     for name, spec in chans_t.items():
-        w = f"{where}: key 'channels.{name}"
+        k = f"channels.{name}"
         if name not in model.output_names and name not in model.state_index:
-            raise ConfigError(f"{w}': not a channel of model {model.name}")
-        if not isinstance(spec, dict):
-            raise ConfigError(f"{w}': must be a table (noise or weight, offset)")
-        bad = set(spec) - {"noise", "weight", "offset"}
-        if bad:
-            raise ConfigError(f"{w}.{sorted(bad)[0]}': unknown (allowed: noise, offset, weight)")
+            ck.fail(k, f"not a channel of model {model.name} (outputs and states, as in trajectory.csv)")
+        ck.table(spec, k, CHANNEL_KEYS, "noise or weight, offset")
         if ("noise" in spec) == ("weight" in spec):
-            raise ConfigError(f"{w}': give either noise (standard deviation) or weight")
+            ck.fail(k, "give either noise (standard deviation) or weight")
         if "noise" in spec:
-            noise, weighted = _num(f"{w}.noise'", spec["noise"], positive=True), False
+            noise, weighted = ck.number(spec["noise"], f"{k}.noise", positive=True), False
         else:
-            noise, weighted = 1.0 / math.sqrt(_num(f"{w}.weight'", spec["weight"], positive=True)), True
-        offset = spec.get("offset", False)
-        if not isinstance(offset, bool):
-            raise ConfigError(f"{w}.offset': true or false")
+            noise, weighted = 1.0 / math.sqrt(ck.number(spec["weight"], f"{k}.weight", positive=True)), True
+        if not 0 < noise < math.inf:
+            ck.fail(f"{k}.weight", f"must give a finite noise level 1/sqrt(weight), got {shown(spec['weight'])}")
+        offset = ck.flag(spec.get("offset", False), f"{k}.offset")
         if not any(name in t.measurement.channels for t in tests):
-            raise ConfigError(f"{w}': no test's measured file has this channel")
+            ck.fail(k, "no test's measured file has this channel")
         channels.append(ChannelSpec(name, noise, weighted, offset))
+    return channels
 
-    fit_t = table.get("fit", {})
-    bad = set(fit_t) - FIT_KEYS
-    if bad:
-        raise ConfigError(f"{where}: key 'fit.{sorted(bad)[0]}': unknown (allowed: {', '.join(sorted(FIT_KEYS))})")
-    cal = Calibration(file, params, tests, free, channels, directions=dirs)
+
+def _fit_options(ck: _Checks, fit_t, cal: Calibration) -> None:
+    ck.table(fit_t, "fit", FIT_KEYS, "max_iterations, max_relative, tolerance, accept_lack_of_fit")
     if "max_iterations" in fit_t:
         v = fit_t["max_iterations"]
-        if isinstance(v, bool) or not isinstance(v, int) or v < 1:
-            raise ConfigError(f"{where}: key 'fit.max_iterations': a positive integer, got {v!r}")
+        if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_ITERATIONS:
+            ck.fail("fit.max_iterations", f"an integer from 1 to {MAX_ITERATIONS}, got {shown(v)}")
         cal.max_iterations = v
     if "max_relative" in fit_t:
-        cal.max_relative = _num(f"{where}: key 'fit.max_relative'", fit_t["max_relative"], positive=True)
+        cal.max_relative = ck.number(fit_t["max_relative"], "fit.max_relative", positive=True)
     if "tolerance" in fit_t:
-        cal.tolerance = _num(f"{where}: key 'fit.tolerance'", fit_t["tolerance"], positive=True)
-    return cal
+        cal.tolerance = ck.number(fit_t["tolerance"], "fit.tolerance", positive=True)
+    if "accept_lack_of_fit" in fit_t:
+        cal.accept_lack_of_fit = ck.flag(fit_t["accept_lack_of_fit"], "fit.accept_lack_of_fit")

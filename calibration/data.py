@@ -10,24 +10,29 @@ table (TOML) from logged channel names to dualsteer channels::
 
     [channels.GNSS_east]          # name in the MDF file
     channel = "V1.x"              # dualsteer channel (trajectory.csv name) or model input
-    unit = "m"                    # unit of the logged values (checked against the file)
+    unit = "m"                    # unit of the logged values (checked against the file
+                                  #   and against the channel's unit: m, mm, km ... for V1.x)
     scale = 1.0                   # dualsteer value = scale * logged + offset
-    offset = 0.0                  #   (default: from the unit, e.g. deg -> rad, bar -> Pa)
+    offset = 0.0                  #   (default: from the unit, e.g. deg -> rad, bar -> Pa: UNITS)
 
-Every rejection is one line naming the file, the line (CSV) or MDF channel,
-and the column or key.
+Each dualsteer channel has one source (one column, one mapping entry), a
+mapping's scale is not 0, and the calibration checks that the samples lie
+within each test (:meth:`Measurement.check_span`: none before 0 or after the
+end, a time column in milliseconds recognised).  Every rejection is one line
+naming the file, the line (CSV) or MDF channel, and the column or key.
 """
 from __future__ import annotations
 
 import csv
+import gc
 import math
-import tomllib
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.files import Profile
+from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
+from dualsteer.runtime.files import Profile, path_kind, read_text, read_toml
 from dualsteer.runtime.model import Model
 
 
@@ -35,18 +40,34 @@ class DataError(InputError):
     """A bad measured-data file or mapping (one line: file, line or MDF channel, column)."""
 
 
-# logged unit -> (scale, offset) to the SI unit of the channel
+# a logged unit -> (scale to the SI unit, that SI unit as the model's manifest writes it);
+# dualsteer value = scale * logged value (+ offset, 0 for all of these)
 UNITS = {
-    "m": (1.0, 0.0), "mm": (1e-3, 0.0), "cm": (1e-2, 0.0), "km": (1e3, 0.0),
-    "rad": (1.0, 0.0), "deg": (math.pi / 180, 0.0), "°": (math.pi / 180, 0.0),
-    "rad/s": (1.0, 0.0), "deg/s": (math.pi / 180, 0.0), "°/s": (math.pi / 180, 0.0), "rpm": (math.pi / 30, 0.0),
-    "m/s": (1.0, 0.0), "km/h": (1 / 3.6, 0.0),
-    "m/s^2": (1.0, 0.0), "m/s2": (1.0, 0.0), "m/s²": (1.0, 0.0), "g": (9.80665, 0.0),
-    "Pa": (1.0, 0.0), "kPa": (1e3, 0.0), "MPa": (1e6, 0.0), "bar": (1e5, 0.0), "psi": (6894.757293168, 0.0),
-    "N": (1.0, 0.0), "kN": (1e3, 0.0), "N m": (1.0, 0.0), "Nm": (1.0, 0.0), "N*m": (1.0, 0.0),
-    "1": (1.0, 0.0), "": (1.0, 0.0), "%": (0.01, 0.0), "s": (1.0, 0.0),
-    "m^3/s": (1.0, 0.0), "l/min": (1e-3 / 60, 0.0), "L/min": (1e-3 / 60, 0.0),
+    "m": (1.0, "m"), "mm": (1e-3, "m"), "cm": (1e-2, "m"), "km": (1e3, "m"),
+    "rad": (1.0, "rad"), "deg": (math.pi / 180, "rad"), "°": (math.pi / 180, "rad"),
+    "rad/s": (1.0, "rad/s"), "deg/s": (math.pi / 180, "rad/s"), "°/s": (math.pi / 180, "rad/s"),
+    "rpm": (math.pi / 30, "rad/s"),
+    "rad/s^2": (1.0, "rad/s^2"), "deg/s^2": (math.pi / 180, "rad/s^2"),
+    "m/s": (1.0, "m/s"), "km/h": (1 / 3.6, "m/s"),
+    "m/s^2": (1.0, "m/s^2"), "m/s2": (1.0, "m/s^2"), "m/s²": (1.0, "m/s^2"), "g": (9.80665, "m/s^2"),
+    "Pa": (1.0, "Pa"), "kPa": (1e3, "Pa"), "MPa": (1e6, "Pa"), "bar": (1e5, "Pa"), "mbar": (1e2, "Pa"),
+    "psi": (6894.757293168, "Pa"),
+    "N": (1.0, "N"), "kN": (1e3, "N"),
+    "N m": (1.0, "N m"), "Nm": (1.0, "N m"), "N*m": (1.0, "N m"), "kN m": (1e3, "N m"),
+    "m^3/s": (1.0, "m^3/s"), "l/min": (1e-3 / 60, "m^3/s"), "L/min": (1e-3 / 60, "m^3/s"),
+    "m^3": (1.0, "m^3"), "l": (1e-3, "m^3"), "L": (1e-3, "m^3"),
+    "W": (1.0, "W"), "kW": (1e3, "W"), "J": (1.0, "J"), "kJ": (1e3, "J"),
+    "1": (1.0, "1"), "": (1.0, "1"), "%": (0.01, "1"), "s": (1.0, "s"),
 }
+# what a quantity is, for messages: SI unit -> name
+QUANTITIES = {"m": "length", "rad": "angle", "rad/s": "angular rate", "rad/s^2": "angular acceleration",
+              "m/s": "speed", "m/s^2": "acceleration", "Pa": "pressure", "N": "force", "N m": "torque",
+              "m^3/s": "flow", "m^3": "volume", "W": "power", "J": "energy", "1": "dimensionless",
+              "s": "time"}
+# a measured time column whose last sample exceeds this many test durations, while its
+# thousandth fits the test, is taken for milliseconds
+MILLISECONDS = 100.0
+TIME_TOLERANCE = 1e-9          # [s] samples this close to 0 or to the end count as inside
 
 
 @dataclass
@@ -62,6 +83,7 @@ class Measurement:
 
     path: Path | None
     channels: dict[str, Series] = field(default_factory=dict)
+    mapping: Path | None = None
 
     def names(self) -> list[str]:
         return list(self.channels)
@@ -77,14 +99,41 @@ class Measurement:
     def end(self) -> float:
         return max(float(s.t[-1]) for s in self.channels.values())
 
+    def files(self) -> list[Path]:
+        """The files it was read from (the measured file and its mapping)."""
+        return [p for p in (self.path, self.mapping) if p is not None]
+
     def input_profile(self, name: str) -> Profile:
         """A measured input (wheel torque, valve command) as a table profile
         (linear between samples, held outside)."""
         s = self.channels[name]
         if len(s.t) < 2:
-            raise DataError(f"{self.path}: column {name!r}: a measured input needs at least two samples")
+            raise DataError(f"{self.path}: column {quoted(name)}: a measured input needs at least two samples")
         return Profile("table", (0, 0, 0, 0, 0, 0), tuple(float(v) for v in s.t),
-                       tuple(float(v) for v in s.values))
+                       tuple(float(v) for v in s.values), self.path)
+
+    def check_span(self, channels, duration: float, test: str) -> None:
+        """Every sample of ``channels`` (those of them in the file) lies in the test's
+        0..``duration`` [s] (``test`` names it); a time column in milliseconds is
+        recognised.  Raises :class:`DataError` (one line), never drops samples."""
+        used = [c for c in channels if c in self.channels]
+        if not used:
+            return
+        last = max(float(self.channels[c].t[-1]) for c in used)
+        if last > MILLISECONDS * duration and last / 1000.0 <= duration * (1 + 1e-6) + TIME_TOLERANCE:
+            raise DataError(f"{self.path}: column 't': runs to {last:g} for {test} of {duration:g} s: "
+                            f"it looks like milliseconds; t must be in seconds")
+        for c in used:
+            t = self.channels[c].t
+            early = int(np.count_nonzero(t < -TIME_TOLERANCE))
+            if early:
+                raise DataError(f"{self.path}: column {quoted(c)}: {early} of {len(t)} samples before "
+                                f"t = 0 (first at {t[0]:g} s); {test} starts at 0 s: shift the times")
+            late = int(np.count_nonzero(t > duration + TIME_TOLERANCE))
+            if late:
+                raise DataError(f"{self.path}: column {quoted(c)}: {late} of {len(t)} samples after the "
+                                f"end of {test} at {duration:g} s (last at {t[-1]:g} s); trim the "
+                                f"file or lengthen the scenario's duration")
 
     def write_csv(self, path: str | Path) -> Path:
         """One CSV with ``t`` and every channel; empty cells where a channel was not sampled."""
@@ -106,74 +155,82 @@ def channel_names(model: Model) -> set[str]:
     return set(model.output_names) | set(model.state_names) | set(model.input_names)
 
 
+def channel_unit(model: Model, name: str) -> str:
+    """The SI unit of a channel or input of ``model`` (as its manifest writes it)."""
+    units = {**{i["name"]: i.get("unit", "1") for i in model.manifest["inputs"]},
+             **model.state_units, **model.output_units}
+    return units.get(name, "")
+
+
 def _unknown(model: Model, where: str, name: str) -> DataError:
     close = sorted(n for n in channel_names(model) if n.lower() == name.lower()
                    or n.split(".")[-1] == name.split(".")[-1])[:3]
     hint = f" (did you mean {', '.join(close)}?)" if close else " (use the column names of trajectory.csv)"
-    return DataError(f"{where}: column {name!r}: not a channel or input of model {model.name}{hint}")
+    return DataError(f"{where}: column {quoted(name)}: not a channel or input of model {model.name}{hint}")
 
 
 def load_csv(path: str | Path, model: Model) -> Measurement:
     path = Path(path)
+    text = read_text(path, DataError, "measured file")
     try:
-        with path.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DataError(f"{path}: cannot read ({exc})") from None
-    rows = [r for r in rows if any(c.strip() for c in r)]
-    if not rows:
-        raise DataError(f"{path}: empty file (expected a header row: t, then channel names)")
-    header = [c.strip() for c in rows[0]]
+        rows = list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise DataError(f"{path}: not a readable CSV file ({exc})") from None
+    numbered = [(k, r) for k, r in enumerate(rows, start=1) if any(c.strip() for c in r)]
+    if not numbered:
+        raise DataError(f"{path}: line 1: empty file (expected a header row: t, then channel names)")
+    header_line, first = numbered[0]
+    header = [c.strip() for c in first]
+    if header[0].startswith("\ufeff"):
+        header[0] = header[0][1:]
     if not header or header[0] != "t":
-        raise DataError(f"{path}: line 1: column 1 must be 't' [s], got {header[0] if header else ''!r}")
-    if len(rows) < 2:
-        raise DataError(f"{path}: no data rows after the header")
+        raise DataError(f"{path}: line {header_line}: column 1 must be 't' [s], got "
+                        f"{shown(header[0] if header else '')}")
+    if len(numbered) < 2:
+        raise DataError(f"{path}: line {header_line + 1}: no data rows after the header")
     names = header[1:]
     allowed = channel_names(model)
     for name in names:
         if name not in allowed:
-            raise _unknown(model, f"{path}: line 1", name)
+            raise _unknown(model, f"{path}: line {header_line}", name)
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
-        raise DataError(f"{path}: line 1: column {dup!r}: appears twice")
-    t_all, cols = [], {n: ([], []) for n in names}
+        raise DataError(f"{path}: line {header_line}: column {quoted(dup)}: appears twice")
+    cols = {n: ([], []) for n in names}
     last = -math.inf
-    for line, row in enumerate(rows[1:], start=2):
+    for line, row in numbered[1:]:
         if len(row) > len(header):
             raise DataError(f"{path}: line {line}: {len(row)} cells for {len(header)} columns")
         cells = [c.strip() for c in row] + [""] * (len(header) - len(row))
         try:
             t = float(cells[0])
         except ValueError:
-            raise DataError(f"{path}: line {line}: column 't': not a number: {cells[0]!r}") from None
+            raise DataError(f"{path}: line {line}: column 't': not a number: {shown(cells[0])}") from None
         if not math.isfinite(t):
-            raise DataError(f"{path}: line {line}: column 't': must be finite, got {cells[0]!r}")
+            raise DataError(f"{path}: line {line}: column 't': must be finite, got {shown(cells[0])}")
         if t <= last:
             raise DataError(f"{path}: line {line}: column 't': times must increase strictly "
                             f"({t:g} after {last:g})")
         last = t
-        t_all.append(t)
         for name, cell in zip(names, cells[1:]):
             if cell == "":
                 continue
             try:
                 v = float(cell)
             except ValueError:
-                raise DataError(f"{path}: line {line}: column {name!r}: not a number: {cell!r}") from None
+                raise DataError(f"{path}: line {line}: column {quoted(name)}: not a number: "
+                                f"{shown(cell)}") from None
             if not math.isfinite(v):
-                raise DataError(f"{path}: line {line}: column {name!r}: must be finite (leave the cell "
-                                f"empty where not sampled), got {cell!r}")
+                raise DataError(f"{path}: line {line}: column {quoted(name)}: must be finite (leave the "
+                                f"cell empty where not sampled), got {shown(cell)}")
             cols[name][0].append(t)
             cols[name][1].append(v)
-    units = {**model.state_units, **model.output_units}
     m = Measurement(path)
     for name in names:
         ts, vs = cols[name]
         if not ts:
-            raise DataError(f"{path}: column {name!r}: no samples")
-        m.channels[name] = Series(np.array(ts), np.array(vs), units.get(name, ""))
+            raise DataError(f"{path}: column {quoted(name)}: no samples")
+        m.channels[name] = Series(np.array(ts), np.array(vs), channel_unit(model, name))
     return m
 
 
@@ -182,97 +239,168 @@ class MappingEntry:
     logged: str
     channel: str
     unit: str | None
-    scale: float
+    scale: float | None          # None: from the unit (the mapping's, else the MDF file's)
     offset: float
 
 
+def _unit_mismatch(where: str, unit: str, channel: str, channel_si: str) -> DataError:
+    si = UNITS[unit][1]
+    return DataError(f"{where}: unit {shown(unit)} is a unit of {QUANTITIES.get(si, si)} [{si}], but "
+                     f"channel {quoted(channel)} is a {QUANTITIES.get(channel_si, channel_si)} "
+                     f"[{channel_si}] (allowed units: "
+                     f"{', '.join(u for u, (_, s) in UNITS.items() if s == channel_si and u) or channel_si})")
+
+
 def load_mapping(path: str | Path, model: Model) -> list[MappingEntry]:
+    """A mapping table (TOML) from logged MDF channel names to dualsteer channels:
+    each entry's unit checked against its channel's unit, one logged channel per
+    dualsteer channel, a non-zero finite scale."""
     path = Path(path)
-    try:
-        with path.open("rb") as fh:
-            table = tomllib.load(fh)
-    except FileNotFoundError:
-        raise DataError(f"{path}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise DataError(f"{path}: not valid TOML ({exc})") from None
+    table = read_toml(path, DataError)
     extra = set(table) - {"channels", "description"}
     if extra:
-        raise DataError(f"{path}: key {sorted(extra)[0]!r}: unknown (allowed: channels, description)")
+        raise DataError(f"{path}: key {quoted(sorted(extra)[0])}: unknown (allowed: channels, description)")
+    if not isinstance(table.get("description", ""), str):
+        raise DataError(f"{path}: key 'description': must be a string, got {shown(table['description'])}")
     chans = table.get("channels")
     if not isinstance(chans, dict) or not chans:
         raise DataError(f"{path}: key 'channels': a table of [channels.<logged name>] entries is required")
     allowed = channel_names(model)
-    out = []
+    out, source = [], {}
     for logged, spec in chans.items():
-        where = f"{path}: key 'channels.{logged}"
+        where = f"{path}: key {quoted('channels.' + logged)}"
+        field_of = lambda k: f"{path}: key {quoted(f'channels.{logged}.{k}')}"   # noqa: E731
         if not isinstance(spec, dict):
-            raise DataError(f"{where}': must be a table with 'channel' (and unit, scale, offset)")
+            raise DataError(f"{where}: must be a table with 'channel' (and unit, scale, offset)")
         bad = set(spec) - {"channel", "unit", "scale", "offset"}
         if bad:
-            raise DataError(f"{where}.{sorted(bad)[0]}': unknown (allowed: channel, unit, scale, offset)")
+            raise DataError(f"{field_of(sorted(bad)[0])}: unknown (allowed: channel, unit, scale, offset)")
         name = spec.get("channel")
         if not isinstance(name, str):
-            raise DataError(f"{where}.channel': required, the dualsteer channel name")
+            raise DataError(f"{field_of('channel')}: required, the dualsteer channel name, got {shown(name)}")
         if name not in allowed:
-            raise _unknown(model, f"{where}.channel'", name)
+            raise _unknown(model, field_of("channel"), name)
+        if name in source:
+            raise DataError(f"{field_of('channel')}: channel {quoted(name)} is also the target of "
+                            f"{quoted('channels.' + source[name])}: one logged channel per dualsteer channel")
+        source[name] = logged
         unit = spec.get("unit")
-        if unit is not None and (not isinstance(unit, str) or unit not in UNITS):
-            raise DataError(f"{where}.unit': unknown unit {unit!r} (known: {', '.join(k for k in UNITS if k)})")
-        s0, o0 = UNITS[unit] if unit is not None else (1.0, 0.0)
-        scale, offset = spec.get("scale", s0), spec.get("offset", o0)
+        scale = spec.get("scale")
+        if unit is not None and (not isinstance(unit, str) or (unit not in UNITS and scale is None)):
+            raise DataError(f"{field_of('unit')}: unknown unit {shown(unit)} (known: "
+                            f"{', '.join(k for k in UNITS if k)}; another unit needs an explicit scale)")
+        if unit in UNITS and UNITS[unit][1] != channel_unit(model, name):
+            raise _unit_mismatch(field_of("unit"), unit, name, channel_unit(model, name))
+        offset = spec.get("offset", 0.0)
         for k, v in (("scale", scale), ("offset", offset)):
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise DataError(f"{where}.{k}': must be a finite number, got {v!r}")
-        out.append(MappingEntry(logged, name, unit, float(scale), float(offset)))
+            if v is None:
+                continue
+            if not finite_number(v):
+                raise DataError(f"{field_of(k)}: must be a finite number, got {shown(v)}")
+        if scale is not None and scale == 0:
+            raise DataError(f"{field_of('scale')}: must not be 0 (dualsteer value = scale * logged + offset)")
+        out.append(MappingEntry(logged, name, unit, None if scale is None else float(scale), float(offset)))
     return out
+
+
+def _open_mdf(path: Path):
+    """asammdf's MDF of ``path``, or DataError (one line).  A file that asammdf gives
+    up on leaves a half-made object whose ``__del__`` fails as well; that happens
+    here, quietly, not as an "Exception ignored" traceback later."""
+    from asammdf import MDF
+
+    error, hook = None, sys.unraisablehook
+    sys.unraisablehook = lambda unraisable: None
+    try:
+        try:
+            return MDF(str(path))
+        except Exception as exc:       # asammdf raises many kinds on a file that is not MDF
+            error = f"{type(exc).__name__}: {shown(str(exc))}"
+        gc.collect()
+    finally:
+        sys.unraisablehook = hook
+    raise DataError(f"{path}: not a readable MDF file ({error})")
 
 
 def load_mdf(path: str | Path, mapping: str | Path, model: Model) -> Measurement:
     """An MDF4 file through a mapping table (see the module docstring)."""
-    path = Path(path)
+    path, mapping = Path(path), Path(mapping)
     entries = load_mapping(mapping, model)
-    if not path.exists():
-        raise DataError(f"{path}: file not found")
-    try:
-        from asammdf import MDF
-        mdf = MDF(str(path))
-    except Exception as exc:       # asammdf raises many kinds on a file that is not MDF
-        raise DataError(f"{path}: not a readable MDF file ({type(exc).__name__}: {exc})") from None
-    m = Measurement(path)
-    units = {**model.state_units, **model.output_units}
+    kind = path_kind(path)
+    if kind != "file":
+        raise DataError(f"{path}: " + {"folder": "is a folder, not a measured file", "missing": "measured file not found"}
+                        .get(kind, "not a usable file name"))
+    mdf = _open_mdf(path)
+    m = Measurement(path, mapping=mapping)
     try:
         for e in entries:
             try:
                 sig = mdf.get(e.logged)
-            except Exception:
-                have = ", ".join(sorted(mdf.channels_db)[:8])
-                raise DataError(f"{path}: MDF channel {e.logged!r}: not in the file (mapping {mapping}; "
+            except Exception:      # asammdf: MdfException, KeyError ... for a channel it does not have
+                have = ", ".join(shown(n) for n in sorted(mdf.channels_db)[:8])
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: not in the file (mapping {mapping}; "
                                 f"the file has: {have}, ...)") from None
-            file_unit = (sig.unit or "").strip()
-            if e.unit is not None and file_unit and file_unit != e.unit:
-                raise DataError(f"{path}: MDF channel {e.logged!r}: unit {file_unit!r} in the file, the mapping "
-                                f"{mapping} says {e.unit!r}")
+            unit = e.unit
+            try:
+                file_unit = str(sig.unit or "").strip()
+            except Exception:      # noqa: BLE001 - a unit that asammdf cannot decode
+                file_unit = ""
+            if unit is not None and file_unit and file_unit != unit:
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: unit {shown(file_unit)} in the file, "
+                                f"the mapping {mapping} says {shown(unit)}")
+            if unit is None and file_unit:
+                unit = file_unit
+                if unit in UNITS and UNITS[unit][1] != channel_unit(model, e.channel):
+                    raise _unit_mismatch(f"{path}: MDF channel {quoted(e.logged)} (unit in the file)",
+                                         unit, e.channel, channel_unit(model, e.channel))
+            scale = e.scale
+            if scale is None:
+                if unit is not None and unit not in UNITS:
+                    raise DataError(f"{path}: MDF channel {quoted(e.logged)}: unknown unit {shown(unit)} in "
+                                    f"the file; the mapping {mapping} needs unit or scale for it")
+                scale = UNITS[unit][0] if unit is not None else 1.0
             try:
                 values = np.asarray(sig.samples, dtype=float)
+                t = np.asarray(sig.timestamps, dtype=float)
             except (TypeError, ValueError):
-                raise DataError(f"{path}: MDF channel {e.logged!r}: samples are not numbers") from None
-            t = np.asarray(sig.timestamps, dtype=float)
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: samples are not numbers") from None
+            if values.ndim != 1 or t.shape != values.shape:
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: not a channel of one number per "
+                                f"time stamp (shape {values.shape})")
             ok = np.isfinite(values) & np.isfinite(t)
             t, values = t[ok], values[ok]
             if len(t) == 0:
-                raise DataError(f"{path}: MDF channel {e.logged!r}: no finite samples")
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: no finite samples")
             if np.any(np.diff(t) <= 0):
                 k = int(np.flatnonzero(np.diff(t) <= 0)[0]) + 1
-                raise DataError(f"{path}: MDF channel {e.logged!r}: sample {k}: times must increase strictly")
-            m.channels[e.channel] = Series(t, e.scale * values + e.offset, units.get(e.channel, ""))
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: sample {k}: times must increase strictly")
+            with np.errstate(over="ignore", invalid="ignore"):
+                converted = scale * values + e.offset
+            if not np.all(np.isfinite(converted)):
+                raise DataError(f"{path}: MDF channel {quoted(e.logged)}: scale {scale:g} x logged + offset "
+                                f"{e.offset:g} is not finite for every sample (mapping {mapping})")
+            m.channels[e.channel] = Series(t, converted, channel_unit(model, e.channel))
     finally:
         mdf.close()
     return m
 
 
+def as_model(model, where: str) -> Model:
+    """A :class:`Model` from a Model or a model name (InputError naming ``where`` otherwise)."""
+    if isinstance(model, Model):
+        return model
+    if not isinstance(model, str):
+        raise DataError(f"{where}: model must be a Model or a model name ({', '.join(Model.available())}), "
+                        f"got {shown(model)}")
+    return Model.load(model)
+
+
 def load_measurement(path: str | Path, model: Model | str, mapping: str | Path | None = None) -> Measurement:
     """A measured file: ``.csv``, or ``.mf4``/``.mdf`` with a ``mapping`` TOML."""
-    model = model if isinstance(model, Model) else Model.load(model)
+    model = as_model(model, "load_measurement")
+    if not isinstance(path, (str, Path)) or (mapping is not None and not isinstance(mapping, (str, Path))):
+        raise DataError(f"load_measurement: the measured file and the mapping must be file names, got "
+                        f"{shown(path)} and {shown(mapping)}")
     path = Path(path)
     if path.suffix.lower() in (".mf4", ".mdf", ".dat"):
         if mapping is None:
@@ -280,7 +408,7 @@ def load_measurement(path: str | Path, model: Model | str, mapping: str | Path |
                             f"dualsteer channels")
         return load_mdf(path, mapping, model)
     if path.suffix.lower() != ".csv":
-        raise DataError(f"{path}: unknown file type {path.suffix!r} (allowed: .csv, .mf4)")
+        raise DataError(f"{path}: unknown file type {shown(path.suffix)} (allowed: .csv, .mf4)")
     return load_csv(path, model)
 
 
@@ -302,6 +430,6 @@ def write_mdf(measurement: Measurement, path: str | Path, mapping_path: str | Pa
                  "dualsteer measure).", ""]
         for name, s in measurement.channels.items():
             lines += [f'[channels."{name}"]', f'channel = "{name}"']
-            lines += [f'unit = "{s.unit}"', ""] if s.unit in UNITS else [""]
+            lines += [f'unit = "{s.unit}"', ""] if s.unit in UNITS and s.unit else [""]
         Path(mapping_path).write_text("\n".join(lines))
     return path

@@ -14,8 +14,12 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
+
+from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.interrupt import raise_if_pending
 
 from .config import Calibration, load_calibration
 from .identifiability import Z95, Identifiability
@@ -25,10 +29,44 @@ from .sensitivities import SimulationFailed, simulate_sensitivities
 # [0.5 chi^2 units] a predicted decrease this small is a third of a standard deviation
 # of the estimates (0.5 k^2 with k = 0.32): below it, a failed line search is the end
 NOISE_FLOOR_GAIN = 0.05
+# a converged fit fails when noise of the stated levels would give its cost or more with
+# a probability below this (chi-square test of 2 x cost, :func:`lack_of_fit`)
+LACK_OF_FIT_LEVEL = 1e-6
 
 
 class FitNotConverged(RuntimeError):
     """The fit stopped without converging (the message says why)."""
+
+
+class LackOfFit(FitNotConverged):
+    """The fit converged, but to a cost that the stated noise cannot explain
+    (:func:`lack_of_fit`); ``fit`` is the fit, for a look at it."""
+
+    def __init__(self, message: str, fit: "Fit"):
+        super().__init__(message)
+        self.fit = fit
+
+
+def lack_of_fit(cost: float, samples: int, parameters: int, level: float = LACK_OF_FIT_LEVEL) -> str | None:
+    """Why a converged fit does not explain the data, or None.  With residuals
+    normalised by the stated noise, 2 x ``cost`` of a model that explains the
+    data is chi-square distributed with ``samples`` - ``parameters`` degrees of
+    freedom (``samples``: data and prior rows; ``parameters``: fitted parameters
+    and sensor offsets); a cost whose probability under that distribution is
+    below ``level`` is far above what the noise predicts (a wrong mapping or
+    unit, a wrong noise level, a model that cannot follow the data)."""
+    from scipy.stats import chi2
+
+    dof = samples - parameters
+    if dof < 1 or not np.isfinite(cost):
+        return None if dof < 1 else "the final cost is not finite"
+    probability = float(chi2.sf(2.0 * cost, dof))
+    if probability >= level:
+        return None
+    return (f"the final cost {cost:.4g} is far above the {dof / 2:.4g} that noise of the channels' stated "
+            f"levels explains (chi-square test with {dof} degrees of freedom: probability {probability:.2g}, "
+            f"below {level:g}); check the mapping and units of the measured data and the noise levels, or "
+            f"set [fit] accept_lack_of_fit = true to keep such a fit")
 
 
 @dataclass
@@ -233,7 +271,12 @@ def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s):
 def calibrate(config, progress: bool = True) -> Fit:
     """Fit the free parameters of ``config`` (a calibration file or a
     :class:`~dualsteer.calibration.config.Calibration`) to its tests.  Raises
-    :class:`FitNotConverged` when the fit does not converge."""
+    :class:`FitNotConverged` when the fit does not converge, :class:`LackOfFit` (a
+    FitNotConverged) when it converges to a cost that the noise cannot explain
+    (:func:`lack_of_fit`), unless the calibration accepts that (``accept_lack_of_fit``)."""
+    if not isinstance(config, (Calibration, str, Path, dict)):
+        raise InputError(f"calibrate: a calibration file, a table of its keys or a Calibration, got "
+                         f"{shown(config)}")
     cal = config if isinstance(config, Calibration) else load_calibration(config)
     dirs = cal.directions
     kinds, s = _scales(dirs)
@@ -297,6 +340,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                     r_t, J_t, _ = _system(cal, dirs, trial, phi, free_mask, ev_t, kinds, s)
                     cost_t = 0.5 * float(r_t @ r_t)
                 except SimulationFailed:
+                    raise_if_pending()          # a signal is no rejected step
                     cost_t = np.inf
                 if cost_t < cost:
                     accepted = True
@@ -315,6 +359,7 @@ def calibrate(config, progress: bool = True) -> Fit:
                 try:
                     ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask, per_step)
                 except SimulationFailed:
+                    raise_if_pending()
                     break
                 r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
                 cost = 0.5 * float(r @ r)
@@ -371,4 +416,10 @@ def calibrate(config, progress: bool = True) -> Fit:
     fit = Fit(cal, dirs, np.where(identifiable, values, [d.value for d in dirs]), identifiable, cov_id,
               kinds, offsets, history, ev, cost, len(ev.r), time.perf_counter() - tic, start_info, notes,
               run_notes)
+    if not any(c.weighted for c in cal.channels):      # weights: the noise level is not stated
+        why = lack_of_fit(cost, len(r_all), n_par + len(labels))
+        if why and not cal.accept_lack_of_fit:
+            raise LackOfFit(f"calibration converged but does not explain the data: {why}", fit)
+        if why:
+            run_notes.append(f"kept although {why.split('; check')[0]} ([fit] accept_lack_of_fit = true)")
     return fit

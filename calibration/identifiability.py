@@ -165,11 +165,23 @@ def fisher_information(blocks) -> tuple[np.ndarray, int]:
     return F, m
 
 
+def check_relative(where: str, value) -> float:
+    """``max_relative``: a finite number > 0 (InputError naming ``where`` otherwise)."""
+    from dualsteer.runtime.errors import InputError, finite_number, shown
+
+    if not finite_number(value) or value <= 0:
+        raise InputError(f"{where}: must be a finite number > 0 (a relative 95 % half-width), got {shown(value)}")
+    return float(value)
+
+
 def identifiability(scenarios, wrt, sensors=None, params=None, max_relative: float = 0.5) -> Identifiability:
     """The expected identifiability of ``wrt`` (keys, or lists of tied keys) from
     ``scenarios`` (one or several: files or bundled names) observed by
     ``sensors`` (a sensor-set file; default: the bundled logger), at the
     parameter set ``params`` (default: each scenario's)."""
+    from pathlib import Path
+
+    from dualsteer.runtime.errors import InputError, shown
     from dualsteer.runtime.files import Scenario, load_scenario
     from dualsteer.runtime.model import Model
 
@@ -177,8 +189,12 @@ def identifiability(scenarios, wrt, sensors=None, params=None, max_relative: flo
     from .sensitivities import _parameters, simulate_sensitivities
     from .sensors import load_sensors
 
-    if isinstance(scenarios, (str, Scenario)) or not hasattr(scenarios, "__iter__"):
+    check_relative("max_relative", max_relative)
+    if isinstance(scenarios, (str, Path, Scenario, dict)):
         scenarios = [scenarios]
+    if not isinstance(scenarios, (list, tuple)) or not scenarios:
+        raise InputError(f"identifiability: scenarios must be a scenario (file, bundled name, Scenario) or a "
+                         f"non-empty list of them, got {shown(scenarios)}")
     blocks, dirs = [], None
     for sc in scenarios:
         sc = sc if isinstance(sc, Scenario) else load_scenario(sc)
@@ -187,7 +203,11 @@ def identifiability(scenarios, wrt, sensors=None, params=None, max_relative: flo
         dirs_here = make_directions(ps, wrt)
         dirs = dirs or dirs_here
         sens_set = load_sensors(sensors, model)
+        sens_set.check_samples(0.0, sc.duration, f"scenario {sc.name}")
         times = np.unique(np.concatenate([s.times(0.0, sc.duration) for s in sens_set.sensors]))
+        if not np.any(times > 0):
+            raise InputError(f"{sens_set.path}: the sensors sample scenario {sc.name} ({sc.duration:g} s) at "
+                             f"t = 0 only; raise a rate")
         sens = simulate_sensitivities(sc, ps, dirs_here, np.concatenate([[0.0], times[times > 0]]))
         scale = scales(dirs_here)
         for s in sens_set.sensors:

@@ -13,7 +13,7 @@ import re
 from dataclasses import dataclass
 
 import numpy as np
-from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.errors import InputError, quoted, reason, shown
 from dualsteer.runtime.files import NON_NEGATIVE, POSITIVE, ParameterSet
 
 _ELEMENT = re.compile(r"^(?P<key>[A-Za-z0-9_.]+)\[(?P<index>\d+)\]$")
@@ -52,14 +52,14 @@ def _entry(params: ParameterSet, key: str, where: str):
     if entries is None:
         close = [k for k in model.parameter_keys if k.split(".")[-1] == base.split(".")[-1]][:3]
         hint = f" (did you mean {', '.join(close)}?)" if close else ""
-        raise ParameterKeyError(f"{where}: key {key!r}: not a parameter of model {model.name}{hint}")
+        raise ParameterKeyError(f"{where}: key {quoted(key)}: not a parameter of model {model.name}{hint}")
     if entries[0]["index"] is None:
         if index is not None:
-            raise ParameterKeyError(f"{where}: key {key!r}: {base} is a scalar; name it without [index]")
+            raise ParameterKeyError(f"{where}: key {quoted(key)}: {base} is a scalar; name it without [index]")
         entry = entries[0]
     else:
         if index is None or index >= len(entries):
-            raise ParameterKeyError(f"{where}: key {key!r}: {base} is an array of {len(entries)}; name one "
+            raise ParameterKeyError(f"{where}: key {quoted(key)}: {base} is an array of {len(entries)}; name one "
                                     f"element, {base}[0] .. {base}[{len(entries) - 1}]")
         entry = entries[index]
     names = model.parameter_names
@@ -70,17 +70,30 @@ def _entry(params: ParameterSet, key: str, where: str):
 
 
 def directions(params: ParameterSet, free, where: str = "--wrt") -> list[Direction]:
-    """Directions for ``free``: a list whose items are a key or a list of tied keys."""
+    """Directions for ``free``: a key, or a list whose items are a key or a list
+    of tied keys (keys of one unit)."""
+    if isinstance(free, str):
+        free = [free]
+    if not isinstance(free, (list, tuple)) or not free:
+        raise ParameterKeyError(f"{where}: must be a parameter key or a list of keys (and lists of "
+                                f"tied keys), got {shown(free)}")
     out, seen = [], set()
     for item in free:
-        keys = [item] if isinstance(item, str) else list(item)
+        keys = [item] if isinstance(item, str) else list(item) if isinstance(item, (list, tuple)) else None
+        if keys is None or not all(isinstance(k, str) for k in keys):
+            raise ParameterKeyError(f"{where}: a parameter key (string) or a list of tied keys, got "
+                                    f"{shown(item)}")
         if not keys:
             raise ParameterKeyError(f"{where}: an empty tie")
         found = [_entry(params, k, where) for k in keys]
+        units = [f[1]["unit"] for f in found]
+        if len(set(units)) > 1:
+            raise ParameterKeyError(f"{where}: keys {', '.join(keys)}: tied keys must have one unit, got "
+                                    f"{', '.join(f'{k} [{u}]' for k, u in zip(keys, units))}")
         idx = [f[0] for f in found]
         for k, i in zip(keys, idx):
             if i in seen:
-                raise ParameterKeyError(f"{where}: key {k!r}: named twice")
+                raise ParameterKeyError(f"{where}: key {quoted(k)}: named twice")
             seen.add(i)
         vector = params.vector()
         values = [vector[i] for i in idx]
@@ -97,6 +110,15 @@ def directions(params: ParameterSet, free, where: str = "--wrt") -> list[Directi
 def parse_wrt(items: list[str]) -> list:
     """Command-line form: ``KEY`` or ``KEY+KEY2+...`` (a tie)."""
     return [it.split("+") if "+" in it else it for it in items]
+
+
+def checked_values(params: ParameterSet, dirs: list[Direction], values, where: str) -> ParameterSet:
+    """:func:`with_values`, with a rejected value said under ``where`` (one line)."""
+    try:
+        return with_values(params, dirs, values)
+    except InputError as exc:
+        shown_values = ", ".join(f"{d.name} = {float(v):g}" for d, v in zip(dirs, values))
+        raise ParameterKeyError(f"{where}: {shown_values} is not allowed: {reason(exc)}") from None
 
 
 def with_values(params: ParameterSet, dirs: list[Direction], values) -> ParameterSet:

@@ -154,7 +154,7 @@ def write_fit(fit, out_dir, force: bool = False) -> Path:
     """Write fitted.toml, report.md, fit.json and the figures into ``out_dir``,
     all or nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
     out = Path(out_dir)
-    with output_folder(out, force) as (tmp, marker):
+    with output_folder(out, force, kind="calibrate", inputs=fit.calibration.files()) as (tmp, marker):
         figures = []
         for k, test in enumerate(fit.calibration.tests):
             name = f"fit_{k + 1}_{test.name}.png"

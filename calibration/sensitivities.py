@@ -46,6 +46,8 @@ from dualsteer.runtime.files import (
     load_scenario,
     output_folder,
 )
+from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.interrupt import raise_if_pending
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters
 from dualsteer.runtime.solvers import casadi_c, casadi_fwd, idas
@@ -63,6 +65,8 @@ class SimulationFailed(RuntimeError):
 def _parameters(scenario: Scenario, params, model: Model) -> ParameterSet:
     if isinstance(params, ParameterSet):
         return params.for_model(model)
+    if params is not None and not isinstance(params, (str, Path)):
+        raise InputError(f"params: a parameter file, a bundled set or a ParameterSet, got {shown(params)}")
     return load_parameters(params or scenario.params or default_parameters(model), model)
 
 
@@ -172,7 +176,8 @@ class Sensitivity:
         statistics) and, with ``plots``, sensitivity.png; into ``out_dir``, all or
         nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
         out_dir = Path(out_dir)
-        with output_folder(out_dir, force) as (tmp, marker):
+        inputs = [*self.result.scenario.files(), *self.result.params.files()]
+        with output_folder(out_dir, force, kind="sensitivity", inputs=inputs) as (tmp, marker):
             cols = self.columns()
             data = np.column_stack([self.t] + [self.channel(c, k) for c, k in cols])
             header = ",".join(["t"] + [f"d({c})/d({k})" for c, k in cols])
@@ -256,6 +261,7 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
                              directions=D, dx0=dx0 if dirs else None, dz0=dz0 if dirs else None,
                              per_step=per_step)
     except RuntimeError as exc:
+        raise_if_pending()              # CasADi turns a signal's exception into a failed call
         lines = [ln for ln in str(exc).strip().splitlines() if ln.strip()]
         raise SimulationFailed(f"IDAS failed: {lines[-1] if lines else exc}") from None
     k = len(dirs)
@@ -327,14 +333,16 @@ def _at_points(form, dirs, p, compiled, T, X, Z, U, dX, dZ, D):
 
 def sensitivity(scenario, wrt, params=None, compiled=None, per_step: bool = True) -> Sensitivity:
     """Sensitivities of every state and output channel of ``scenario`` (a
-    :class:`Scenario`, a file or a bundled name) with respect to ``wrt``: keys
-    of the parameter file (``"bodies.V2.mass"``, ``"bodies.V1.cm[0]"``) or
-    lists of keys tied to one value (``["cylinders.P1.friction",
-    "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's;
+    :class:`Scenario`, a file or a bundled name) with respect to ``wrt``: a key
+    of the parameter file (``"bodies.V2.mass"``), or a list of keys
+    (``"bodies.V1.cm[0]"``) and lists of keys tied to one value
+    (``["cylinders.P1.friction", "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's;
     ``per_step=False`` linearises the sensitivity equations at every Newton
     iterate instead of once per step (:func:`simulate_sensitivities`)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
+    if not isinstance(per_step, bool):
+        raise InputError(f"sensitivity: per_step must be True or False, got {shown(per_step)}")
     model = Model.load(scenario.model)
     params = _parameters(scenario, params, model)
     dirs = make_directions(params, wrt)

@@ -11,6 +11,9 @@ A sensor set::
     bias = 0.0                     # [channel unit] constant offset added to every sample
     rate = 10.0                    # [Hz] sampling rate (samples at k / rate)
 
+A channel is measured by one sensor; a sensor gives at most :data:`MAX_SAMPLES`
+samples of a run (rate x duration, checked before anything is allocated).
+
 Samples are taken from the run by linear interpolation; with sampling times
 among the run's output times (an output rate that is a multiple of every
 sensor rate) they are the simulated values themselves.
@@ -19,21 +22,25 @@ from __future__ import annotations
 
 import json
 import math
-import tomllib
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.files import RUN_MARKER, output_folder
+from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
+from dualsteer.runtime.files import RUN_MARKER, output_folder, read_toml
 from dualsteer.runtime.model import Model
 
-from .data import Measurement, Series, channel_names, write_mdf
+from .data import Measurement, Series, as_model, channel_names, channel_unit, write_mdf
 
 
 class SensorError(InputError):
     """A bad sensor set (one line: file, key, what is allowed)."""
+
+
+# samples of one sensor over one run: rate x duration, checked before anything is
+# allocated (10 million samples are 80 MB per channel)
+MAX_SAMPLES = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -44,6 +51,12 @@ class Sensor:
     bias: float
     rate: float
     seed: int | None
+
+    def count(self, start: float, end: float) -> float:
+        """How many samples :meth:`times` gives from ``start`` to ``end`` (a float:
+        also for a rate that would give more than any array can hold)."""
+        return max(math.floor(end * self.rate + 1e-9) - math.ceil(start * self.rate - 1e-9) + 1, 0) \
+            if math.isfinite((end - start) * self.rate) and (end - start) * self.rate < 1e15 else math.inf
 
     def times(self, start: float, end: float) -> np.ndarray:
         k0, k1 = math.ceil(start * self.rate - 1e-9), math.floor(end * self.rate + 1e-9)
@@ -56,11 +69,18 @@ class SensorSet:
     sensors: list[Sensor]
     seed: int
 
-    def noise_of(self, channel: str) -> float | None:
+    def check_samples(self, start: float, end: float, what: str) -> None:
+        """Refuse a sensor whose rate gives more than :data:`MAX_SAMPLES` samples, or
+        none, from ``start`` to ``end`` [s] (``what``: the run or scenario, for the message)."""
         for s in self.sensors:
-            if channel in s.channels:
-                return s.noise
-        return None
+            n = s.count(start, end)
+            if n > MAX_SAMPLES:
+                raise SensorError(f"{self.path}: key {quoted('sensors.' + s.name + '.rate')}: {s.rate:g} Hz over "
+                                  f"{end - start:g} s of {what} is {n:.3g} samples (allowed: at most "
+                                  f"{MAX_SAMPLES:,} per sensor); lower the rate")
+            if n < 1:
+                raise SensorError(f"{self.path}: key {quoted('sensors.' + s.name + '.rate')}: {s.rate:g} Hz "
+                                  f"gives no sample within the {end - start:g} s of {what}")
 
 
 def bundled_sensors(family: str) -> Path:
@@ -68,52 +88,56 @@ def bundled_sensors(family: str) -> Path:
 
 
 def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
-    """A sensor set file, or (``None``) the bundled logger of the model's family."""
+    """A sensor set file, or (``None``) the bundled logger of the model's family.
+    A channel is measured by one sensor at most."""
+    if path is not None and not isinstance(path, (str, Path)):
+        raise SensorError(f"sensors: a sensor-set file (TOML), got {shown(path)}")
+    model = as_model(model, "load_sensors")
     path = bundled_sensors(model.family) if path is None else Path(path)
-    try:
-        with path.open("rb") as fh:
-            table = tomllib.load(fh)
-    except FileNotFoundError:
-        raise SensorError(f"{path}: file not found") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SensorError(f"{path}: not valid TOML ({exc})") from None
+    table = read_toml(path, SensorError)
     bad = set(table) - {"seed", "sensors", "description"}
     if bad:
-        raise SensorError(f"{path}: key {sorted(bad)[0]!r}: unknown (allowed: description, seed, sensors)")
+        raise SensorError(f"{path}: key {quoted(sorted(bad)[0])}: unknown (allowed: description, seed, sensors)")
+    if not isinstance(table.get("description", ""), str):
+        raise SensorError(f"{path}: key 'description': must be a string, got {shown(table['description'])}")
     seed = table.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise SensorError(f"{path}: key 'seed': must be a non-negative integer, got {seed!r}")
+        raise SensorError(f"{path}: key 'seed': must be a non-negative integer, got {shown(seed)}")
     specs = table.get("sensors")
     if not isinstance(specs, dict) or not specs:
         raise SensorError(f"{path}: key 'sensors': a table of [sensors.<name>] entries is required")
     allowed = channel_names(model)
-    sensors = []
+    sensors, measured_by = [], {}
     for name, spec in specs.items():
-        where = f"{path}: key 'sensors.{name}"
+        where = f"{path}: key {quoted('sensors.' + name)}"
+        key = lambda k: f"{path}: key {quoted(f'sensors.{name}.{k}')}"    # noqa: E731
         if not isinstance(spec, dict):
-            raise SensorError(f"{where}': must be a table (channels, noise, bias, rate, seed)")
+            raise SensorError(f"{where}: must be a table (channels, noise, bias, rate, seed)")
         bad = set(spec) - {"channels", "noise", "bias", "rate", "seed"}
         if bad:
-            raise SensorError(f"{where}.{sorted(bad)[0]}': unknown (allowed: bias, channels, noise, rate, seed)")
+            raise SensorError(f"{key(sorted(bad)[0])}: unknown (allowed: bias, channels, noise, rate, seed)")
         chans = spec.get("channels")
         if not isinstance(chans, list) or not chans or not all(isinstance(c, str) for c in chans):
-            raise SensorError(f"{where}.channels': a list of channel names is required")
+            raise SensorError(f"{key('channels')}: a list of channel names is required, got {shown(chans)}")
         for c in chans:
             if c not in allowed:
-                raise SensorError(f"{where}.channels': {c!r} is not a channel or input of model {model.name}")
+                raise SensorError(f"{key('channels')}: {shown(c)} is not a channel or input of model {model.name}")
+            if c in measured_by:
+                other = "twice" if measured_by[c] == name else f"also by sensor {shown(measured_by[c])}"
+                raise SensorError(f"{key('channels')}: {shown(c)} is measured {other}: one sensor per channel")
+            measured_by[c] = name
         vals = {}
-        for key, default, positive in (("noise", None, False), ("bias", 0.0, False), ("rate", None, True)):
-            v = spec.get(key, default)
+        for k, default, positive in (("noise", None, False), ("bias", 0.0, False), ("rate", None, True)):
+            v = spec.get(k, default)
             if v is None:
-                raise SensorError(f"{where}.{key}': required")
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                    or (positive and v <= 0) or (key == "noise" and v < 0):
-                what = "> 0" if positive else (">= 0" if key == "noise" else "a finite number")
-                raise SensorError(f"{where}.{key}': must be {what}, got {v!r}")
-            vals[key] = float(v)
+                raise SensorError(f"{key(k)}: required")
+            if not finite_number(v) or (positive and v <= 0) or (k == "noise" and v < 0):
+                what = "> 0" if positive else (">= 0" if k == "noise" else "a finite number")
+                raise SensorError(f"{key(k)}: must be {what}, got {shown(v)}")
+            vals[k] = float(v)
         s_seed = spec.get("seed")
         if s_seed is not None and (isinstance(s_seed, bool) or not isinstance(s_seed, int) or s_seed < 0):
-            raise SensorError(f"{where}.seed': must be a non-negative integer, got {s_seed!r}")
+            raise SensorError(f"{key('seed')}: must be a non-negative integer, got {shown(s_seed)}")
         sensors.append(Sensor(name, tuple(chans), vals["noise"], vals["bias"], vals["rate"], s_seed))
     return SensorSet(path, sensors, seed)
 
@@ -121,9 +145,16 @@ def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
 def measure(run, sensors: SensorSet, inputs=None) -> Measurement:
     """Synthetic measurements of ``run`` (a Result or a RunData) by ``sensors``;
     ``inputs``: a scenario whose profiles give the values of input channels."""
+    if not isinstance(sensors, SensorSet):
+        raise SensorError(f"measure: sensors must be a sensor set (load_sensors), got {shown(sensors)}")
+    if not all(hasattr(run, a) for a in ("channel", "has", "unit", "channels")):
+        raise SensorError(f"measure: run must be a run (ds.simulate) or a run folder (ds.load_run), "
+                          f"got {shown(run)}")
     t = np.asarray(run.channel("t"), dtype=float)
+    sensors.check_samples(float(t[0]), float(t[-1]), f"the run {getattr(run, 'path', '') or ''}".strip())
     m = Measurement(None)
     units = {name: run.unit(name) for name in run.channels}
+    model = _model_of(run)
     for k, s in enumerate(sensors.sensors):
         rng = np.random.default_rng([sensors.seed if s.seed is None else s.seed, k])
         times = s.times(float(t[0]), float(t[-1]))
@@ -131,23 +162,40 @@ def measure(run, sensors: SensorSet, inputs=None) -> Measurement:
             if run.has(c):
                 clean = np.interp(times, t, np.asarray(run.channel(c), dtype=float))
                 unit = units.get(c, "")
-            elif inputs is not None and c in inputs.inputs:
+            elif inputs is not None and c in getattr(inputs, "inputs", {}):
                 clean = np.array([inputs.inputs[c].value(tt) for tt in times])
-                unit = ""
+                unit = channel_unit(model, c) if model is not None else ""
             else:
-                raise SensorError(f"{sensors.path}: sensor {s.name!r}: channel {c!r} is not in the run "
+                raise SensorError(f"{sensors.path}: sensor {shown(s.name)}: channel {shown(c)} is not in the run "
                                   "(an input needs the run's scenario)")
-            m.channels[c] = Series(times, clean + s.bias + s.noise * rng.standard_normal(len(times)), unit)
+            with np.errstate(over="ignore", invalid="ignore"):
+                values = clean + s.bias + s.noise * rng.standard_normal(len(times))
+            if not np.all(np.isfinite(values)):
+                raise SensorError(f"{sensors.path}: key {quoted('sensors.' + s.name + '.noise')}: noise "
+                                  f"{s.noise:g} and bias {s.bias:g} on channel {shown(c)} give values beyond "
+                                  f"the range of numbers (about 1e308)")
+            m.channels[c] = Series(times, values, unit)
     return m
+
+
+def _model_of(run) -> Model | None:
+    """The model of a Result (``.model``) or a RunData (``.model_name``)."""
+    model = getattr(run, "model", None)
+    if isinstance(model, Model):
+        return model
+    name = getattr(run, "model_name", None)
+    return Model.load(name) if name in Model.available() else None
 
 
 def write_measurement(m: Measurement, sensors: SensorSet, out_dir: str | Path, source: str = "",
                       force: bool = False) -> Path:
     """measured.csv, measured.mf4 + mapping.toml (for reading the MDF back) and
     sensors.json (what was applied) into ``out_dir``, all or nothing, by the rules
-    of run folders (:func:`runtime.files.run.output_folder`)."""
+    of output folders (:func:`runtime.files.run.output_folder`; ``source``: the
+    run folder measured, an input that the folder must not hold)."""
     out = Path(out_dir)
-    with output_folder(out, force) as (tmp, marker):
+    inputs = [p for p in (Path(source) if source else None, sensors.path) if p is not None]
+    with output_folder(out, force, kind="measure", inputs=inputs) as (tmp, marker):
         m.write_csv(tmp / "measured.csv")
         write_mdf(m, tmp / "measured.mf4", tmp / "mapping.toml")
         info = {"source": source, "seed": sensors.seed,

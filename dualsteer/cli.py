@@ -4,11 +4,18 @@ Each command lives in the package of its stage and is imported only when it
 runs: ``dualsteer simulate`` never imports SymPy, ``dualsteer derive`` never
 loads numba.  A stage's command module offers ``add_arguments(command, parser)``
 and ``run(command, args) -> exit code``.
+
+Every command runs inside :func:`~dualsteer.runtime.interrupt.stop_on_signals`:
+SIGINT (Ctrl-C) or SIGTERM stops it, and the command ends with one line,
+``dualsteer: simulate interrupted (SIGINT); nothing written``, and exit code 130 (143
+for SIGTERM); output folders are written all or nothing, so an interrupted
+command leaves the earlier output as it was (a sweep says how to resume).
 """
 from __future__ import annotations
 
 import argparse
 import importlib
+import signal
 import sys
 
 # command -> (module that implements it, one-line help)
@@ -47,17 +54,32 @@ def _overview() -> argparse.ArgumentParser:
     return parser
 
 
+def command(name: str):
+    """(the module of command ``name``, its argument parser)."""
+    module_name, text = COMMANDS[name]
+    module = importlib.import_module(module_name)
+    parser = argparse.ArgumentParser(prog=f"dualsteer {name}", description=text)
+    module.add_arguments(name, parser)
+    return module, parser
+
+
 def main(argv=None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] not in COMMANDS:
         _overview().parse_args(argv)        # help, --version or a usage error (exit 2)
         return 2
     name = argv[0]
-    module_name, text = COMMANDS[name]
-    module = importlib.import_module(module_name)
-    parser = argparse.ArgumentParser(prog=f"dualsteer {name}", description=text)
-    module.add_arguments(name, parser)
-    return module.run(name, parser.parse_args(argv[1:]))
+    from dualsteer.runtime.interrupt import Interrupted, ignored, quiet_after_signal, stop_on_signals
+    try:
+        with stop_on_signals(), quiet_after_signal():
+            module, parser = command(name)
+            return module.run(name, parser.parse_args(argv[1:]))
+    except KeyboardInterrupt as exc:        # Interrupted (a signal), or Python's own Ctrl-C
+        if not isinstance(exc, Interrupted):
+            exc = Interrupted(signal.SIGINT)
+        with ignored():
+            print(f"dualsteer: {name} interrupted ({exc.name}); {exc.outcome}", file=sys.stderr, flush=True)
+        return exc.exit_code
 
 
 if __name__ == "__main__":

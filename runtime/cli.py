@@ -15,6 +15,10 @@ from .errors import InputError
 
 EXIT_BAD_INPUT = 2
 EXIT_SOLVER_FAILED = 1
+FORCE_HELP = ("write into a folder that holds other files: they are kept (never replaced), and the folder "
+              "is marked shared; without --force only a new or empty folder or an earlier output folder of "
+              "the same command (replaced as a whole) is written; never the output folder of another "
+              "command or a folder holding one of the command's input files")
 
 
 def _bad_input(exc: Exception) -> int:
@@ -22,25 +26,39 @@ def _bad_input(exc: Exception) -> int:
     return EXIT_BAD_INPUT
 
 
+def prepare_simulate(args):
+    """Everything ``simulate`` checks before it runs: the scenario and parameter
+    files, the output folder (with the inputs it must not hold), the solver
+    overrides; returns (scenario, parameter set, output folder) or raises InputError."""
+    from .files import check_output_folder, load_parameters, load_scenario
+    from .model import Model
+    from .simulation import default_parameters
+
+    scenario = load_scenario(args.scenario)
+    model = Model.load(scenario.model)
+    params = load_parameters(args.params or scenario.params or default_parameters(model), model)
+    out = Path(args.out) if args.out else Path("results") / scenario.name
+    check_output_folder(out, force=args.force, kind="simulate",
+                        inputs=[*scenario.files(), *params.files()])       # before the run, not after it
+    if args.max_wall_time is not None:
+        scenario.solver.max_wall_time = args.max_wall_time
+    if args.min_step_ratio is not None:
+        scenario.solver.min_step_ratio = args.min_step_ratio
+    return scenario, params, out
+
+
 def _simulate(args) -> int:
-    from .files import check_output_folder, load_scenario
     from .model import Model
     from .simulation import simulate
     from .solvers.initial import InitialConditionError
 
     try:
-        scenario = load_scenario(args.scenario)
-        out = Path(args.out) if args.out else Path("results") / scenario.name
-        check_output_folder(out, force=args.force)       # before the run, not after it
-        if args.max_wall_time is not None:
-            scenario.solver.max_wall_time = args.max_wall_time
-        if args.min_step_ratio is not None:
-            scenario.solver.min_step_ratio = args.min_step_ratio
+        scenario, params, out = prepare_simulate(args)
         model = Model.load(scenario.model)
         if args.backend == "numba" and not model.numba_is_compiled():
             print(f"compiling the numba code of model {model.name} (first use only, 15-30 s) ...",
                   file=sys.stderr)
-        result = simulate(scenario, params=args.params, backend=args.backend, progress=not args.quiet)
+        result = simulate(scenario, params=params, backend=args.backend, progress=not args.quiet)
     except InputError as exc:
         return _bad_input(exc)
     except InitialConditionError as exc:
@@ -132,9 +150,8 @@ def _simulate_arguments(sim: argparse.ArgumentParser) -> None:
                                       "scenario's, else the model's")
     sim.add_argument("--backend", choices=("numba", "casadi"), default="numba")
     sim.add_argument("--out", help="output folder (default: results/<scenario name>): new, empty or "
-                                   "an earlier run folder (replaced as a whole)")
-    sim.add_argument("--force", action="store_true", help="write into an output folder that holds "
-                                                          "other files (they are kept)")
+                                   "an earlier output folder of simulate (replaced as a whole)")
+    sim.add_argument("--force", action="store_true", help=FORCE_HELP)
     sim.add_argument("--max-wall-time", type=_positive, metavar="S",
                      help="fail the run after S seconds of wall-clock time (default: the scenario's "
                           "solver.max_wall_time, else 3600)")
@@ -165,8 +182,14 @@ def _animate_arguments(anim: argparse.ArgumentParser) -> None:
     anim.add_argument("--height", type=int, default=600, help="MP4/GIF height [px]")
 
 
-COMMANDS = {"simulate": (_simulate_arguments, _simulate), "plot": (_plot_arguments, _plot),
-            "animate": (_animate_arguments, _animate)}
+def _prepare_runs(args):
+    from .files import load_run
+    return [load_run(d) for d in ([args.run] if hasattr(args, "run") else args.runs)]
+
+
+COMMANDS = {"simulate": (_simulate_arguments, _simulate, prepare_simulate),
+            "plot": (_plot_arguments, _plot, _prepare_runs),
+            "animate": (_animate_arguments, _animate, _prepare_runs)}
 
 
 def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
@@ -175,3 +198,8 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
 
 def run(command: str, args: argparse.Namespace) -> int:
     return COMMANDS[command][1](args)
+
+
+def prepare(command: str, args: argparse.Namespace):
+    """The checks of ``command`` before its work starts (raises InputError)."""
+    return COMMANDS[command][2](args)

@@ -42,11 +42,35 @@ def _one_line(text: str) -> str:
     return "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
 
 
+def _plain(value):
+    """numpy scalars and arrays as Python numbers and lists (so that messages say
+    ``1.5``, not ``np.float64(1.5)``)."""
+    if type(value).__module__ == "numpy" and hasattr(value, "tolist"):
+        return value.tolist()
+    if isinstance(value, (list, tuple)) and any(type(v).__module__ == "numpy" for v in value):
+        return type(value)(_plain(v) for v in value)
+    return value
+
+
 def shown(value) -> str:
     """A short, one-line ``repr`` of a value from a file, for error messages
-    (long strings and lists are abbreviated with ``...``; at most 120 characters)."""
-    text = _SHORT.repr(value)
+    (long strings and lists are abbreviated with ``...``; at most 120 characters;
+    numpy numbers as plain ones)."""
+    text = _SHORT.repr(_plain(value))
     return text if len(text) <= 120 else text[:110] + "..." + text[-7:]
+
+
+def reason(exc: Exception) -> str:
+    """Another loader's one-line message without its file, ``"<key>: <what is
+    allowed>"``, to be said under the key of the file that caused it."""
+    text = str(exc)
+    marker = text.find(": key ")
+    if marker >= 0:
+        rest = text[marker + 6:]
+        colon = rest.find(": ")
+        if colon >= 0:
+            return f"{rest[:colon].strip(chr(39))}: {rest[colon + 2:]}"
+    return text
 
 
 def quoted(key) -> str:

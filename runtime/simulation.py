@@ -124,7 +124,8 @@ class Result(RunViews):
         Everything is written to a temporary folder next to it first and then
         moved into place, so an interrupted write leaves no half-written run."""
         out_dir = Path(out_dir)
-        with output_folder(out_dir, force) as (tmp, marker):
+        with output_folder(out_dir, force, kind="simulate",
+                           inputs=[*self.scenario.files(), *self.params.files()]) as (tmp, marker):
             cols = self.columns
             data = np.column_stack([self.channel(c) for c in cols])
             np.savetxt(tmp / "trajectory.csv", data, delimiter=",", header=",".join(cols),

@@ -37,14 +37,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.cli import FORCE_HELP
+from dualsteer.runtime.errors import InputError, finite_number, shown
 from dualsteer.runtime.files import RUN_MARKER, Initial, ParameterSet, check_output_folder, output_folder
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.solvers import initial as ic
 from dualsteer.runtime.solvers.backends import backend as make_backend
 
 from .equilibrium import DEFAULT_PRELOAD, NotConverged, gauss_newton, resolve_parameters, steering_systems
-from .option_range import option_range
+from .option_range import check_articulation, option_range
 
 MODEL = "tractor_terrain"
 WHEELS = ("FL", "FR", "BL", "BR")
@@ -129,7 +130,7 @@ class TipoverResult:
         into place (docs/errors.md: a new or empty folder, or an earlier
         tip-over folder; a folder with other files only with ``force``)."""
         out_dir = Path(out_dir)
-        with output_folder(out_dir, force) as (tmp, marker):
+        with output_folder(out_dir, force, kind="tipover", inputs=self.params.files()) as (tmp, marker):
             rows = self.table()
             keys = list(rows[0])
             with (tmp / "tipover.csv").open("w") as fh:
@@ -352,23 +353,20 @@ def tipover(params="vega85", gammas=(0.0,), *, grip: float = GRIP_FOR_TIP, prelo
     with the tyres' peak force scaled by ``grip`` (so that the tractor does not
     slide first), and the slope at which the actual tyres' peak lateral forces
     no longer hold it."""
-    params, _ = resolve_parameters(params, None)
-    if params.model.family != "tractor":
-        raise TipoverError(f"{params.path}: tip-over needs a tractor parameter set, got model family "
-                           f"{params.model.family!r}")
-    params = params.for_model(Model.load(MODEL))
-    for g in gammas:
-        if not (isinstance(g, (int, float)) and math.isfinite(g) and abs(g) < math.radians(34.0)):
-            raise TipoverError(f"tipover: articulation angles must be finite and within the stroke "
-                               f"(|gamma| < 34 deg), got {g!r} rad")
-    if not (isinstance(grip, (int, float)) and math.isfinite(grip) and grip >= 1.0):
-        raise TipoverError(f"tipover: grip must be a finite number >= 1, got {grip!r}")
+    params = _checked_parameters(params)
+    gammas = _checked_angles(gammas)
+    if not finite_number(grip) or grip < 1.0:
+        raise TipoverError(f"tipover: grip must be a finite number >= 1, got {shown(grip)}")
+    if not finite_number(preload) or preload <= 0:
+        raise TipoverError(f"tipover: preload must be a finite pressure > 0 [Pa], got {shown(preload)}")
+    if backend not in ("numba", "casadi"):
+        raise TipoverError(f"tipover: backend must be numba or casadi, got {shown(backend)}")
     gripped = params.replace({f"pacejka.{f}.{a}": params.get(f"pacejka.{f}.{a}") * grip
                               for f in ("Fx", "Fy") for a in ("a1", "a2")})
     be = make_backend(params.model, backend)
     points = []
     for g in gammas:
-        statics = _Statics(gripped, float(g), preload, be)
+        statics = _Statics(gripped, g, float(preload), be)
         level, lifts, states = _scan(statics)
         first = lifts[0] if lifts else (None, None)
         tip = lifts[1][0] if len(lifts) > 1 else None
@@ -377,13 +375,33 @@ def tipover(params="vega85", gammas=(0.0,), *, grip: float = GRIP_FOR_TIP, prelo
     return TipoverResult(points, params, grip)
 
 
+def _checked_parameters(params) -> ParameterSet:
+    """The tractor parameter set (of model tractor_terrain) a tip-over study takes."""
+    params, _ = resolve_parameters(params, None)
+    if params.model.family != "tractor":
+        raise TipoverError(f"{params.path}: tip-over needs a tractor parameter set, got model family "
+                           f"{params.model.family!r}")
+    return params.for_model(Model.load(MODEL))
+
+
+def _checked_angles(gammas) -> list[float]:
+    """Articulation angles [rad]: finite, within the stroke."""
+    if finite_number(gammas):
+        gammas = [gammas]
+    values = [g.item() if isinstance(g, np.generic) else g for g in gammas] \
+        if isinstance(gammas, (list, tuple, np.ndarray)) else []
+    if not values or not all(finite_number(g) for g in values):
+        raise TipoverError(f"tipover: gammas must be finite articulation angles [rad], got {shown(gammas)}")
+    gammas = [float(g) for g in values]
+    check_articulation("tipover: gammas", np.degrees(gammas))
+    return gammas
+
+
 # --- command line ------------------------------------------------------------------------------
 
 def _angles(text: str) -> list[float]:
     grid = option_range("--gamma", text, "degrees", 200, "-30:30:5")
-    if np.any(np.abs(grid) >= 34.0):
-        raise TipoverError(f"--gamma: angles must lie within the articulation's stroke (|gamma| < 34 deg), "
-                           f"got {text!r}")
+    check_articulation("--gamma", grid)
     return [math.radians(v) for v in grid]
 
 
@@ -394,18 +412,28 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
                         help="articulation angles [deg]: DEG or START:STOP:STEP (default -30:30:10; "
                              "a negative start needs the = form: --gamma=-20:20:5)")
     parser.add_argument("--grip", type=float, default=GRIP_FOR_TIP,
-                        help=f"scale of the tyres' peak force for the tip-over limit (default {GRIP_FOR_TIP})")
+                        help=f"scale of the tyres' peak force for the tip-over limit, >= 1 (default {GRIP_FOR_TIP})")
     parser.add_argument("--out", help="output folder (default results/tipover): new, empty or an earlier "
-                                      "tip-over folder (replaced as a whole)")
-    parser.add_argument("--force", action="store_true", help="write into an output folder that holds other files")
+                                      "output folder of tipover (replaced as a whole)")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
+
+
+def prepare(command: str, args: argparse.Namespace):
+    """Everything ``tipover`` checks before it works: the angles, the grip, the
+    parameter set, the output folder; returns (parameters, angles [rad], out)."""
+    gammas = _angles(args.gamma)
+    if not finite_number(args.grip) or args.grip < 1.0:
+        raise TipoverError(f"--grip: must be a finite number >= 1, got {shown(args.grip)}")
+    params = _checked_parameters(args.params)
+    out = Path(args.out) if args.out else Path("results") / "tipover"
+    check_output_folder(out, args.force, kind="tipover", inputs=params.files())     # before the long work
+    return params, gammas, out
 
 
 def run(command: str, args: argparse.Namespace) -> int:
-    out = Path(args.out) if args.out else Path("results") / "tipover"
     try:
-        gammas = _angles(args.gamma)
-        check_output_folder(out, args.force)          # before the long work
-        result = tipover(args.params, gammas, grip=args.grip)
+        params, gammas, out = prepare(command, args)
+        result = tipover(params, gammas, grip=args.grip)
         print(result.text())
         result.write(out, force=args.force)
     except InputError as exc:

@@ -103,3 +103,55 @@ def short_tractor_run(short_tractor_result, tmp_path_factory):
     from dualsteer.runtime.files.run import load_run
     out = short_tractor_result.write(tmp_path_factory.mktemp("runs") / "figure8-4s")
     return load_run(out)
+
+
+TOY_TEST = """name = "lift"
+model = "toy"
+params = "toy"
+duration = 2.0        # [s]
+output_rate = 50.0    # [Hz]
+[inputs]
+valve_boom = { kind = "sine", amplitude = 0.6, frequency = 0.5, offset = 0.1 }
+"""
+TOY_CALIBRATION = """params = "toy"
+[[tests]]
+scenario = "lift.toml"
+measured = "data/measured.csv"
+[free."bodies.V2.mass"]
+min = 50.0
+max = 300.0
+[channels.theta]
+noise = 0.001
+[channels.p_boom_A]
+noise = 5e4
+"""
+
+
+@pytest.fixture(scope="session")
+def toy_calibration(tmp_path_factory):
+    """The issue's toy arm: lift.toml (2 s), its run (run/), synthetic data of the
+    bundled toy logger (data/: measured.csv, measured.mf4, mapping.toml) and a
+    calib.toml freeing bodies.V2.mass in [50, 300] with channels theta and
+    p_boom_A.  Tests copy what they change (:func:`copy_of`)."""
+    from dualsteer.calibration.sensors import load_sensors, measure, write_measurement
+    from dualsteer.runtime.simulation import simulate
+    folder = tmp_path_factory.mktemp("toy-calibration")
+    (folder / "lift.toml").write_text(TOY_TEST)
+    run = simulate(folder / "lift.toml", backend="casadi")
+    run.write(folder / "run", plots=False)
+    sensors = load_sensors(None, run.model)
+    write_measurement(measure(run, sensors), sensors, folder / "data", source=str(folder / "run"))
+    (folder / "calib.toml").write_text(TOY_CALIBRATION)
+    return folder
+
+
+@pytest.fixture
+def copy_of(tmp_path):
+    """copy_of(folder) -> a copy of it under tmp_path (to change files of a shared fixture)."""
+    import shutil
+
+    def copy(folder):
+        target = tmp_path / Path(folder).name
+        shutil.copytree(folder, target)
+        return target
+    return copy

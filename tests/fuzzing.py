@@ -22,6 +22,12 @@ duplicated, dropped columns, rows reordered, duplicated, ragged), and any file
 level (truncated, non-UTF-8 bytes, NUL, BOM, CRLF, duplicated and deleted lines
 (duplicate keys), flipped bytes, 64-bit integers written over the data).
 
+The options of every command are fuzzed the same way (:func:`fuzz_options`):
+random command lines from a vocabulary of its options and odd values are
+parsed by the command's own parser and checked by its ``prepare`` function
+(everything a command checks before its work starts), which must return or
+raise a one-line InputError, and must write nothing.
+
 Examples per call: ``DUALSTEER_FUZZ_EXAMPLES`` (default 40, a second or two per
 loader; ``make fuzz`` runs 2000).  Failing examples are kept in
 ``.pytest_cache/hypothesis/<name>`` (not in the repository) and replayed first.
@@ -407,3 +413,93 @@ def fuzz_loader(load: Callable[[Path], object], files: dict[str, bytes], target:
     run()
     print(f"fuzz {label}: {tally['valid'] + tally['rejected']} examples passed "
           f"({tally['rejected']} rejected in one line, {tally['valid']} valid loads)")
+
+
+# -- command lines ---------------------------------------------------------------------------
+
+ODD_ARGUMENTS = ["", " ", "-", "--", "nan", "inf", "-inf", "-1", "0", "1", "1e-320", "1e400", "1e9", "0.5",
+                 "3.5", "90", "-40", "0:1:1e-320", "1:inf:1", "0:30:-5", "-30:30:10", "0.5:10:0.5", "1:2:3:4",
+                 "a\nb", "\x00", "caf\xe9", "\u0663", "x" * 300, "tcp://127.0.0.1", "tcp://127.0.0.1:1",
+                 "tls://127.0.0.1:1", "http://example.org:80", "numba", "casadi", "fortran", "theta",
+                 "p_boom_A", "nosuch", "bodies.V2.mass", "bodies.V2.mas", "bodies.V2.mass+cylinders.P1.bore",
+                 "bodies.P1A.mass+bodies.P1B.mass", "bodies.V1.cm[0]", "toy_lift", "toy", "vega85",
+                 "no_such.toml", "{tmp}/out", "{tmp}/afile/sub", "{tmp}/afile", "{tmp}"]
+
+
+def command_lines(positionals: list[list[str]], options: dict[str, list[str] | None],
+                  required: tuple[str, ...] = ()) -> st.SearchStrategy:
+    """Command lines: each positional from its candidates (or an odd value, or left
+    out), the ``required`` options, then up to five options, each with a value
+    from its candidates (three times in four) or an odd one (a flag: ``None``),
+    and sometimes an odd word anywhere."""
+    odd = st.sampled_from(ODD_ARGUMENTS)
+
+    def value(candidates):
+        if not candidates:
+            return odd
+        good = st.sampled_from(candidates)
+        return st.one_of(good, good, good, odd)
+
+    needed = st.tuples(*[value(options[o]).map(lambda v, o=o: [o, v]) for o in required])
+
+    pos = st.tuples(*[st.one_of(value(c), st.just(None)) if k else value(c)
+                      for k, c in enumerate(positionals)]) if positionals else st.just(())
+    pair = st.sampled_from(sorted(options)).flatmap(
+        lambda o: st.just([o]) if options[o] is None else value(options[o]).map(lambda v: [o, v]))
+    extra = st.one_of(st.just([]), odd.map(lambda w: [w]), st.sampled_from(sorted(options)).map(lambda o: [o]))
+
+    def build(parts):
+        p, must, pairs, more, where = parts
+        words = [w for w in p if w is not None] + [w for pr in (*must, *pairs) for w in pr]
+        return words[:where] + more + words[where:]
+    return st.tuples(pos, needed, st.lists(pair, max_size=5), st.one_of(st.just([]), st.just([]), extra),
+                     st.integers(0, 12)).map(build)
+
+
+def fuzz_options(name: str, prepare: Callable, positionals: list[list[str]], options: dict[str, list[str] | None],
+                 required: tuple[str, ...] = (), *, examples: int | None = None, time_limit: float = 20.0) -> None:
+    """Fuzz command ``name``'s options: each example is a command line of
+    :func:`command_lines` (``{tmp}`` in a word is a fresh folder holding a file
+    ``afile``).  The command's parser may refuse it (exit 2, its usage message);
+    else ``prepare(name, args)`` (the command's checks before its work) must return
+    or raise an InputError of one line, and write nothing."""
+    import contextlib
+
+    from dualsteer.cli import command
+
+    tally = {"parsed and valid": 0, "rejected in one line": 0, "usage errors": 0}
+    module, parser = command(name)
+
+    @settings(max_examples=examples or EXAMPLES, deadline=None, print_blob=True,
+              database=DirectoryBasedExampleDatabase(str(DATABASE / f"options-{name}")),
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+    @given(command_lines(positionals, options, required))
+    def run(words):
+        with tempfile.TemporaryDirectory(prefix="fuzz-") as tmp:
+            folder = Path(tmp)
+            (folder / "afile").write_text("a file\n")
+            argv = [w.replace("{tmp}", tmp) for w in words]
+            note(f"dualsteer {name} {argv!r}")
+            try:
+                with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
+                    args = parser.parse_args(argv)
+            except SystemExit as exc:
+                assert exc.code in (0, 2), f"argparse exit code {exc.code}"
+                tally["usage errors"] += 1
+                return
+            before = sorted(p.name for p in folder.rglob("*"))
+            try:
+                _call_with_time_limit(lambda _: prepare(name, args), folder, time_limit)
+            except InputError as exc:
+                msg = str(exc)
+                note(f"rejected: {msg}")
+                assert msg.strip() and len(msg.splitlines()) == 1 and len(msg) <= 600, msg
+                assert "np.float64" not in msg and "Traceback" not in msg, msg
+                tally["rejected in one line"] += 1
+            else:
+                tally["parsed and valid"] += 1
+            assert sorted(p.name for p in folder.rglob("*")) == before, "prepare wrote something"
+
+    run()
+    print(f"fuzz options of {name}: {sum(tally.values())} examples passed ("
+          + ", ".join(f"{v} {k}" for k, v in tally.items()) + ")")

@@ -73,3 +73,45 @@ def test_a_run_folder_offers_the_same(toy_run, tmp_path):
     anim = run.animate(fps=5)
     assert anim.n_frames == 21
     assert toy_run.animate(fps=5).n_frames == 21
+
+
+# -- issue 20: bad arguments of the public functions, numbers in messages, bundled extends ----
+
+def test_bad_argument_types_of_the_public_functions_are_one_line_input_errors(tmp_path):
+    """The issue: TypeError, KeyError and AttributeError instead of InputError."""
+    calls = [lambda: ds.load_scenario(5), lambda: ds.load_parameters(5), lambda: ds.load_parameters(""),
+             lambda: ds.load_parameters("toy", model=3.0), lambda: ds.simulate(None),
+             lambda: ds.sensitivity("toy_lift", {"bodies.V2.mass": 1}), lambda: ds.calibrate(3),
+             lambda: ds.load_calibration([1]), lambda: ds.measure(None, ds.load_sensors(None, "toy")),
+             lambda: ds.load_sensors(None, ds), lambda: ds.load_measurement(tmp_path / "m.txt", "toy"),
+             lambda: ds.sweep(3), lambda: ds.sweep("studies/examples/toy_bore_flow.toml", workers=0),
+             lambda: ds.sweep("studies/examples/toy_bore_flow.toml", workers=10**6),
+             lambda: ds.sweep("studies/examples/toy_bore_flow.toml", out=5),
+             lambda: ds.sweep("studies/examples/toy_bore_flow.toml", resume="yes"),
+             lambda: ds.sweep("studies/examples/toy_bore_flow.toml", scheduler=8786),
+             lambda: ds.stability(3.5), lambda: ds.tipover(gammas=None)]
+    for k, call in enumerate(calls):
+        with pytest.raises(ds.InputError) as err:
+            call()
+        assert "\n" not in str(err.value), (k, str(err.value))
+
+
+def test_messages_show_numpy_numbers_as_plain_numbers():
+    from dualsteer.runtime.errors import shown
+    assert shown(np.float64(1.5)) == "1.5" and shown([np.float64(2.0), 3]) == "[2.0, 3]"
+    assert shown(np.int64(7)) == "7" and shown(np.array([1.0, 2.0])) == "[1.0, 2.0]"
+    with pytest.raises(ds.InputError) as err:
+        ds.load_parameters("toy").replace({"bodies.V2.mass": np.float64(-1.0)})
+    assert "np.float64" not in str(err.value) and "got -1.0" in str(err.value)
+
+
+def test_a_parameter_file_extends_a_bundled_set_by_name(tmp_path):
+    """`extends = "toy"` works like `params = "toy"` in a scenario."""
+    variant = tmp_path / "heavy.toml"
+    variant.write_text('extends = "toy"\n[bodies.V2]\nmass = 150.0\n')
+    p = ds.load_parameters(variant)
+    assert p.get("bodies.V2.mass") == 150.0 and p.model.name == "toy"
+    assert [f.name for f in p.files()] == ["toy.toml", "heavy.toml"]
+    scenario = tmp_path / "s.toml"
+    scenario.write_text('model = "toy"\nparams = "toy"\nduration = 1.0\n')
+    assert ds.load_scenario(scenario).params == ds.data_path("toy")

@@ -23,7 +23,7 @@ UNSEEN = "bodies.BD.inertia[0]"          # the tie bar's roll inertia: the tie b
 BOUNDS = {"bodies.V2.mass": (300, 1500), "bodies.V1.cm[0]": (0.1, 0.6), "cylinders.P1.friction": (10, 2000),
           "cylinders.P3.viscous": (10, 5000), "pacejka.Fy.a3": (300, 3000),
           "circuit.central.relief_pressure": (5e6, 3e7), "tyre.relaxation_length_y": (0.05, 2.0),
-          UNSEEN: (0.01, 100.0)}
+          UNSEEN: (0.01, 2.0)}       # [kg m^2] up to the sum of the other two moments (1 + 1)
 NOISE = {"V1.x": 0.01, "V1.y": 0.01, "imu.yaw_rate": 0.003, "imu.ax": 0.05, "imu.ay": 0.05, "gamma": 0.002,
          "delta_FL": 0.002, "delta_FR": 0.002, "p_central_A": 6e4, "p_central_B": 6e4, "p_front_A": 6e4,
          "p_front_B": 6e4}
@@ -185,3 +185,52 @@ def test_a_sensor_offset_is_estimated_with_the_parameters(tmp_path):
     assert lo <= 110.0 <= hi
     value, sd = fit.offsets[("swing", "theta")]
     assert abs(value - 0.02) < 3 * sd and sd < 0.001
+
+
+# -- issue 20: a converged fit that the noise cannot explain is no success ----------------------
+
+def test_the_lack_of_fit_threshold_is_the_chi_square_quantile():
+    """Against the Wilson-Hilferty quantile of chi-square (independent of scipy):
+    k (1 - 2/(9k) + z sqrt(2/(9k)))^3 with z = 4.7534 for a tail of 1e-6."""
+    from dualsteer.calibration.fit import LACK_OF_FIT_LEVEL, lack_of_fit
+    assert LACK_OF_FIT_LEVEL == 1e-6
+    for k in (50, 200, 5000):
+        q = k * (1 - 2 / (9 * k) + 4.7534 * (2 / (9 * k)) ** 0.5) ** 3
+        assert lack_of_fit(0.5 * q * 0.99, k + 1, 1) is None
+        assert "far above" in lack_of_fit(0.5 * q * 1.01, k + 1, 1)
+    assert lack_of_fit(1e9, 3, 3) is None            # no degrees of freedom: nothing to test
+
+
+def _misfit_calibration(folder, accept):
+    """The toy's MDF data read through a mapping that scales the pressure by 1.05:
+    the fit converges, to a cost ten times what the noise explains."""
+    (folder / "map.toml").write_text('[channels.theta]\nchannel = "theta"\n[channels.p_boom_A]\n'
+                                     'channel = "p_boom_A"\nunit = "Pa"\nscale = 1.05\n')
+    text = (folder / "calib.toml").read_text().replace('measured = "data/measured.csv"',
+                                                      'measured = "data/measured.mf4"\nmapping = "map.toml"')
+    path = folder / "misfit.toml"
+    path.write_text(text + ("\n[fit]\naccept_lack_of_fit = true\n" if accept else ""))
+    return path
+
+
+def test_a_fit_far_above_the_noise_fails_with_one_line_and_writes_nothing(toy_calibration, copy_of, capsys):
+    folder = copy_of(toy_calibration)
+    out = folder / "fit"
+    assert main(["calibrate", str(_misfit_calibration(folder, False)), "--out", str(out), "--quiet"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "converged but does not explain the data" in err[0] and "accept_lack_of_fit" in err[0]
+    assert "chi-square" in err[0] and err[0].endswith("nothing written") and not out.exists()
+
+
+def test_a_lack_of_fit_can_be_accepted_and_is_reported(toy_calibration, copy_of, capsys):
+    folder = copy_of(toy_calibration)
+    out = folder / "fit"
+    assert main(["calibrate", str(_misfit_calibration(folder, True)), "--out", str(out), "--quiet"]) == 0
+    report = (out / "report.md").read_text()
+    assert "kept although the final cost" in report and "accept_lack_of_fit = true" in report
+
+
+def test_the_toy_fit_explains_its_synthetic_data(toy_calibration, copy_of):
+    fit = ds.calibrate(toy_calibration / "calib.toml", progress=False)
+    lo, hi = fit.intervals()[0]
+    assert lo <= 100.0 <= hi and fit.cost < fit.samples          # about samples / 2 expected

@@ -7,6 +7,7 @@ import pytest
 import dualsteer as ds
 from dualsteer.calibration.data import DataError, Measurement, Series, load_measurement, write_mdf
 from dualsteer.calibration.sensors import SensorError, load_sensors, measure, write_measurement
+from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.model import Model
 
 
@@ -145,3 +146,101 @@ def _write(path, text, dedent=True):
     import textwrap
     path.write_text(textwrap.dedent(text) if dedent else text)
     return path
+
+
+# -- issue 20: units and meaning of measured data; limits before allocation ----------------------
+
+def _mapping(tmp_path, text):
+    return _write(tmp_path / "mapping.toml", text)
+
+
+@pytest.fixture(scope="module")
+def logged(tmp_path_factory):
+    """An MDF4 file of the toy's logger (theta in rad, p_boom_A in Pa, written by `measure`)."""
+    folder = tmp_path_factory.mktemp("logged")
+    logged = Measurement(None, {"theta": Series(np.array([0.0, 0.1, 0.2]), np.array([0.1, 0.2, 0.3]), "rad"),
+                                "p_boom_A": Series(np.array([0.0, 0.1, 0.2]), np.array([2e6, 2.1e6, 2.2e6]), "Pa"),
+                                "raw": Series(np.array([0.0, 0.1, 0.2]), np.array([1.0, 2.0, 3.0]), "V")})
+    return write_mdf(logged, folder / "log.mf4")
+
+
+@pytest.mark.parametrize("text, words", [
+    ('[channels.theta]\nchannel = "p_boom_A"\nunit = "rad"\n',           # the issue: an angle on a pressure
+     ["key 'channels.theta.unit'", "'rad' is a unit of angle", "'p_boom_A' is a pressure [Pa]", "bar"]),
+    ('[channels.theta]\nchannel = "p_boom_A"\n',                          # no unit in the mapping: the file's
+     ["MDF channel 'theta' (unit in the file)", "'rad' is a unit of angle", "pressure"]),
+    ('[channels.theta]\nchannel = "theta"\n[channels.raw]\nchannel = "theta"\nscale = 1.0\n',
+     ["key 'channels.raw.channel'", "also the target of 'channels.theta'", "one logged channel"]),
+    ('[channels.theta]\nchannel = "theta"\nscale = 0\n', ["key 'channels.theta.scale'", "must not be 0"]),
+    ('[channels.p_boom_A]\nchannel = "p_boom_A"\nscale = 1e303\n',
+     ["MDF channel 'p_boom_A'", "not finite"]),
+    ('[channels.raw]\nchannel = "theta"\n', ["MDF channel 'raw'", "unknown unit 'V'", "needs unit or scale"]),
+])
+def test_a_mapping_that_makes_nonsense_is_one_line(logged, tmp_path, toy, text, words):
+    with pytest.raises(DataError) as info:
+        load_measurement(logged, toy, _mapping(tmp_path, text))
+    msg = str(info.value)
+    assert "\n" not in msg and all(w in msg for w in words), msg
+
+
+def test_a_logger_unit_converts_by_scale_and_an_explicit_scale_wins(logged, tmp_path, toy):
+    m = load_measurement(logged, toy, _mapping(tmp_path, '[channels.raw]\nchannel = "theta"\nunit = "V"\n'
+                                                         'scale = 0.01\n'))
+    np.testing.assert_allclose(m["theta"].values, [0.01, 0.02, 0.03])
+    assert m["theta"].unit == "rad" and m.files() == [logged, tmp_path / "mapping.toml"]
+
+
+def test_a_channel_listed_in_two_sensors_is_refused(tmp_path, toy):
+    """The issue: the angle got the pressure sensor's noise (101,566 rad)."""
+    path = _write(tmp_path / "s.toml", '[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nrate = 50\n'
+                                       '[sensors.pressure]\nchannels = ["p_boom_A", "theta"]\nnoise = 5e4\nrate = 50\n',
+                  dedent=False)
+    with pytest.raises(SensorError, match=r"key 'sensors.pressure.channels': 'theta' is measured also by sensor "
+                                          r"'angle': one sensor per channel"):
+        load_sensors(path, toy)
+
+
+def test_a_sensor_rate_is_limited_by_the_samples_it_makes_before_allocation(toy_run, tmp_path):
+    """The issue: rate = 1e12 asked for a 14.6 TiB allocation."""
+    sensors = load_sensors(_write(tmp_path / "s.toml", '[sensors.a]\nchannels = ["theta"]\nnoise = 0.001\n'
+                                                       'rate = 1e12\n', dedent=False), toy_run.model)
+    with pytest.raises(SensorError, match=r"key .sensors.a.rate.: 1e\+12 Hz over 4 s .* \(allowed: at most "
+                                          r"10,000,000 per sensor"):
+        measure(toy_run, sensors)
+    slow = load_sensors(_write(tmp_path / "t.toml", '[sensors.a]\nchannels = ["theta"]\nnoise = 0.001\n'
+                                                    'rate = 1e-300\n', dedent=False), toy_run.model)
+    assert len(measure(toy_run, slow)["theta"].t) == 1           # the sample at t = 0
+
+
+def test_noise_that_overflows_is_refused_instead_of_writing_inf(toy_run, tmp_path):
+    sensors = load_sensors(_write(tmp_path / "s.toml", '[sensors.a]\nchannels = ["theta"]\nnoise = 1e308\n'
+                                                       'rate = 50\n', dedent=False), toy_run.model)
+    with pytest.raises(SensorError, match="key 'sensors.a.noise': noise 1e\\+308 .* beyond the range of numbers"):
+        measure(toy_run, sensors)
+
+
+@pytest.mark.parametrize("loader", ["sensors", "mapping", "csv"])
+def test_a_latin1_byte_or_a_folder_is_one_line(tmp_path, toy, logged, loader):
+    """The issue: UnicodeDecodeError and IsADirectoryError tracebacks (the loaders opened
+    their files themselves instead of the shared text reader)."""
+    bad = tmp_path / ("bad.csv" if loader == "csv" else "bad.toml")
+    bad.write_bytes(b"t,theta\n0,0.1\n# caf\xe9\n" if loader == "csv" else b"# caf\xe9\nseed = 1\n")
+    folder = tmp_path / ("folder.csv" if loader == "csv" else "folder.toml")
+    folder.mkdir()
+    for path, words in ((bad, ["line 3" if loader == "csv" else "line 1", "not UTF-8"]), (folder, ["is a folder"])):
+        with pytest.raises(InputError) as info:
+            if loader == "sensors":
+                load_sensors(path, toy)
+            elif loader == "mapping":
+                load_measurement(logged, toy, path)
+            else:
+                load_measurement(path, toy)
+        assert str(path) in str(info.value) and all(w in str(info.value) for w in words), str(info.value)
+
+
+def test_sensors_and_measurements_take_a_model_name_and_refuse_other_types(tmp_path):
+    assert load_sensors(None, "toy").sensors[0].channels == ("theta",)
+    for call in (lambda: load_sensors(None, 3), lambda: load_sensors(3, "toy"), lambda: load_measurement(3, "toy"),
+                 lambda: measure("run", load_sensors(None, "toy")), lambda: measure(None, None)):
+        with pytest.raises(InputError):
+            call()

@@ -67,7 +67,7 @@ def test_a_wheel_installs_alone_and_runs_the_three_lines(tmp_path):
     top = {n.split("/")[0] for n in names if not n.split("/")[0].endswith((".dist-info", ".data"))}
     assert top == {"dualsteer"}
     for needed in ("dualsteer/params/vega85.toml", "dualsteer/scenarios/figure8.toml",
-                   "dualsteer/generated/tractor/manifest.json", "dualsteer/runtime/assets/three.min.js"):
+                   "dualsteer/generated/tractor/manifest.json", "dualsteer/runtime/viewing/assets/three.min.js"):
         assert needed in names, needed
 
     venv = tmp_path / "venv"

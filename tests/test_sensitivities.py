@@ -133,3 +133,53 @@ def test_tractor_sensitivities_in_error_control_run_where_the_plain_run_does():
     # two integrations to rtol 1e-5 (their steps differ): agree to a few rtol x |gamma|
     np.testing.assert_allclose(sens.result.channel("gamma"), plain.channel("gamma"), atol=1e-4)
     assert np.all(np.isfinite(sens.d_outputs))
+
+
+# -- issue 20 ---------------------------------------------------------------------------------
+
+def test_a_key_given_as_a_string_is_one_key():
+    """The issue: wrt="bodies.V2.mass" was split into its characters."""
+    params = ds.load_parameters("toy")
+    dirs = directions(params, "bodies.V2.mass")
+    assert [d.name for d in dirs] == ["bodies.V2.mass"] and dirs[0].unit == "kg"
+    for bad in (3, [3], [["bodies.V2.mass", 3]], [], None):
+        with pytest.raises(ParameterKeyError) as err:
+            directions(params, bad)
+        assert "\n" not in str(err.value)
+
+
+def test_a_tie_of_keys_of_different_units_is_refused():
+    """The sweep refuses the same tie; the sensitivity command did not."""
+    with pytest.raises(ParameterKeyError, match=r"tied keys must have one unit, got bodies.V2.mass \[kg\], "
+                                                r"cylinders.P1.bore \[m\]"):
+        directions(ds.load_parameters("toy"), [["bodies.V2.mass", "cylinders.P1.bore"]])
+
+
+def test_an_unknown_channel_to_plot_is_refused_before_the_run(capsys, monkeypatch, tmp_path):
+    import dualsteer.calibration.sensitivities as S
+    from dualsteer.cli import main
+    monkeypatch.setattr(S, "simulate_sensitivities", lambda *a, **k: pytest.fail("ran before checking --channels"))
+    assert main(["sensitivity", "toy_lift", "--wrt", "bodies.V2.mass", "--channels", "nosuch",
+                 "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--channels: 'nosuch' is not a channel of model toy" in err[0]
+
+
+def test_a_grid_without_a_time_after_its_start_is_refused_not_a_crash():
+    """casadi.integrator(..., tout=[]) ends the process (exit 139): one-point grids are caught first."""
+    from dualsteer.runtime.solvers import idas
+    form = idas.semi_explicit_dae(ds.Model.load("toy"))
+    with pytest.raises(ValueError, match="at least one time after its start"):
+        idas.integrate(form, np.zeros(1), np.zeros(1), np.zeros(1), np.array([0.0]), np.zeros((1, 1)),
+                       idas.IdasOptions(1e-6, 1.0, 0.01, 1000))
+
+
+def test_bad_arguments_of_the_python_functions_are_input_errors():
+    for call in (lambda: sensitivity(5, "bodies.V2.mass"), lambda: sensitivity("toy_lift", "bodies.V2.mass", params=0),
+                 lambda: sensitivity("toy_lift", 7), lambda: sensitivity("toy_lift", "bodies.V2.mass", per_step=1),
+                 lambda: ds.identifiability("toy_lift", "bodies.V2.mass", max_relative=-1),
+                 lambda: ds.identifiability(5, "bodies.V2.mass"), lambda: ds.identifiability([], "bodies.V2.mass"),
+                 lambda: ds.identifiability("toy_lift", "bodies.V2.mass", sensors=5)):
+        with pytest.raises(ds.InputError) as err:
+            call()
+        assert "\n" not in str(err.value)

@@ -99,6 +99,13 @@ def test_stability_command_writes_the_root_locus(tmp_path):
     (["vega85", "--speeds", "0"], ["--speeds", "> 0"]),
     (["vega85", "--circle", "-5"], ["--circle", "> 0"]),
     (["no_such.toml"], ["no_such.toml"]),
+    # issue 20: an OverflowError, a misleading "no static equilibrium", an ignored --gamma
+    (["vega85", "--speeds", "0:1:1e-320"], ["--speeds", "too many values", "at most 2000"]),
+    (["vega85", "--speeds", "1:inf:1"], ["--speeds", "must be finite"]),
+    (["vega85", "--gamma", "90"], ["--gamma", "|gamma| < 34 deg", "90 deg"]),
+    (["vega85", "--circle", "8", "--gamma", "10"], ["--gamma", "not both", "--circle"]),
+    (["vega85", "--preload", "-1"], ["--preload", "> 0 [Pa]"]),
+    (["vega85", "--front-steer", "100"], ["--front-steer", "+-90 deg"]),
 ])
 def test_stability_bad_input_gets_one_line(tmp_path, root, args, words):
     out = tmp_path / "st"
@@ -175,3 +182,13 @@ def test_bicycle_limit_matches_the_hand_derived_yaw_model(speed):
     assert abs(trace - np.trace(A)) <= 0.04 * abs(np.trace(A)), (trace, np.trace(A))
     assert abs(det - np.linalg.det(A)) <= 0.04 * abs(np.linalg.det(A)), (det, np.linalg.det(A))
     assert all(abs(m.articulation_index) < 0.01 for m in modes if m.name.startswith("yaw/sideslip"))
+
+
+def test_bad_arguments_of_ds_stability_are_input_errors():
+    for kwargs in ({"source": 5}, {"speeds": [0.0, 1.0]}, {"speeds": "x"}, {"speeds": [[1.0]]}, {"speeds": {"a": 1}},
+                   {"circle": float("nan")}, {"circle": 8.0, "gamma": 0.1}, {"gamma": "0.1"}, {"gamma": 1.0},
+                   {"drive": "middle"}, {"preload": 0.0}, {"backend": "fortran"}, {"changes": [1]},
+                   {"changes": {"bodies.V2.mass": -1.0}}):
+        with pytest.raises(ds.InputError) as err:
+            ds.stability(**{"source": "vega85", "speeds": [1.0], **kwargs})
+        assert "\n" not in str(err.value) and "np.float64" not in str(err.value), (kwargs, str(err.value))

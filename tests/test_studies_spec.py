@@ -244,3 +244,51 @@ def test_a_reference_path_from_a_csv_file(tmp_path):
     (tmp_path / "path.csv").write_text("east,north\n0,0\n")
     with pytest.raises(InputError, match="'results.reference'.*header x,y"):
         load_sweep(_write(tmp_path, _toml(table)))
+
+
+# -- issue 20: limits before allocation, unreadable files -----------------------------------------
+
+@pytest.mark.parametrize("changes, words", [
+    ({"vary/parameters": {BORE: {"min": 0.03, "max": 0.05, "count": 10**9}}},
+     ["key 'vary.parameters'", "a grid of 1000000000 values", "at most 1,000,000 runs"]),
+    ({"vary/parameters": {BORE: {"min": 0.03, "max": 0.05, "count": 10**5},
+                          FLOW: {"min": 0.5e-4, "max": 1.5e-4, "count": 10**5}}},
+     ["a grid of 100000 x 100000 values", "1e+10 runs"]),
+    ({"vary/method": "lhs", "vary/samples": 10**9, "vary/parameters": {BORE: {"min": 0.03, "max": 0.04}}},
+     ["key 'vary.samples'", "1000000000 samples"]),
+    ({"vary/method": "sobol", "vary/samples": 2**19, "vary/sobol_indices": True,
+      "vary/parameters": {BORE: {"min": 0.03, "max": 0.04}}}, ["key 'vary.samples'", "(parameters + 2)"]),
+    ({"execution": {"workers": 10**6}}, ["key 'execution.workers'", "4 per core"]),
+])
+def test_the_number_of_runs_and_workers_is_limited_before_anything_is_allocated(tmp_path, changes, words):
+    """The issue: count = 1e9, samples = 1e9 or a 1e5 x 1e5 grid were a MemoryError."""
+    path = _write(tmp_path, _toml(_with(changes)))
+    with pytest.raises(InputError) as err:
+        load_sweep(path)
+    assert all(w in str(err.value) for w in words), str(err.value)
+
+
+def test_a_sweep_file_that_is_no_text_or_a_folder_is_one_line(tmp_path):
+    latin = tmp_path / "latin.toml"
+    latin.write_bytes(GOOD.encode() + b"# caf\xe9\n")
+    with pytest.raises(InputError, match="latin.toml: line .*: not UTF-8"):
+        load_sweep(latin)
+    with pytest.raises(InputError, match="is a folder"):
+        load_sweep(tmp_path)
+    folder = tmp_path / "scenario.toml"
+    folder.mkdir()
+    with pytest.raises(InputError, match="key 'scenarios\\[0\\].file'"):
+        load_sweep(_write(tmp_path, _toml(_with({"scenarios": [str(folder)]}))))
+    with pytest.raises(InputError, match="a sweep file .TOML. or a table"):
+        load_sweep(42)
+
+
+def test_a_fit_json_that_is_no_text_or_too_large_is_one_line(tmp_path):
+    bad = tmp_path / "fit.json"
+    bad.write_bytes(b'{"parameters": {"a": 1.0}, "x": "caf\xe9"}')
+    with pytest.raises(InputError, match="fit.json: line 1: not UTF-8"):
+        load_fit(bad)
+    keys = [f"k{i}" for i in range(1001)]
+    bad.write_text(json.dumps({"parameters": dict.fromkeys(keys, 1.0), "covariance": {"keys": keys, "matrix": []}}))
+    with pytest.raises(InputError, match="key 'covariance.keys': 1001 keys; at most 1000"):
+        load_fit(bad)

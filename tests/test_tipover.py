@@ -84,12 +84,15 @@ def test_tipover_command_writes_the_table(tmp_path):
 
 
 @pytest.mark.parametrize("args, words", [
-    (["--gamma", "40"], ["--gamma", "34 deg", "'40'"]),
+    (["--gamma", "40"], ["--gamma", "34 deg", "40 deg"]),
     (["--gamma", "ten"], ["--gamma", "START:STOP:STEP", "'ten'"]),
     (["--gamma", "0:30:-5"], ["--gamma", "STEP > 0"]),
     (["--grip", "0.5"], ["grip", ">= 1", "0.5"]),
     (["no_such_params.toml"], ["no_such_params.toml"]),
     (["params/toy.toml"], ["toy.toml", "tractor parameter set"]),
+    (["--gamma", "0:1:1e-320"], ["--gamma", "too many values"]),
+    (["--gamma=-inf:0:1"], ["--gamma", "finite"]),
+    (["--grip", "nan"], ["--grip", ">= 1", "nan"]),
 ])
 def test_tipover_bad_input_gets_one_line(tmp_path, root, args, words):
     out = tmp_path / "tip"
@@ -121,3 +124,11 @@ def test_no_margin_where_the_wheels_carry_no_static_load():
     outputs = np.zeros((3, len(model.output_names)))
     assert margin(model, params.replace({"gravity": 0.0}), np.arange(3.0), outputs) is None
     assert margin(model, params, np.arange(3.0), outputs)["smallest_normalised_wheel_load"] == 0.0
+
+
+def test_bad_arguments_of_ds_tipover_are_input_errors():
+    for kwargs in ({"params": 5}, {"gammas": "0"}, {"gammas": [0.7]}, {"gammas": []}, {"gammas": [float("nan")]},
+                   {"grip": 0.5}, {"grip": "4"}, {"preload": -1.0}, {"backend": "fortran"}):
+        with pytest.raises(ds.InputError) as err:
+            ds.tipover(**{"params": "vega85", "gammas": [0.0], **kwargs})
+        assert "\n" not in str(err.value), (kwargs, str(err.value))

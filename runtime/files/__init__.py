@@ -10,10 +10,12 @@ _API = {
     "POSITIVE": ".params", "NON_NEGATIVE": ".params",
     "Profile": ".profiles", "PackedInputs": ".profiles", "ProfileError": ".profiles",
     "parse_profile": ".profiles",
-    "data_path": ".data", "bundled": ".data", "resolve": ".data",
+    "data_path": ".data", "bundled": ".data", "resolve": ".data", "resolve_near": ".data",
     "load_run": ".run", "RunData": ".run", "RunError": ".run", "RUN_MARKER": ".run",
     "output_folder": ".run", "check_output_folder": ".run", "OutputFolderError": ".run",
-    "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile",
+    "check_output_path": ".run", "check_output_file": ".run", "write_output_file": ".run",
+    "folder_kind": ".run", "run_marker": ".run", "KINDS": ".run",
+    "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile", "path_kind": ".textfile",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)

@@ -40,7 +40,10 @@ def resolve(path, kind: str) -> Path:
     file of that name (``figure8`` -> the bundled scenario); otherwise the path
     unchanged (the loader then reports it as not found)."""
     path = Path(path)
-    if path.exists():
+    try:
+        if path.exists():
+            return path
+    except (OSError, ValueError):            # a name too long, a NUL byte: the loader says so
         return path
     stem = path.stem if path.suffix == ".toml" else path.name
     if path.parent == Path("."):
@@ -48,3 +51,18 @@ def resolve(path, kind: str) -> Path:
         if found is not None:
             return found
     return path
+
+
+def resolve_near(folder: Path, name: str, kind: str) -> Path:
+    """A file named inside another file (a scenario's ``params``, a parameter
+    file's ``extends``, a calibration's scenario): relative to that file's
+    ``folder``; else, for a plain name, the bundled file of that name
+    (``params = "toy"``); else the relative path (the loader reports it)."""
+    here = Path(folder) / name
+    try:
+        if here.exists() or Path(name).parent != Path("."):
+            return here
+    except (OSError, ValueError):
+        return here
+    found = resolve(name, kind)
+    return found if found != Path(name) else here

@@ -16,8 +16,8 @@ import numpy as np
 
 from ..errors import InputError, finite_number, quoted, shown
 from ..model import Model, family_keys
-from .data import resolve
-from .textfile import read_toml
+from .data import resolve, resolve_near
+from .textfile import path_kind, read_toml
 
 META_KEYS = ("extends", "description")
 
@@ -31,6 +31,7 @@ NON_NEGATIVE = {"vertical_damping", "lateral_damping", "friction", "viscous", "s
                 "stop_damping", "pump_flow", "relief_pressure", "relief_gain", "valve_area",
                 "pipe_resistance", "makeup_cracking", "makeup_gain", "oscillation_stop_stiffness",
                 "oscillation_stop_damping", "carcass_damping_x", "carcass_damping_y", "leakage"}
+REPLACED = " (changed by replace)"     # the label of a layer set by ParameterSet.replace
 MAX_SLOPE = 1.3962634015954636   # [rad] 80 deg: terrain.slope (steeper than any tractor stands on)
 MIN_DISTANCE = 1e-3      # [m] points closer than this make a joint degenerate
 MAX_HEIGHT_DIFFERENCE = 1e-6  # [m] for planar cylinder mountings
@@ -55,6 +56,10 @@ class ParameterSet:
 
     def vector(self) -> np.ndarray:
         return np.array([self.values[n] for n in self.model.parameter_names], dtype=float)
+
+    def files(self) -> list[Path]:
+        """The parameter files the values came from (the ``extends`` chain)."""
+        return [Path(layer) for layer in self.layers if not layer.endswith(REPLACED)]
 
     def get(self, key: str):
         """Value of a scalar key, or the array of an array key."""
@@ -88,7 +93,7 @@ class ParameterSet:
         """A new, validated set with some keys changed, e.g.
         ``{"points.articulation": [-0.7, 0, 0.573], "bodies.V2.mass": 800}``."""
         raw = self.raw()
-        label = f"{self.path or '<parameters>'} (changed by replace)"
+        label = f"{self.path or '<parameters>'}{REPLACED}"
         source = {k: self.source.get(k, str(self.path)) for k in raw}
         for key, value in changes.items():
             if key not in self.model.parameter_keys:
@@ -122,17 +127,17 @@ def _read(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict, str, tu
     if path in chain:
         raise ParameterError(f"{chain[-1]}: key 'extends': circular "
                              f"({' -> '.join(p.name for p in chain + (path,))})")
-    if chain and not path.is_file():
-        what = "is a folder" if path.is_dir() else "not found"
+    if chain and path_kind(path) != "file":
+        what = {"folder": "is a folder", "missing": "not found"}.get(path_kind(path), "cannot be read")
         raise ParameterError(f"{chain[-1]}: key 'extends': file {path} {what}")
     table = read_toml(path, ParameterError)
     values, source, description, layers = {}, {}, "", ()
     base = table.pop("extends", None)
     if base is not None:
-        if not isinstance(base, str) or not base.strip():
-            raise ParameterError(f"{path}: key 'extends': must be a file name (string), "
-                                 f"got {shown(base)}")
-        values, source, description, layers = _read(path.parent / base, chain + (path,))
+        if not isinstance(base, str) or not base.strip() or "\0" in base:
+            raise ParameterError(f"{path}: key 'extends': must be a file name or the name of a "
+                                 f"bundled set (string), got {shown(base)}")
+        values, source, description, layers = _read(resolve_near(path.parent, base, "params"), chain + (path,))
     description = table.pop("description", description)
     if not isinstance(description, str):
         raise ParameterError(f"{path}: key 'description': must be a string, got {shown(description)}")
@@ -146,6 +151,11 @@ def load_parameters(path: str | Path, model: Model | str | None = None) -> Param
     """Load and validate a parameter file (a path, or a bundled set by name:
     ``"vega85"``) for ``model`` (a :class:`Model` or its name; default: the
     default model of the family whose keys the file uses)."""
+    if not isinstance(path, (str, Path)) or not str(path).strip():
+        raise ParameterError(f"parameters: a parameter file or the name of a bundled set (vega85, toy), "
+                             f"got {shown(path)}")
+    if model is not None and not isinstance(model, (Model, str)):
+        raise ParameterError(f"{path}: model must be a Model or a model name, got {shown(model)}")
     path = resolve(path, "params")
     raw, source, description, layers = _read(path)
     if model is None:

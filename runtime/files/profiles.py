@@ -10,14 +10,14 @@ from __future__ import annotations
 import bisect
 import csv
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numba as nb
 import numpy as np
 
 from ..errors import InputError, quoted, shown
-from .textfile import read_text
+from .textfile import path_kind, read_text
 
 KINDS = {"constant": 0, "step": 1, "ramp": 2, "sine": 3, "table": 4, "csv": 4}
 FIELDS = {
@@ -48,6 +48,7 @@ class Profile:
     coef: tuple[float, ...]          # kind-specific coefficients (6)
     times: tuple[float, ...] = ()    # table abscissae
     values: tuple[float, ...] = ()   # table ordinates
+    source: Path | None = field(default=None, compare=False)   # the CSV file of a csv profile
 
     def value(self, t: float) -> float:
         c = self.coef
@@ -177,16 +178,17 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
         if any(b <= a for a, b in zip(ts, ts[1:])):
             raise ProfileError(f"{where}: key {quoted(field('time'))}: must be strictly increasing")
         where_t, where_v = f"{where}: key {quoted(field('time'))}", f"{where}: key {quoted(field('value'))}"
+        source = None
     else:
         ts, vs = _read_csv(spec, where, base_dir, field)
-        path = base_dir / spec["file"]
+        path = source = base_dir / spec["file"]
         where_t = f"{path}: column {quoted(spec.get('time_column', 't'))}"
         where_v = f"{path}: column {quoted(spec['column'])}"
     for what, xs in ((where_t, ts), (where_v, vs)):
         if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
             raise ProfileError(f"{what}: differences between neighbours must be finite numbers "
                                f"(values within about +-1e308)")
-    return Profile("table", (0, 0, 0, 0, 0, 0), tuple(ts), tuple(vs))
+    return Profile("table", (0, 0, 0, 0, 0, 0), tuple(ts), tuple(vs), source)
 
 
 def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
@@ -200,8 +202,8 @@ def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
                                f"got {shown(value)}")
     path = base_dir / spec["file"]
     time_col, col = spec.get("time_column", "t"), spec["column"]
-    if not path.is_file():
-        why = "is a folder" if path.is_dir() else "not found"
+    if path_kind(path) != "file":
+        why = {"folder": "is a folder", "missing": "not found"}.get(path_kind(path), "not a usable file name")
         raise ProfileError(f"{where}: key {quoted(field('file'))}: cannot read {path} ({why})")
     text = read_text(path, ProfileError, "CSV file")
     try:

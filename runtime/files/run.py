@@ -1,19 +1,26 @@
 """Run folders: what ``dualsteer simulate`` or :meth:`Result.write` writes
 (``trajectory.csv``, ``units.json``, ``summary.json``, ``parameters.json``, the
-plots), how it is put in place, and reading it back.
+plots), how it is put in place, and reading it back; and the rules for the
+output folders of every command.
 
-A run folder is recognised by the key :data:`RUN_MARKER` in its
-``summary.json``.  Writing a run (:func:`check_output_folder`,
-:func:`install_run_folder`):
+An output folder is recognised by the key :data:`RUN_MARKER` in its index file
+(:data:`INDEX_FILES`), whose ``"kind"`` names the command that wrote it.
+Writing one (:func:`check_output_folder` before the work, :func:`output_folder`
+for the writing; docs/errors.md):
 
-* into a missing or empty folder, or over an earlier run folder: the run is
-  written to a temporary folder next to it and renamed into place, so an
-  interrupted run leaves the earlier folder as it was, never a mix of old and
-  new files;
+* into a missing or empty folder, or over an earlier output folder of the same
+  command: the output is written to a temporary folder next to it and renamed
+  into place, so an interrupted command leaves the earlier folder as it was,
+  never a mix of old and new files; output folders of other commands inside
+  the earlier one (``RUN/measured``) are kept;
 * into a folder that holds anything else: refused (:class:`OutputFolderError`),
-  unless ``force`` (``--force``): then the run's files are moved in among the
-  others, and the folder is marked ``"shared"`` so that a later run does not
-  replace it (and delete the other files) without ``force`` either.
+  unless ``force`` (``--force``): then the files are moved in among the
+  others (never over one of them), and the folder is marked ``"shared"`` so
+  that a later command does not replace it (and delete the other files)
+  without ``force`` either;
+* never into the output folder of another command, a folder that holds one of
+  the command's own input files (at any depth), or a path with a file in the
+  middle or an unwritable folder: refused before any work, ``force`` or not.
 
 A :class:`RunData` offers the same channel interface as an in-memory
 :class:`~runtime.simulation.Result`, so the plots and the animation take either.
@@ -34,14 +41,20 @@ import numpy as np
 
 from ..errors import InputError, quoted, shown
 from ..viewing import RunViews
-from .textfile import read_json, read_text
+from .textfile import path_kind, read_json, read_text
 
 REQUIRED_FILES = ("trajectory.csv", "summary.json", "parameters.json")
-RUN_MARKER = "dualsteer_run"       # key of summary.json: {"format": 1, "shared": false}
+RUN_MARKER = "dualsteer_run"       # key of the index file: {"format": 1, "kind": ..., "shared": false}
 RUN_FORMAT = 1
-# the index file of each kind of output folder, which carries RUN_MARKER: a run, sensitivities
-# (dualsteer sensitivity), a fit (dualsteer calibrate), synthetic measurements (dualsteer measure)
-MARKED_FILES = ("summary.json", "sensitivity.json", "fit.json", "sensors.json")
+# the command that wrote an output folder -> its index file, which carries RUN_MARKER
+INDEX_FILES = {"simulate": "summary.json", "sensitivity": "sensitivity.json", "measure": "sensors.json",
+               "calibrate": "fit.json", "sweep": "sweep.json", "stability": "summary.json",
+               "tipover": "summary.json"}
+KINDS = tuple(INDEX_FILES)
+MARKED_FILES = ("sweep.json", "summary.json", "sensitivity.json", "fit.json", "sensors.json")
+# the kind of a folder whose marker has none (written before kinds existed), by its index file
+LEGACY_KINDS = {"summary.json": "simulate", "sensitivity.json": "sensitivity", "fit.json": "calibrate",
+                "sensors.json": "measure", "sweep.json": "sweep"}
 _LEGACY_KEYS = {"model", "backend", "status", "solver"}   # summary.json before the marker
 
 
@@ -104,11 +117,13 @@ def _is_number(value) -> bool:
 
 def load_run(path: str | Path, label: str | None = None) -> RunData:
     """Read a run folder; ``label`` defaults to the folder name."""
+    if not isinstance(path, (str, Path)):
+        raise RunError(f"load_run: a run folder, got {shown(path)}")
     path = Path(path)
-    if not path.is_dir():
+    if path_kind(path) != "folder":
         raise RunError(f"{path}: not a run folder (expected the --out folder of `dualsteer simulate`)")
     for name in REQUIRED_FILES:
-        if not (path / name).is_file():
+        if path_kind(path / name) != "file":
             raise RunError(f"{path}: {name} missing (a run folder holds {', '.join(REQUIRED_FILES)})")
     summary = read_json(path / "summary.json", RunError)
     if not isinstance(summary, dict):
@@ -127,7 +142,7 @@ def load_run(path: str | Path, label: str | None = None) -> RunData:
             raise RunError(f"{path / 'parameters.json'}: key {quoted(key)}: must be a number or a "
                            f"list of numbers, got {shown(value)}")
     units_file = path / "units.json"
-    units = read_json(units_file, RunError) if units_file.is_file() else {}
+    units = read_json(units_file, RunError) if path_kind(units_file) == "file" else {}
     if not isinstance(units, dict) or not all(isinstance(u, str) for u in units.values()):
         raise RunError(f"{units_file}: must be a JSON object of channel: unit (strings), "
                        f"got {shown(units)}")
@@ -184,11 +199,44 @@ def _first_bad_cell(body: str, n_columns: int) -> str:
 
 # -- writing -----------------------------------------------------------------------------------
 
+def _index(path: Path) -> dict | None:
+    try:
+        index = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    return index if isinstance(index, dict) else None
+
+
+def folder_kind(path: str | Path) -> tuple[str, bool] | None:
+    """``(kind, shared)`` of an output folder of dualsteer's own (``kind``: the
+    command that wrote it, one of :data:`KINDS`), or None.  Folders written
+    before the marker had a kind: the kind follows from the index file (and a
+    stability or tip-over study's ``"study"`` key)."""
+    path = Path(path)
+    for name in MARKED_FILES:
+        index = _index(path / name)
+        if index is None:
+            continue
+        marker = index.get(RUN_MARKER)
+        if isinstance(marker, dict):
+            kind = marker.get("kind")
+            if kind not in KINDS:
+                kind = LEGACY_KINDS[name]
+                if name == "summary.json" and index.get("study") in ("stability", "tipover"):
+                    kind = index["study"]
+            return kind, bool(marker.get("shared"))
+        if name == "sweep.json" and "digest" in index:
+            return "sweep", False               # written before sweep folders had the marker
+        if name == "summary.json" and _LEGACY_KEYS <= set(index) and (path / "trajectory.csv").is_file():
+            return "simulate", False            # written before the marker existed
+    return None
+
+
 def output_folder_state(path: Path) -> str:
     """What lies at ``path``: ``"missing"``, ``"file"``, ``"empty"``, ``"run"``
-    (an output folder of dualsteer's own: a run, sensitivities, a fit or synthetic
-    measurements), ``"shared"`` (one written among other files with ``force``) or
-    ``"other"`` (a folder with other files)."""
+    (an output folder of dualsteer's own, of any kind: :func:`folder_kind`),
+    ``"shared"`` (one written among other files with ``force``) or ``"other"``
+    (a folder with other files)."""
     path = Path(path)
     if not path.exists():
         return "file" if path.is_symlink() else "missing"
@@ -196,24 +244,111 @@ def output_folder_state(path: Path) -> str:
         return "file"
     if not any(path.iterdir()):
         return "empty"
-    for name in MARKED_FILES:
-        try:
-            index = json.loads((path / name).read_text(encoding="utf-8"))
-        except (OSError, ValueError, RecursionError):
-            continue
-        marker = index.get(RUN_MARKER) if isinstance(index, dict) else None
-        if isinstance(marker, dict):
-            return "shared" if marker.get("shared") else "run"
-        if name == "summary.json" and isinstance(index, dict) and _LEGACY_KEYS <= set(index) \
-                and (path / "trajectory.csv").is_file():
-            return "run"            # written before the marker existed
-    return "other"
+    found = folder_kind(path)
+    if found is None:
+        return "other"
+    return "shared" if found[1] else "run"
 
 
-def check_output_folder(path: str | Path, force: bool = False) -> str:
-    """Raise :class:`OutputFolderError` unless a run may be written to ``path``;
-    returns its :func:`output_folder_state`."""
+def _resolved(path: Path) -> Path:
+    try:
+        return Path(os.path.realpath(path))
+    except (OSError, ValueError):
+        return Path(os.path.abspath(path))
+
+
+def _inside(inner: Path, outer: Path) -> bool:
+    return inner == outer or outer in inner.parents
+
+
+def _names(paths) -> str:
+    names = sorted(str(p) for p in paths)
+    return ", ".join(names[:3]) + (f" and {len(names) - 3} more" if len(names) > 3 else "")
+
+
+def _holds_output(entry: Path, limit: int = 20000) -> bool:
+    """Whether ``entry`` (a file or folder) is or holds, at any depth, an output
+    folder of dualsteer's own (looked for in at most ``limit`` entries)."""
+    if not entry.is_dir() or entry.is_symlink():
+        return False
+    seen = 0
+    for folder, dirs, files in os.walk(entry):
+        if set(files) & set(MARKED_FILES) and folder_kind(folder) is not None:
+            return True
+        seen += len(dirs) + len(files)
+        if seen > limit:
+            return False
+    return False
+
+
+def kept_entries(path: Path) -> list[Path]:
+    """The entries of an output folder that replacing it as a whole keeps: the
+    ones that are or hold another output folder of dualsteer's own (e.g.
+    ``RUN/measured``, written by ``dualsteer measure`` into a run folder)."""
+    return [entry for entry in sorted(Path(path).iterdir()) if _holds_output(entry)]
+
+
+def check_output_path(path: str | Path, kind: str, inputs=()) -> None:
+    """The checks of an output path that hold for every command, with or without
+    ``--force``: every existing part of the path is a folder and the place is
+    writable; it is not the output folder of another command (``kind`` is the
+    command's own, :data:`KINDS`); it holds none of the command's ``inputs``
+    (files or folders, symlinks resolved) at any depth and is none of them.
+    Raises :class:`OutputFolderError` (one line)."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind of output folder {kind!r}")
     path = Path(path)
+    try:
+        _check_output_path(path, kind, inputs)
+    except OSError as exc:
+        raise OutputFolderError(f"{path}: output folder: cannot use it ({exc.strerror or exc})") from None
+
+
+def _check_output_path(path: Path, kind: str, inputs) -> None:
+    where = f"{path}: output folder"
+    if "\0" in str(path):
+        raise OutputFolderError(f"{path!r}: output folder: not a usable folder name (a NUL byte)")
+    absolute = Path(os.path.abspath(path))
+    for ancestor in absolute.parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise OutputFolderError(f"{where}: {ancestor} is a file, not a folder")
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                raise OutputFolderError(f"{where}: cannot write into {ancestor} (permission denied)")
+            break
+    if path.is_dir() and not os.access(path, os.W_OK | os.X_OK):
+        raise OutputFolderError(f"{where}: cannot write into it (permission denied)")
+    found = folder_kind(path) if path.is_dir() else None
+    if found is not None and found[0] != kind:
+        raise OutputFolderError(
+            f"{where}: holds the output of `dualsteer {found[0]}`; `dualsteer {kind}` replaces or "
+            f"writes into only its own output folders (--force does not change that); choose another folder")
+    target = _resolved(path)
+    held = [Path(p) for p in inputs if p is not None and _inside(_resolved(Path(p)), target)]
+    if held:
+        raise OutputFolderError(f"{where}: holds {_names(held)}, an input of this command; writing "
+                                f"the output there could replace it; choose another folder")
+
+
+def check_output_folder(path: str | Path, force: bool = False, *, kind: str, inputs=()) -> str:
+    """Raise :class:`OutputFolderError` unless the output of command ``kind`` may be
+    written to ``path`` (call it before any long work); returns its
+    :func:`output_folder_state`.  The rules (docs/errors.md): a new or empty
+    folder, or an earlier output folder of the same command, which is replaced
+    as a whole; a folder holding other files only with ``force``, which writes in
+    among them (never over them); never the output folder of another command or a folder that
+    holds one of the command's ``inputs`` (:func:`check_output_path`).  Replacing
+    an earlier output folder keeps the output folders of other commands inside it
+    (:func:`kept_entries`)."""
+    path = Path(path)
+    try:
+        return _check_output_folder(path, force, kind, inputs)
+    except OSError as exc:
+        raise OutputFolderError(f"{path}: output folder: cannot use it ({exc.strerror or exc})") from None
+
+
+def _check_output_folder(path: Path, force: bool, kind: str, inputs) -> str:
+    check_output_path(path, kind, inputs)
     state = output_folder_state(path)
     if state == "file":
         raise OutputFolderError(f"{path}: output folder: is a file, not a folder")
@@ -224,6 +359,10 @@ def check_output_folder(path: str | Path, force: bool = False) -> str:
             f"{path}: output folder: not empty and not a dualsteer run folder (it holds "
             f"{shown_names}; a run folder has summary.json with key '{RUN_MARKER}'); choose "
             f"another folder, or --force (force=True) to write the run's files in among them")
+    if state == "other" and (path / INDEX_FILES[kind]).exists():
+        raise OutputFolderError(
+            f"{path}: output folder: holds a {INDEX_FILES[kind]} that dualsteer did not write, which "
+            f"--force would replace; choose another folder")
     if state == "shared" and not force:
         raise OutputFolderError(
             f"{path}: output folder: a run was written into it among other files (with --force); "
@@ -233,43 +372,70 @@ def check_output_folder(path: str | Path, force: bool = False) -> str:
 
 def install_run_folder(tmp: Path, out: Path, state: str) -> None:
     """Put the finished run folder ``tmp`` in place at ``out`` (``state`` from
-    :func:`check_output_folder`; ``tmp`` must lie next to ``out``)."""
+    :func:`check_output_folder`; ``tmp`` must lie next to ``out``).  Replacing an
+    earlier output folder keeps its :func:`kept_entries` (moved into the new one)."""
     cwd = Path.cwd().resolve()
     holds_cwd = out.exists() and (cwd == out.resolve() or out.resolve() in cwd.parents)
+    kept = kept_entries(out) if state == "run" else []
+    clash = sorted(e.name for e in kept if (tmp / e.name).exists())
+    if state == "other":
+        clash = sorted(f.name for f in tmp.iterdir() if (out / f.name).exists())
+    if clash:
+        raise OutputFolderError(f"{out}: output folder: holds {', '.join(clash[:3])}, which dualsteer "
+                                f"did not write here and the new output would replace; nothing written; "
+                                f"choose another folder")
     if state == "missing":
         os.rename(tmp, out)
     elif state in ("empty", "run") and not holds_cwd:
         old = out.parent / f".dualsteer-old-{uuid.uuid4().hex[:12]}"
         os.rename(out, old)
+        moved = []
         try:
             os.rename(tmp, out)
+            for entry in kept:
+                os.rename(old / entry.name, out / entry.name)
+                moved.append(entry.name)
         except BaseException:
+            for name in moved:
+                os.rename(out / name, old / name)
+            if out.exists():
+                os.rename(out, tmp)
             os.rename(old, out)
             raise
         shutil.rmtree(old, ignore_errors=True)
     else:                           # among other files (force), or the current folder
         if state == "run":
+            keep = {e.name for e in kept}
             for entry in out.iterdir():
+                if entry.name in keep:
+                    continue
                 shutil.rmtree(entry) if entry.is_dir() and not entry.is_symlink() else entry.unlink()
         for f in sorted(tmp.iterdir()):
             os.replace(f, out / f.name)
         tmp.rmdir()
 
 
-def run_marker(shared: bool = False) -> dict:
-    return {"format": RUN_FORMAT, "shared": bool(shared)}
+def run_marker(kind: str, shared: bool = False) -> dict:
+    """The value of :data:`RUN_MARKER` in the index file of an output folder of ``kind``."""
+    if kind not in KINDS:
+        raise ValueError(f"unknown kind of output folder {kind!r}")
+    return {"format": RUN_FORMAT, "kind": kind, "shared": bool(shared)}
 
 
 @contextmanager
-def output_folder(out_dir: str | Path, force: bool = False):
-    """Write an output folder all or nothing: checks ``out_dir``
-    (:func:`check_output_folder`), yields a temporary folder next to it and the
-    :data:`RUN_MARKER` value for the index file, and puts the folder in place
-    (:func:`install_run_folder`) when the block finishes; an exception in the
-    block leaves ``out_dir`` as it was.  OS errors become :class:`OutputFolderError`."""
+def output_folder(out_dir: str | Path, force: bool = False, *, kind: str, inputs=()):
+    """Write an output folder of command ``kind`` all or nothing: checks
+    ``out_dir`` (:func:`check_output_folder`, with the command's ``inputs``),
+    yields a temporary folder next to it and the :data:`RUN_MARKER` value for
+    the index file, and puts the folder in place (:func:`install_run_folder`,
+    not interrupted by a signal: :func:`~dualsteer.runtime.interrupt.deferred`)
+    when the block finishes; an exception in the block (a signal too) leaves
+    ``out_dir`` as it was.  OS errors become :class:`OutputFolderError`."""
+    from ..interrupt import deferred
+
     out_dir = Path(out_dir)
     target = out_dir.resolve() if out_dir.is_symlink() else out_dir
-    state = check_output_folder(target, force)
+    state = check_output_folder(target, force, kind=kind, inputs=inputs)
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".dualsteer-", dir=target.parent))
@@ -277,10 +443,52 @@ def output_folder(out_dir: str | Path, force: bool = False):
         raise OutputFolderError(f"{out_dir}: output folder: cannot create it "
                                 f"({exc.strerror or exc})") from None
     try:
-        yield tmp, run_marker(shared=state in ("other", "shared"))
-        install_run_folder(tmp, target, check_output_folder(target, force))
+        yield tmp, run_marker(kind, shared=state in ("other", "shared"))
+        with deferred():
+            install_run_folder(tmp, target, check_output_folder(target, force, kind=kind, inputs=inputs))
     except OSError as exc:
         raise OutputFolderError(f"{out_dir}: output folder: cannot write it "
                                 f"({exc.strerror or exc})") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def check_output_file(path: str | Path, inputs=(), what: str = "output file") -> Path:
+    """An output file (not a folder) that a command may write: its folder's path
+    checked like an output folder's ancestors, and not one of the command's
+    ``inputs``.  Raises :class:`OutputFolderError` (one line)."""
+    path = Path(path)
+    if "\0" in str(path):
+        raise OutputFolderError(f"{path!r}: {what}: not a usable file name (a NUL byte)")
+    if path_kind(path) == "unusable":
+        raise OutputFolderError(f"{path}: {what}: not a usable file name")
+    if path.is_dir():
+        raise OutputFolderError(f"{path}: {what}: is a folder, not a file")
+    absolute = Path(os.path.abspath(path))
+    for ancestor in absolute.parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise OutputFolderError(f"{path}: {what}: {ancestor} is a file, not a folder")
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                raise OutputFolderError(f"{path}: {what}: cannot write into {ancestor} (permission denied)")
+            break
+    target = _resolved(path)
+    if any(_resolved(Path(p)) == target for p in inputs if p is not None):
+        raise OutputFolderError(f"{path}: {what}: is an input of this command; choose another file")
+    return path
+
+
+def write_output_file(path: str | Path, text: str, inputs=(), what: str = "output file") -> Path:
+    """Write a text file all or nothing (``name.tmp``, then renamed into place)."""
+    from ..interrupt import deferred
+
+    path = check_output_file(path, inputs, what)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text(text)
+        with deferred():
+            os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputFolderError(f"{path}: {what}: cannot write it ({exc.strerror or exc})") from None
+    return path

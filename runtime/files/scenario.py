@@ -9,7 +9,7 @@ from pathlib import Path
 
 from ..errors import InputError, finite_number, quoted, shown
 from ..model import Model
-from .data import resolve
+from .data import resolve, resolve_near
 from .profiles import Profile, ProfileError, parse_profile
 from .textfile import read_toml
 
@@ -67,6 +67,11 @@ class Scenario:
         import numpy as np
         n = int(round(self.duration * self.output_rate))
         return np.linspace(0.0, n / self.output_rate, n + 1)
+
+    def files(self) -> list[Path]:
+        """The files the scenario was read from: the scenario file and its input CSVs."""
+        found = [self.path] if self.path is not None else []
+        return found + [p.source for p in self.inputs.values() if p.source is not None]
 
     def breakpoints(self) -> list[float]:
         times = sorted({b for p in self.inputs.values() for b in p.breakpoints()
@@ -133,6 +138,9 @@ def load_scenario(path: str | Path | dict) -> Scenario:
     names in it are relative to the current folder)."""
     if isinstance(path, dict):
         return scenario_from_table(path)
+    if not isinstance(path, (str, Path)) or not str(path).strip():
+        raise ScenarioError(f"scenario: a scenario file, the name of a bundled scenario or a table of its "
+                            f"keys, got {shown(path)}")
     path = resolve(path, "scenarios")
     return scenario_from_table(read_toml(path, ScenarioError), path)
 
@@ -215,7 +223,7 @@ def scenario_from_table(table: dict, path: Path | None = None) -> Scenario:
                                     f"{omega:g} rad/s, start = {start:g} s")
 
     solver = _solver_options(where, _table(where, "solver", table.get("solver", {})))
-    return Scenario(path, name, description, model_name, (base / params) if params else None,
+    return Scenario(path, name, description, model_name, resolve_near(base, params, "params") if params else None,
                     duration, rate, initial, inputs, solver)
 
 

@@ -10,6 +10,17 @@ from pathlib import Path
 from ..errors import InputError
 
 
+def path_kind(path) -> str:
+    """What a user's path names: ``"file"``, ``"folder"``, ``"missing"`` or
+    ``"unusable"`` (a name too long, a NUL byte, a folder that may not be
+    looked into): for checks before a file is read, which must not raise."""
+    try:
+        p = Path(path)
+        return "file" if p.is_file() else "folder" if p.is_dir() else "missing"
+    except (OSError, ValueError, TypeError):
+        return "unusable"
+
+
 def read_text(path: Path, error: type[InputError] = InputError, what: str = "file") -> str:
     """The file's text (UTF-8), or ``error`` with one line naming the file."""
     try:

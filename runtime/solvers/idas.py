@@ -22,6 +22,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..interrupt import raise_if_pending
 from ..model import Model
 
 N_COEF = 5            # a, b, A, w, phi per model input
@@ -450,6 +451,8 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
         casadi_fwd.set_per_step(sensitivity_library_path(form.model, selected, form.functions), per_step)
     tic = time.perf_counter()
     tout = [float(g) for g in grid[1:]]
+    if not tout:            # casadi.integrator(..., tout=[]) crashes the process (exit 139)
+        raise ValueError("idas.integrate: the grid needs at least one time after its start")
     x0 = np.asarray(x0, dtype=float).reshape(-1, 1)
     z0 = np.asarray(z0, dtype=float).reshape(-1, 1)
     p = np.asarray(p, dtype=float).reshape(-1, 1)
@@ -476,6 +479,7 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
         try:
             out = aug(**args)
         except RuntimeError:
+            raise_if_pending()          # a signal, not a failure of the corrector
             if opts.second_order_correction:
                 raise
             exact = dataclasses.replace(opts, second_order_correction=True)

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..files import PackedInputs, SolverOptions
+from ..interrupt import raise_if_pending
 from ..model import Model
 from .backends import readonly
 
@@ -134,6 +135,7 @@ class _WallClock:
         try:
             yield
         except RuntimeError:
+            raise_if_pending()          # CasADi turns a signal's exception into a failed call
             if self.fired:
                 raise _OverBudget() from None
             raise
@@ -203,6 +205,7 @@ def integrate_ida(model: Model, backend, p, inputs: PackedInputs, y0, yp0, times
             tstop = stops[next_stop]
             r = solver.step(tstop, method="onestep", tstop=tstop)
             if not r.success:
+                raise_if_pending()      # a signal inside the residual fails the step
                 failure = {"time": float(last_t), "cause": str(r.message), "status": int(r.status),
                            "states": _offending(model, last_y, last_yp, atol, r.t - last_t if r.t else 0)}
                 break
@@ -321,6 +324,7 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
         if progress:
             progress(times[-1])
     except RuntimeError:
+        raise_if_pending()
         edges = sorted(set(np.concatenate([np.arange(times[0], times[-1], chunk), [times[-1]],
                                            breakpoints])))
         current = (y0, yp0)
@@ -335,6 +339,7 @@ def integrate_idas(model: Model, backend, p, profiles: list, y0, yp0, times, bre
                            "states": _offending(model, ys[-1], yps[-1], absolute_tolerances(model, opts), b - a)}
                 break
             except RuntimeError as exc:
+                raise_if_pending()
                 lines = [ln for ln in str(exc).strip().splitlines() if ln.strip()]
                 cause = lines[-1] if lines else "IDAS failed"
                 if "IDA_TOO_MUCH_WORK" in cause and budget_steps < opts.max_steps:

@@ -4,7 +4,10 @@ name; and the steering systems of a model.  Shared by :mod:`.tipover` (and the
 steady-motion studies of issue 12)."""
 from __future__ import annotations
 
-from dualsteer.runtime.files import ParameterSet, Scenario, load_parameters, load_scenario
+from pathlib import Path
+
+from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.files import ParameterSet, Scenario, load_parameters, load_scenario, path_kind
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
 
@@ -16,6 +19,9 @@ def _as_parameters(params, model_name: str | None) -> tuple[ParameterSet, Scenar
     a parameter file or bundled set, or a scenario file or bundled scenario."""
     if isinstance(params, ParameterSet):
         return (params if model_name is None else params.for_model(Model.load(model_name))), None
+    if params is not None and not isinstance(params, (Scenario, str, Path)):
+        raise InputError(f"a scenario or parameter set (a file, a bundled name or the object) is needed, "
+                         f"got {shown(params)}")
     if isinstance(params, Scenario):
         scenario = params
     elif params is None:
@@ -36,11 +42,11 @@ def _scenario_or_none(path) -> Scenario | None:
     from dualsteer.runtime.files import resolve
     for kind in ("scenarios", "params"):
         candidate = resolve(path, kind)
-        if candidate.is_file():
+        if path_kind(candidate) == "file":
             try:
                 table = tomllib.loads(candidate.read_text())
-            except (tomllib.TOMLDecodeError, UnicodeDecodeError):
-                return None
+            except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError, RecursionError):
+                return None                # the parameter loader says what is wrong with it
             return load_scenario(candidate) if "duration" in table else None
     return None
 

@@ -21,8 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.files import RUN_MARKER, ParameterSet, check_output_folder, output_folder
+from dualsteer.runtime.cli import FORCE_HELP
+from dualsteer.runtime.errors import InputError, finite_number, shown
+from dualsteer.runtime.files import RUN_MARKER, ParameterSet, check_output_folder, output_folder, path_kind
+
+from ..option_range import check_articulation
 
 from .linearise import linearise
 from .modes import Mode, least_damped, modes
@@ -216,13 +219,18 @@ class StabilityResult:
         fig_ld.tight_layout()
         return {"root_locus": fig_rl, "least_damped": fig_ld}
 
+    def inputs(self) -> list[Path]:
+        """The files the study read (the parameter files; the scenario, if one was given)."""
+        source = Path(self.source)
+        return self.params.files() + ([source] if path_kind(source) == "file" else [])
+
     def write(self, out_dir: str | Path, force: bool = False) -> Path:
         """root_locus.csv, summary.json (with the run-folder marker),
         root_locus.png, least_damped.png, written to a temporary folder next to
         ``out_dir`` and moved into place (docs/errors.md: a new or empty folder
         or an earlier study folder; a folder with other files only with ``force``)."""
         out_dir = Path(out_dir)
-        with output_folder(out_dir, force) as (tmp, marker):
+        with output_folder(out_dir, force, kind="stability", inputs=self.inputs()) as (tmp, marker):
             rows = self.rows()
             keys = ["speed", "track", "track_name", "mode", "re", "im", "frequency_hz", "damping_ratio",
                     "articulation_index"]
@@ -296,6 +304,36 @@ def track_modes(points: list[SpeedPoint]) -> list[Track]:
     return tracks
 
 
+MAX_SPEEDS = 2000           # speeds of one root locus (as --speeds allows)
+
+
+def check_motion(circle, gamma, delta, drive, preload, backend, option=lambda name: name):
+    """The steady motion's options, checked (``option(name)``: how a message names
+    one, e.g. ``--gamma``); returns ``preload``.  Angles in rad."""
+    if circle is not None and not (finite_number(circle) and circle > 0):
+        raise InputError(f"{option('circle')}: the radius must be a finite number > 0 [m], got {shown(circle)}")
+    for name, value in (("gamma", gamma), ("delta", delta)):
+        if not finite_number(value):
+            raise InputError(f"{option(name)}: must be a finite angle, got {shown(value)}")
+    if circle is not None and gamma != 0:
+        raise InputError(f"{option('gamma')}: a steady turn is given by the circle's radius or by the "
+                         f"articulation angle, not both (with {option('circle')} the angle follows from the "
+                         f"radius)")
+    check_articulation(option("gamma"), math.degrees(gamma))
+    if not abs(delta) < math.pi / 2:
+        raise InputError(f"{option('delta')}: the front steer angle must lie within +-90 deg, got "
+                         f"{math.degrees(delta):g} deg")
+    if not (drive in ("front", "rear", "all") if isinstance(drive, str) else
+            isinstance(drive, (list, tuple)) and drive and all(isinstance(d, str) for d in drive)):
+        raise InputError(f"{option('drive')}: allowed front, rear, all (or a list of torque inputs), "
+                         f"got {shown(drive)}")
+    if preload is not None and not (finite_number(preload) and preload > 0):
+        raise InputError(f"{option('preload')}: must be a finite pressure > 0 [Pa], got {shown(preload)}")
+    if backend not in ("numba", "casadi"):
+        raise InputError(f"{option('backend')}: allowed numba, casadi, got {shown(backend)}")
+    return preload
+
+
 def stability(source="vega85", speeds="0.5:10:0.25", circle: float | None = None, *, gamma: float = 0.0,
               delta: float = 0.0, drive="front", preload: float | None = None, backend="numba",
               changes: dict | None = None) -> StabilityResult:
@@ -306,13 +344,20 @@ def stability(source="vega85", speeds="0.5:10:0.25", circle: float | None = None
     at articulation ``gamma`` [rad] when it is not 0); ``delta``: front steer
     [rad]; ``changes``: parameter changes ({key: value}) applied to the set."""
     params, scenario = resolve_parameters(source, None)
-    if changes:
+    if changes is not None:
+        if not isinstance(changes, dict):
+            raise InputError(f"stability: changes must be a table of parameter key -> value, got {shown(changes)}")
         params = params.replace(changes)
-    grid = speeds_grid(speeds) if isinstance(speeds, str) else np.atleast_1d(np.asarray(speeds, dtype=float))
-    if grid.size == 0 or not np.all(np.isfinite(grid)) or np.any(grid <= 0):
-        raise InputError(f"speeds: need speeds > 0 m/s, got {speeds!r}")
-    if circle is not None and not (math.isfinite(circle) and circle > 0):
-        raise InputError(f"--circle: the radius must be a finite number > 0 [m], got {circle!r}")
+    if isinstance(speeds, str):
+        grid = speeds_grid(speeds)
+    else:
+        try:
+            grid = np.atleast_1d(np.asarray(speeds, dtype=float))
+        except (TypeError, ValueError):
+            raise InputError(f"speeds: need speeds > 0 m/s, got {shown(speeds)}") from None
+    if grid.ndim != 1 or not 0 < grid.size <= MAX_SPEEDS or not np.all(np.isfinite(grid)) or np.any(grid <= 0):
+        raise InputError(f"speeds: need 1 to {MAX_SPEEDS} finite speeds > 0 m/s, got {shown(speeds)}")
+    preload = check_motion(circle, gamma, delta, drive, preload, backend)
     if preload is None and scenario is not None and scenario.initial.pressure is not None:
         preload = scenario.initial.pressure
     from dualsteer.runtime.solvers.backends import backend as make_backend
@@ -363,7 +408,7 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--circle", type=_finite, metavar="R",
                         help="steady turns on a circle of R [m] (front axle centre) instead of straight running")
     parser.add_argument("--gamma", type=_finite, default=0.0,
-                        help="articulation angle held in a steady turn [deg] (without --circle)")
+                        help="articulation angle held in a steady turn [deg], |gamma| < 34 (not with --circle)")
     parser.add_argument("--front-steer", type=_finite, default=0.0, help="front steer delta_FL held [deg]")
     parser.add_argument("--drive", choices=("front", "rear", "all"), default="front",
                         help="driven wheels (the trim torque is split equally; default front)")
@@ -371,18 +416,31 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
                         help="mean pressure of the closed steering lines [Pa] (default: the scenario's "
                              "initial pressure, else 5e6)")
     parser.add_argument("--out", help="output folder (default results/stability-<name>): new, empty or an "
-                                      "earlier study folder (replaced as a whole)")
-    parser.add_argument("--force", action="store_true", help="write into an output folder that holds other files")
+                                      "earlier output folder of stability (replaced as a whole)")
+    parser.add_argument("--force", action="store_true", help=FORCE_HELP)
+
+
+_OPTIONS = {"circle": "--circle", "gamma": "--gamma", "delta": "--front-steer", "drive": "--drive",
+            "preload": "--preload", "backend": "--backend"}
+
+
+def prepare(command: str, args: argparse.Namespace):
+    """Everything ``stability`` checks before the long work: the speeds, the
+    motion's options, the source, the output folder; returns (grid, out)."""
+    grid = speeds_grid(args.speeds)
+    check_motion(args.circle, math.radians(args.gamma), math.radians(args.front_steer), args.drive, args.preload,
+                 "numba", option=_OPTIONS.get)
+    params, scenario = resolve_parameters(args.source, None)
+    stem = Path(str(args.source)).stem
+    out = Path(args.out) if args.out else Path("results") / f"stability-{stem}"
+    inputs = params.files() + (scenario.files() if scenario is not None else [])
+    check_output_folder(out, args.force, kind="stability", inputs=inputs)          # before the long work
+    return grid, out
 
 
 def run(command: str, args: argparse.Namespace) -> int:
-    stem = Path(str(args.source)).stem
-    out = Path(args.out) if args.out else Path("results") / f"stability-{stem}"
     try:
-        if args.circle is not None and args.circle <= 0:
-            raise InputError(f"--circle: the radius must be > 0 [m], got {args.circle!r}")
-        grid = speeds_grid(args.speeds)
-        check_output_folder(out, args.force)          # before the long work
+        grid, out = prepare(command, args)
         result = stability(args.source, grid, args.circle, gamma=math.radians(args.gamma),
                            delta=math.radians(args.front_steer), drive=args.drive, preload=args.preload)
         print(result.text())

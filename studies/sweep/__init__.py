@@ -11,14 +11,17 @@ as time series.  The stages, each a small module:
 * :mod:`.metrics` - the scalar results of one run (built-in metrics, channel statistics).
 * :mod:`.runner` - what a Dask worker does: load the model once, run batches of runs.
 * :mod:`.store` - the output folder: Parquet rows and series as runs finish, resume.
-* :mod:`.engine` - the client: cluster, batches in flight, progress, interruption.
+* :mod:`.cluster` - where it runs: a local cluster deaf to the terminal's Ctrl-C, or a
+  scheduler by address (checked first; plain or TLS), closed in bounded time.
+* :mod:`.engine` - the client: batches in flight, progress, interruption.
 * :mod:`.analysis`, :mod:`.figures` - influence ranking and summary figures at the end.
 * :mod:`.cli` - ``dualsteer sweep``.
 """
 from dualsteer._exports import lazy_exports
 
 _API = {
-    "sweep": ".engine", "SweepResult": ".engine", "open_sweep": ".engine", "connect": ".engine",
+    "sweep": ".engine", "SweepResult": ".engine", "open_sweep": ".engine", "connect": ".cluster",
+    "probe_scheduler": ".cluster",
     "load_sweep": ".spec", "sweep_from_table": ".spec", "SweepSpec": ".spec", "SweepError": ".spec",
     "build_design": ".design",
 }

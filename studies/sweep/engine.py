@@ -1,11 +1,15 @@
 """The client side of a sweep: validate, open the output folder, connect to
-Dask (a LocalCluster by default, or a scheduler by address), keep a bounded
-number of batches in flight, write rows as they come back, show progress,
-and at the end write the sorted table, the influence ranking and the figures.
+Dask (:mod:`.cluster`: a LocalCluster by default, or a scheduler by address),
+keep a bounded number of batches in flight, write rows as they come back,
+show progress, and at the end write the sorted table, the influence ranking
+and the figures.
 
-An interruption (Ctrl-C, SIGTERM in the command) stops submitting, writes
-what has come back and closes the cluster; ``resume=True`` later runs only
-the runs that have no row.
+An interruption (Ctrl-C, SIGTERM: :mod:`dualsteer.runtime.interrupt`) stops
+submitting, writes what has come back and closes the cluster (bounded in
+time); ``resume=True`` later runs only the runs that have no row.  The folder
+is opened (manifest and design written) and each part written without
+interruption, so that an interrupted sweep leaves either nothing or a folder
+that ``--resume`` continues.
 """
 from __future__ import annotations
 
@@ -13,90 +17,26 @@ import contextlib
 import json
 import logging
 import math
-import os
-import signal
 import sys
-import threading
 import time
 from collections import Counter, deque
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dualsteer.runtime.errors import InputError
+from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.files import RUN_MARKER, read_json, run_marker
+from dualsteer.runtime.interrupt import deferred, stop_on_signals
 from dualsteer.runtime.model import Model
 
 from . import runner
+from .cluster import LOCAL_CLUSTER_CONFIG, connect  # noqa: F401  (LOCAL_CLUSTER_CONFIG: for the tests)
 from .design import Design, build_design
-from .spec import SweepError, SweepSpec, load_sweep
-from .store import RUNS, SweepStore, folder_state, read_rows, row_schema
+from .spec import SweepError, SweepSpec, load_sweep, max_local_workers
+from .store import MANIFEST, RUNS, SweepStore, folder_state, read_rows, row_schema
 
 TASK_SECONDS = 1.0           # runs_per_task "auto": tasks of about this long (Dask costs ms of CPU per task)
 MAX_RUNS_PER_TASK = 32
 THREADS_SECONDS = 2.0        # how often the number of worker threads is asked again
-
-
-# Dask settings of the LocalCluster.  A sweep is CPU-bound work in few, long tasks: the
-# defaults' frequent housekeeping (an event-loop tick every 20 ms in every process,
-# memory and system monitors 2-10 times a second) costs an idle cluster about 5 % of a
-# core in this process (scheduler and nannies) and 2.5 % in each worker, taken from
-# the runs (bench/sweep.py); these settings cut that to about 1 % and 0.4 %.
-LOCAL_CLUSTER_CONFIG = {
-    "distributed.scheduler.allowed-failures": 1,            # a run that kills its worker
-    "distributed.worker.profile.enabled": False,            # no stack sampling: CPU for the runs
-    "distributed.admin.system-monitor.gil.enabled": False,
-    "distributed.admin.tick.interval": "1s",                # event-loop health check (default 20 ms)
-    "distributed.worker.memory.monitor-interval": "1s",     # nanny / worker memory checks (default 100 ms)
-    "distributed.admin.system-monitor.interval": "2s",      # CPU / memory / network sampling (default 0.5 s)
-    "distributed.scheduler.active-memory-manager.start": False,   # nothing to replicate: results go to the client
-    "distributed.deploy.cluster-repr-interval": "10s",
-}
-
-
-class Interrupted(KeyboardInterrupt):
-    """The sweep was stopped by a signal (SIGINT or SIGTERM)."""
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = signum
-
-
-class _Signals:
-    """SIGTERM (and SIGINT) raise :class:`Interrupted` in the main thread,
-    except inside :meth:`deferred` blocks (writing a part), where they wait
-    until the block ends."""
-
-    def __init__(self):
-        self.pending = None
-        self.depth = 0
-        self.old = {}
-
-    def _handler(self, signum, frame):
-        if self.depth:
-            self.pending = signum
-        else:
-            raise Interrupted(signum)
-
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread():
-            for s in (signal.SIGTERM, signal.SIGINT):
-                self.old[s] = signal.signal(s, self._handler)
-        return self
-
-    def __exit__(self, *exc):
-        for s, h in self.old.items():
-            signal.signal(s, h)
-        return False
-
-    @contextlib.contextmanager
-    def deferred(self):
-        self.depth += 1
-        try:
-            yield
-        finally:
-            self.depth -= 1
-            if not self.depth and self.pending is not None:
-                signum, self.pending = self.pending, None
-                raise Interrupted(signum)
 
 
 def _require_dask():
@@ -106,37 +46,6 @@ def _require_dask():
     except ImportError as exc:
         raise ImportError(f"sweeps need dask.distributed and pyarrow ({exc}): "
                           "pip install 'dualsteer[sweep]'") from None
-
-
-@contextlib.contextmanager
-def connect(scheduler: str | None, workers: int | None):
-    """A Dask client: on an existing scheduler (by address), or on a new
-    LocalCluster of ``workers`` single-threaded worker processes (default: one
-    per core), closed again at the end."""
-    import dask
-    from distributed import Client, LocalCluster
-
-    if scheduler:
-        try:
-            client = Client(scheduler, timeout="10s")
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SweepError(f"--scheduler {scheduler}: no Dask scheduler answers there "
-                             f"({type(exc).__name__}: {exc})") from None
-        try:
-            yield client
-        finally:
-            client.close()
-        return
-    n = workers or os.cpu_count() or 1
-    with dask.config.set(LOCAL_CLUSTER_CONFIG):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address="127.0.0.1:0", silence_logs=logging.CRITICAL)
-        client = Client(cluster)
-        try:
-            yield client
-        finally:
-            client.close()
-            cluster.close()
 
 
 @dataclass
@@ -189,7 +98,7 @@ def _failed(r: int, error: str) -> dict:
 
 
 def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: list[int],
-            runs_per_task: int | None, progress: Progress, signals: _Signals) -> dict:
+            runs_per_task: int | None, progress: Progress) -> dict:
     """Run ``todo`` on the cluster; rows go to ``store`` as they come back."""
     from distributed import as_completed
 
@@ -276,7 +185,7 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
                        else f"Dask could not run it ({type(exc).__name__}: {text})")
                 outcomes = [_failed(r, why)]
             failed = 0
-            with signals.deferred():
+            with deferred():
                 for o in outcomes:
                     store.add(_run_info(design, o["run"]), o)
                     failed += o["row"]["status"] != "complete"
@@ -290,9 +199,10 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
                 k = max(1, min(MAX_RUNS_PER_TASK, round(TASK_SECONDS / max(done_seconds / done_runs, 1e-3))))
             submit()
     finally:
-        if inflight:
-            client.cancel(list(inflight))
-        with signals.deferred():
+        with deferred():
+            if inflight:
+                with contextlib.suppress(Exception):
+                    client.cancel(list(inflight))
             store.flush()
     stats["run_seconds"] = time.perf_counter() - tic       # first submission to last row written
     cpu1 = _cpu(client)
@@ -332,7 +242,8 @@ class _QuietLogs:
 
 def _manifest(spec: SweepSpec, design: Design, columns: list[str]) -> dict:
     from dualsteer import __version__
-    return {"name": spec.name, "description": spec.description, "digest": spec.digest,
+    return {RUN_MARKER: run_marker("sweep"), "name": spec.name, "description": spec.description,
+            "digest": spec.digest,
             "sweep_file": str(spec.path) if spec.path else None, "dualsteer": __version__,
             "created": time.strftime("%Y-%m-%dT%H:%M:%S"), "backend": spec.backend,
             "method": spec.vary.method, "runs": design.n_runs, "points": design.n_points,
@@ -343,22 +254,33 @@ def _manifest(spec: SweepSpec, design: Design, columns: list[str]) -> dict:
 
 
 def sweep(spec, out=None, *, scheduler: str | None = None, workers: int | None = None,
-          resume: bool = False, progress: bool = True, plots: bool = True) -> "SweepResult":
+          resume: bool = False, progress: bool = True, plots: bool = True, security=None) -> "SweepResult":
     """Run a sweep: ``spec`` is a sweep file (TOML) or a table with its keys.
     Results go to ``out`` (default ``results/<name>``) as runs finish; on a
     LocalCluster of ``workers`` processes (default: one per core), or on the
-    Dask scheduler at ``scheduler`` ("tcp://host:port").  ``resume=True``
-    continues an interrupted sweep in ``out`` (or returns a finished one).
-    Bad input raises :class:`~dualsteer.runtime.errors.InputError` before
-    anything is written."""
+    Dask scheduler at ``scheduler`` ("tcp://host:port", or "tls://host:port"
+    with ``security``, a :class:`distributed.security.Security`; default:
+    Dask's TLS configuration).  ``resume=True`` continues an interrupted sweep
+    in ``out`` (or returns a finished one).  Bad input raises
+    :class:`~dualsteer.runtime.errors.InputError` before anything is written."""
     _require_dask()
     if not isinstance(spec, SweepSpec):
         spec = load_sweep(spec)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
-        raise SweepError(f"--workers: must be an integer >= 1, got {workers!r}")
-    design = build_design(spec)
+        raise SweepError(f"--workers: must be an integer >= 1, got {shown(workers)}")
+    if workers is not None and workers > max_local_workers():
+        raise SweepError(f"--workers: at most {max_local_workers()} worker processes on this machine "
+                         f"(4 per core), got {workers}")
+    for name, value in (("resume", resume), ("progress", progress), ("plots", plots)):
+        if not isinstance(value, bool):
+            raise SweepError(f"sweep: {name} must be True or False, got {shown(value)}")
+    if out is not None and not isinstance(out, (str, Path)):
+        raise SweepError(f"--out: a folder name, got {shown(out)}")
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise SweepError(f"--scheduler: an address tcp://HOST:PORT or tls://HOST:PORT, got {shown(scheduler)}")
     out = Path(out) if out is not None else Path("results") / spec.name
-    state = folder_state(out, spec.digest, resume)
+    state = folder_state(out, spec.digest, resume, spec.files())
+    design = build_design(spec)
     columns = spec.results.columns()
     schema = row_schema(design.columns, columns, spec.units())
     tic = time.perf_counter()
@@ -369,25 +291,27 @@ def sweep(spec, out=None, *, scheduler: str | None = None, workers: int | None =
     stack = contextlib.ExitStack()
     try:
         with stack:
-            signals = stack.enter_context(_Signals())
+            stack.enter_context(stop_on_signals())
             if state == "new":
-                client = stack.enter_context(connect(scheduler, workers or spec.execution.workers))
+                client = stack.enter_context(connect(scheduler, workers or spec.execution.workers, security))
                 stack.push(quiet.on_exit)
-            store = SweepStore.open(out, _manifest(spec, design, columns), design.table(), schema,
-                                    list(spec.results.keep), spec.execution.flush_seconds, state)
+            with deferred():          # the manifest and the design whole, or no folder: --resume works
+                store = SweepStore.open(out, _manifest(spec, design, columns), design.table(), schema,
+                                        list(spec.results.keep), spec.execution.flush_seconds, state)
             stack.callback(store.close)
             todo = [r for r in range(design.n_runs) if r not in store.done]
             failed = store.counts.get("incomplete", 0) + store.counts.get("failed", 0)
             bar = stack.enter_context(Progress(design.n_runs, len(store.done), failed, progress, spec.name))
             if todo:
                 if state != "new":
-                    client = stack.enter_context(connect(scheduler, workers or spec.execution.workers))
+                    client = stack.enter_context(connect(scheduler, workers or spec.execution.workers,
+                                                         security))
                     stack.push(quiet.on_exit)
                 stats = execute(client, runner.Plan.of(spec), design, store, todo,
-                                spec.execution.runs_per_task, bar, signals)
+                                spec.execution.runs_per_task, bar)
             else:
                 stats = {}
-            with signals.deferred():
+            with deferred():
                 store.finalize()
     except KeyboardInterrupt as exc:       # Ctrl-C, or SIGTERM (Interrupted); the stack closed the cluster
         interrupted = exc
@@ -401,6 +325,11 @@ def sweep(spec, out=None, *, scheduler: str | None = None, workers: int | None =
     return res
 
 
+def resumable(out) -> bool:
+    """Whether ``out`` holds a sweep that ``resume=True`` continues (its manifest)."""
+    return (Path(out) / MANIFEST).is_file()
+
+
 class SweepResult:
     """A sweep folder read back: ``runs`` (pandas DataFrame, one row per run),
     ``series()`` (kept channels, long format), ``influence`` (ranking) and
@@ -408,10 +337,11 @@ class SweepResult:
 
     def __init__(self, path):
         self.path = Path(path)
-        try:
-            self.manifest = json.loads((self.path / "sweep.json").read_text())
-        except FileNotFoundError:
-            raise InputError(f"{self.path}: not a sweep folder (no sweep.json)") from None
+        if not (self.path / MANIFEST).is_file():
+            raise InputError(f"{self.path}: not a sweep folder (no {MANIFEST})")
+        self.manifest = read_json(self.path / MANIFEST)
+        if not isinstance(self.manifest, dict) or not {"name", "units", "runs", "varied"} <= set(self.manifest):
+            raise InputError(f"{self.path / MANIFEST}: not the manifest of a sweep")
         self.name = self.manifest["name"]
         self.units = self.manifest["units"]
         self._runs = None
@@ -464,7 +394,7 @@ class SweepResult:
         channels = keep if channels is None else list(channels)
         for c in channels:
             if c not in keep:
-                raise InputError(f"{self.path}: channel {c!r} was not kept (kept: {', '.join(keep)})")
+                raise InputError(f"{self.path}: channel {shown(c)} was not kept (kept: {', '.join(keep)})")
         dataset = ds_.dataset(folder, format="parquet", partitioning="hive")
         flt = None
         if scenario is not None:

@@ -12,12 +12,15 @@ first key, and ``ties`` lists the keys that take the same value.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number
+from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
+from dualsteer.runtime.files import read_json
+
+
+MAX_KEYS = 1000            # fitted parameters of one fit.json (a 1000 x 1000 covariance)
 
 
 class FitFileError(InputError):
@@ -56,24 +59,19 @@ def load_fit(path: str | Path) -> FitFile:
     """Read and validate a fit.json (shape, finite numbers, a symmetric positive
     semi-definite covariance over keys that have estimates)."""
     path = Path(path)
-    try:
-        table = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise FitFileError(f"{path}: file not found") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise FitFileError(f"{path}: not valid JSON ({exc})") from None
+    table = read_json(path, FitFileError)
     if not isinstance(table, dict):
         raise FitFileError(f"{path}: must be a JSON object with 'parameters' and 'covariance'")
 
     def fail(key, what):
-        raise FitFileError(f"{path}: key {key!r}: {what}")
+        raise FitFileError(f"{path}: key {quoted(key)}: {what}")
 
     est = table.get("parameters")
     if not isinstance(est, dict) or not est:
         fail("parameters", "required: an object of parameter key -> estimate [SI]")
     for k, v in est.items():
         if not finite_number(v):
-            fail(f"parameters.{k}", f"must be a finite number, got {v!r}")
+            fail(f"parameters.{k}", f"must be a finite number, got {shown(v)}")
     cov = table.get("covariance")
     if not isinstance(cov, dict):
         fail("covariance", "required: an object with 'keys' and 'matrix'")
@@ -84,9 +82,11 @@ def load_fit(path: str | Path) -> FitFile:
         fail("covariance.keys", "lists a key twice")
     for k in keys:
         if k not in est:
-            fail("covariance.keys", f"{k!r} has no estimate in 'parameters'")
+            fail("covariance.keys", f"{shown(k)} has no estimate in 'parameters'")
     matrix = cov.get("matrix")
     n = len(keys)
+    if n > MAX_KEYS:
+        fail("covariance.keys", f"{n} keys; at most {MAX_KEYS} parameters can be sampled")
     if (not isinstance(matrix, list) or len(matrix) != n
             or not all(isinstance(row, list) and len(row) == n for row in matrix)):
         fail("covariance.matrix", f"must be a {n} x {n} list of lists (one row per key)")
@@ -94,9 +94,15 @@ def load_fit(path: str | Path) -> FitFile:
         fail("covariance.matrix", "must hold finite numbers only")
     C = np.array(matrix, dtype=float)
     scale = max(float(np.max(np.abs(C))), 1e-300)
+    if scale > 1e150:
+        fail("covariance.matrix", f"entries up to {scale:.3g}: not the covariance of values in SI units")
     if np.max(np.abs(C - C.T)) > 1e-9 * scale:
         fail("covariance.matrix", "must be symmetric")
-    if np.min(np.linalg.eigvalsh(0.5 * (C + C.T))) < -1e-9 * scale:
+    try:
+        smallest = float(np.min(np.linalg.eigvalsh(0.5 * (C + C.T))))
+    except np.linalg.LinAlgError:
+        fail("covariance.matrix", "its eigenvalues cannot be computed (not a covariance)")
+    if smallest < -1e-9 * scale:
         fail("covariance.matrix", "must be positive semi-definite (a covariance)")
     ties_t = table.get("ties", {})
     if not isinstance(ties_t, dict):
@@ -109,6 +115,6 @@ def load_fit(path: str | Path) -> FitFile:
             fail(f"ties.{first}", "must be a list of parameter keys")
         for k in others:
             if k in est:
-                fail(f"ties.{first}", f"{k!r} also has its own estimate (a tied key appears once)")
+                fail(f"ties.{first}", f"{shown(k)} also has its own estimate (a tied key appears once)")
         ties[first] = tuple(others)
     return FitFile(path, {k: float(v) for k, v in est.items()}, tuple(keys), 0.5 * (C + C.T), ties)

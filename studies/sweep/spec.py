@@ -38,13 +38,23 @@ import csv
 import difflib
 import hashlib
 import json
-import tomllib
+import math
+import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number
-from dualsteer.runtime.files import ParameterSet, Scenario, bundled, load_parameters, scenario_from_table
+from dualsteer.runtime.errors import InputError, finite_number, quoted, reason, shown
+from dualsteer.runtime.files import (
+    ParameterSet,
+    Scenario,
+    load_parameters,
+    path_kind,
+    read_text,
+    read_toml,
+    resolve_near,
+    scenario_from_table,
+)
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
 
@@ -60,6 +70,16 @@ PARAM_FIELDS = {"values", "min", "max", "count", "log", "tied"}
 RESULT_KEYS = {"metrics", "channels", "keep", "reference"}
 EXECUTION_KEYS = {"runs_per_task", "workers", "flush_seconds"}
 BACKENDS = ("numba", "casadi")
+
+
+# the most runs a sweep may plan (checked before the design is made: a grid of 1e5 x 1e5
+# values, or 1e9 samples, is refused by the loader, not by the memory)
+MAX_RUNS = 1_000_000
+
+
+def max_local_workers() -> int:
+    """The most worker processes of a local cluster: 4 per core (more only slow the runs)."""
+    return 4 * (os.cpu_count() or 1)
 
 
 class SweepError(InputError):
@@ -101,6 +121,7 @@ class Results:
     channels: dict[str, tuple[str, ...]] = field(default_factory=dict)
     keep: tuple[str, ...] = ()
     reference: dict[str, object] = field(default_factory=dict)   # scenario -> "nominal" | (N, 2) array
+    files: tuple[Path, ...] = ()                                 # the reference paths' CSV files
 
     def columns(self) -> list[str]:
         return list(self.metrics) + [M.statistic_column(c, w) for c, ws in self.channels.items() for w in ws]
@@ -131,6 +152,16 @@ class SweepSpec:
     def where(self) -> str:
         return str(self.path) if self.path else "<sweep>"
 
+    def files(self) -> list[Path]:
+        """Every file the sweep reads: itself, the scenarios (and their input CSVs),
+        the parameter files, a fit.json, reference paths."""
+        found = [self.path] if self.path is not None else []
+        for e in self.scenarios:
+            found += e.scenario.files() + e.params.files()
+        if self.vary.fit is not None:
+            found.append(self.vary.fit.path)
+        return found + list(self.results.files)
+
     def units(self) -> dict[str, str]:
         """Column -> unit of the parameter and result columns."""
         model = self.scenarios[0].params.model
@@ -151,24 +182,12 @@ class SweepSpec:
 
 # ---------------------------------------------------------------- small checks
 
-def _reason(exc: Exception) -> str:
-    """Another loader's one-line message without its file: "<key>: <what is allowed>"."""
-    text = str(exc)
-    marker = text.find(": key ")
-    if marker >= 0:
-        rest = text[marker + 6:]
-        colon = rest.find(": ")
-        if colon >= 0:
-            return f"{rest[:colon].strip(chr(39))}: {rest[colon + 2:]}"
-    return text
-
-
 class _Checker:
     def __init__(self, where: str):
         self.where = where
 
     def fail(self, key: str, what: str):
-        raise SweepError(f"{self.where}: key {key!r}: {what}")
+        raise SweepError(f"{self.where}: key {quoted(key)}: {what}")
 
     def table(self, value, key: str, allowed: set | None = None) -> dict:
         if not isinstance(value, dict):
@@ -181,19 +200,19 @@ class _Checker:
 
     def number(self, value, key: str, positive: bool = False) -> float:
         if not finite_number(value):
-            self.fail(key, f"must be a finite number, got {value!r}")
+            self.fail(key, f"must be a finite number, got {shown(value)}")
         if positive and value <= 0:
-            self.fail(key, f"must be > 0, got {value!r}")
+            self.fail(key, f"must be > 0, got {shown(value)}")
         return float(value)
 
     def integer(self, value, key: str, minimum: int = 1) -> int:
         if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            self.fail(key, f"must be an integer >= {minimum}, got {value!r}")
+            self.fail(key, f"must be an integer >= {minimum}, got {shown(value)}")
         return value
 
     def string_list(self, value, key: str) -> list[str]:
         if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            self.fail(key, f"must be a list of names, got {value!r}")
+            self.fail(key, f"must be a list of names, got {shown(value)}")
         if len(set(value)) != len(value):
             self.fail(key, "lists a name twice")
         return value
@@ -202,13 +221,7 @@ class _Checker:
 def locate(base: Path, name: str, kind: str | None = None) -> Path:
     """A file named in a sweep file: relative to the sweep file's folder, or
     (``kind`` "scenarios" / "params") a bundled file by name."""
-    path = Path(name)
-    if path.is_absolute():
-        return path
-    if (base / path).exists() or kind is None or path.parent != Path("."):
-        return base / path
-    stem = path.stem if path.suffix == ".toml" else path.name
-    return bundled(kind).get(stem, base / path)
+    return resolve_near(base, name, kind) if kind is not None else base / name
 
 
 def _flat(table: dict, prefix: str = "", leaf=None) -> dict:
@@ -230,16 +243,10 @@ def load_sweep(source: str | Path | dict) -> SweepSpec:
     names are then relative to the current folder)."""
     if isinstance(source, dict):
         return sweep_from_table(source, None)
+    if not isinstance(source, (str, Path)):
+        raise SweepError(f"sweep: a sweep file (TOML) or a table of its keys, got {shown(source)}")
     path = Path(source)
-    try:
-        with path.open("rb") as fh:
-            table = tomllib.load(fh)
-    except FileNotFoundError:
-        raise SweepError(f"{path}: file not found") from None
-    except IsADirectoryError:
-        raise SweepError(f"{path}: is a folder, not a sweep file") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{path}: not valid TOML ({exc})") from None
+    table = read_toml(path, SweepError)
     return sweep_from_table(table, path)
 
 
@@ -250,13 +257,13 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
     ck.table(table, "", TOP_KEYS)
     name = table.get("name", path.stem if path else "sweep")
     if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
-        ck.fail("name", f"must be a non-empty name without slashes, got {name!r}")
+        ck.fail("name", f"must be a non-empty name without slashes, got {shown(name)}")
     description = table.get("description", "")
     if not isinstance(description, str):
         ck.fail("description", "must be a string")
     backend = table.get("backend", "numba")
     if backend not in BACKENDS:
-        ck.fail("backend", f"allowed {', '.join(BACKENDS)}, got {backend!r}")
+        ck.fail("backend", f"allowed {', '.join(BACKENDS)}, got {shown(backend)}")
 
     solver_all = ck.table(table.get("solver", {}), "solver")
     scenarios = _scenarios(ck, table, base, solver_all)
@@ -269,6 +276,7 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
 
     fixed = _fixed(ck, table, params)
     vary = _variation(ck, table.get("vary"), base, params, fixed)
+    _check_runs(ck, vary, len(scenarios))
     nominal_changes = dict(fixed)
     if vary.fit is not None:
         nominal_changes.update(vary.fit.changes())
@@ -278,7 +286,7 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
             nominal = ps.replace(nominal_changes) if nominal_changes else ps
         except InputError as exc:
             source = "the fit's estimates" if vary.fit is not None else "[set]"
-            ck.fail("set", f"{source} make an invalid parameter set: {_reason(exc)}")
+            ck.fail("set", f"{source} make an invalid parameter set: {reason(exc)}")
         entries.append((sc, nominal))
     results = _results(ck, table.get("results", {}), base, [sc for sc, _ in entries], vary)
     execution = _execution(ck, table.get("execution", {}))
@@ -306,14 +314,13 @@ def _scenarios(ck: _Checker, table, base: Path, solver_all: dict) -> list[Scenar
         if not isinstance(file, str):
             ck.fail(f"{key}.file", "required: a scenario file or the name of a bundled scenario")
         spath = locate(base, file, "scenarios")
-        try:
-            with spath.open("rb") as fh:
-                stable = tomllib.load(fh)
-        except FileNotFoundError:
-            ck.fail(f"{key}.file", f"scenario {file!r} not found (a file, relative to the sweep file, "
+        if path_kind(spath) != "file":
+            ck.fail(f"{key}.file", f"scenario {shown(file)} not found (a file, relative to the sweep file, "
                                    "or a bundled scenario name)")
-        except tomllib.TOMLDecodeError as exc:
-            ck.fail(f"{key}.file", f"{spath}: not valid TOML ({exc})")
+        try:
+            stable = read_toml(spath, SweepError)
+        except SweepError as exc:
+            ck.fail(f"{key}.file", str(exc))
         for k in ("duration", "output_rate"):
             if k in entry:
                 stable[k] = ck.number(entry[k], f"{key}.{k}", positive=True)
@@ -326,12 +333,12 @@ def _scenarios(ck: _Checker, table, base: Path, solver_all: dict) -> list[Scenar
         except InputError as exc:
             changed = sorted(set(entry) - {"file"}) + (["solver"] if solver_all else [])
             what = f" (with the sweep's {', '.join(changed)})" if changed else ""
-            ck.fail(key, f"{spath}{what}: {_reason(exc)}")
+            ck.fail(key, f"{spath}{what}: {reason(exc)}")
         label = entry.get("name", scenario.name)
         if not isinstance(label, str) or not label or any(c in label for c in "/\\="):
-            ck.fail(f"{key}.name", f"must be a name without '/', '\\' or '=', got {label!r}")
+            ck.fail(f"{key}.name", f"must be a name without '/', '\\' or '=', got {shown(label)}")
         if label in names:
-            ck.fail(f"{key}.name", f"two scenarios are called {label!r}; give one a different name")
+            ck.fail(f"{key}.name", f"two scenarios are called {shown(label)}; give one a different name")
         names.add(label)
         out.append(replace(scenario, name=label))
     return out
@@ -365,9 +372,9 @@ def _check_key(ck: _Checker, key: str, where: str, params: list[ParameterSet], s
         if entries is None:
             close = difflib.get_close_matches(key, list(ps.model.parameter_keys), n=3)
             hint = f" (did you mean {', '.join(close)}?)" if close else ""
-            ck.fail(where, f"{key!r} is not a parameter of model {ps.model.name}{hint}")
+            ck.fail(where, f"{shown(key)} is not a parameter of model {ps.model.name}{hint}")
         if scalar and entries[0]["index"] is not None:
-            ck.fail(where, f"{key!r} is a point or vector ({len(entries)} values); only scalar parameters "
+            ck.fail(where, f"{shown(key)} is a point or vector ({len(entries)} values); only scalar parameters "
                            "can be varied")
     return params[0].model.parameter_keys[key][0]["unit"]
 
@@ -381,7 +388,7 @@ def _fixed(ck: _Checker, table, params) -> dict:
             try:
                 ps.replace({key: value})
             except InputError as exc:
-                ck.fail(f"set.{key}", _reason(exc))
+                ck.fail(f"set.{key}", reason(exc))
     return fixed
 
 
@@ -395,19 +402,19 @@ def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
     ck.table(vary_t, "vary", VARY_KEYS)
     method = vary_t.get("method")
     if method not in METHODS:
-        ck.fail("vary.method", f"allowed {', '.join(METHODS)}, got {method!r}")
+        ck.fail("vary.method", f"allowed {', '.join(METHODS)}, got {shown(method)}")
     seed = ck.integer(vary_t.get("seed", 0), "vary.seed", minimum=0)
     samples = vary_t.get("samples")
     sampled = method in ("lhs", "sobol", "covariance")
     if sampled:
         if samples is None:
-            ck.fail("vary.samples", f"required for method {method!r}: the number of samples")
+            ck.fail("vary.samples", f"required for method {shown(method)}: the number of samples")
         samples = ck.integer(samples, "vary.samples", minimum=2)
         if method == "sobol" and samples & (samples - 1):
             ck.fail("vary.samples", f"must be a power of 2 for Sobol sequences (e.g. {1 << samples.bit_length()}), "
                                     f"got {samples}")
     elif samples is not None:
-        ck.fail("vary.samples", f"only for lhs, sobol and covariance (method {method!r} makes "
+        ck.fail("vary.samples", f"only for lhs, sobol and covariance (method {shown(method)} makes "
                                 "its points from the parameters' values)")
     sobol_indices = vary_t.get("sobol_indices", False)
     if not isinstance(sobol_indices, bool):
@@ -431,7 +438,7 @@ def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
             if key in fit.keys:
                 varied.append(Varied(key, unit, tied=fit.ties.get(key, ())))
             elif key not in tied_to and key not in fit.estimates:
-                ck.fail("vary.fit", f"{key!r} has neither an estimate nor a tie")
+                ck.fail("vary.fit", f"{shown(key)} has neither an estimate nor a tie")
         return Variation(method, tuple(varied), samples, seed, False, fit)
     if "fit" in vary_t:
         ck.fail("vary.fit", "only for method \"covariance\"")
@@ -450,26 +457,26 @@ def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
         tied = tuple(ck.string_list(spec.get("tied", []), f"{k}.tied"))
         for t in (key, *tied):
             if t in seen:
-                ck.fail(k, f"{t!r} is varied (or tied) twice")
+                ck.fail(k, f"{shown(t)} is varied (or tied) twice")
             if t in fixed:
                 ck.fail(f"set.{t}", "is also varied; remove it from [set] or from [vary]")
             seen.add(t)
         for t in tied:
             tunit = _check_key(ck, t, f"{k}.tied", params)
             if tunit != unit:
-                ck.fail(f"{k}.tied", f"{t!r} is in {tunit}, {key!r} in {unit}: a tie needs the same unit")
+                ck.fail(f"{k}.tied", f"{shown(t)} is in {tunit}, {shown(key)} in {unit}: a tie needs the same unit")
         log = spec.get("log", False)
         if not isinstance(log, bool):
             ck.fail(f"{k}.log", "must be true or false")
         values = low = high = count = None
         if "values" in spec:
             if method not in ("grid", "list"):
-                ck.fail(f"{k}.values", f"method {method!r} samples within bounds: give min and max")
+                ck.fail(f"{k}.values", f"method {shown(method)} samples within bounds: give min and max")
             if {"min", "max", "count"} & set(spec):
                 ck.fail(k, "give either values or min, max (and count), not both")
             vals = spec["values"]
             if not isinstance(vals, list) or not vals or not all(finite_number(v) for v in vals):
-                ck.fail(f"{k}.values", f"must be a non-empty list of finite numbers [{unit}], got {vals!r}")
+                ck.fail(f"{k}.values", f"must be a non-empty list of finite numbers [{unit}], got {shown(vals)}")
             values = tuple(float(v) for v in vals)
             if len(set(values)) != len(values) and method == "grid":
                 ck.fail(f"{k}.values", "lists a value twice")
@@ -490,14 +497,14 @@ def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
                     ck.fail(f"{k}.count", "required for a grid from min and max (the number of values)")
                 count = ck.integer(spec["count"], f"{k}.count", minimum=2)
             elif "count" in spec:
-                ck.fail(f"{k}.count", f"only for grids; method {method!r} uses vary.samples")
+                ck.fail(f"{k}.count", f"only for grids; method {shown(method)} uses vary.samples")
             probe = (low, high)
         for value in probe:
             for ps in params:
                 try:
                     ps.replace({**fixed, **{t: value for t in (key, *tied)}})
                 except InputError as exc:
-                    ck.fail(k, f"{value:g} is not allowed: {_reason(exc)}")
+                    ck.fail(k, f"{value:g} is not allowed: {reason(exc)}")
         varied.append(Varied(key, unit, values, low, high, count, log, tied))
     if method == "list":
         lengths = {len(v.values) for v in varied}
@@ -507,12 +514,40 @@ def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
     return Variation(method, tuple(varied), samples, seed, sobol_indices, None)
 
 
+def design_points(vary: Variation) -> int:
+    """How many design points ``vary`` makes (an exact integer, before anything is allocated)."""
+    if vary.method == "grid":
+        return math.prod(len(v.values) if v.values is not None else v.count for v in vary.parameters)
+    if vary.method == "list":
+        return len(vary.parameters[0].values)
+    if vary.method == "sobol" and vary.sobol_indices:
+        return vary.samples * (len(vary.parameters) + 2)       # Saltelli: A, B and one AB per parameter
+    return vary.samples
+
+
+def _check_runs(ck: _Checker, vary: Variation, scenarios: int) -> None:
+    points = design_points(vary)
+    runs = points * scenarios
+    if runs > MAX_RUNS:
+        if vary.method == "grid":
+            sizes = " x ".join(str(len(v.values) if v.values is not None else v.count) for v in vary.parameters)
+            what, key = f"a grid of {sizes} values", "vary.parameters"
+        else:
+            what, key = f"{vary.samples} samples" + (" (x (parameters + 2) for Sobol indices)"
+                                                     if vary.sobol_indices else ""), "vary.samples"
+        ck.fail(key, f"{what} x {scenarios} scenario(s) make {runs:.4g} runs; allowed: at most "
+                     f"{MAX_RUNS:,} runs")
+
+
 def _read_path(ck: _Checker, key: str, file: Path) -> np.ndarray:
-    try:
-        with file.open(newline="") as fh:
-            rows = list(csv.reader(fh))
-    except (FileNotFoundError, IsADirectoryError):
+    if path_kind(file) != "file":
         ck.fail(key, f"reference path {file} not found (a CSV with columns x, y [m], or \"nominal\")")
+    try:
+        rows = list(csv.reader(read_text(file, SweepError, "reference path").splitlines()))
+    except SweepError as exc:
+        ck.fail(key, str(exc))
+    except csv.Error as exc:
+        ck.fail(key, f"{file}: not a readable CSV file ({exc})")
     if not rows or [c.strip() for c in rows[0][:2]] != ["x", "y"]:
         ck.fail(key, f"{file}: the first line must be the header x,y")
     try:
@@ -530,7 +565,7 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
     models = {sc.model: Model.load(sc.model) for sc in scenarios}
     for name in metrics:
         if name not in M.METRICS:
-            ck.fail("results.metrics", f"unknown metric {name!r} (allowed: {', '.join(M.METRICS)})")
+            ck.fail("results.metrics", f"unknown metric {shown(name)} (allowed: {', '.join(M.METRICS)})")
         for model in models.values():
             why = M.unavailable(name, model)
             if why:
@@ -539,7 +574,7 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
     def channel_exists(key, channel):
         for model in models.values():
             if channel not in model.output_names and channel not in model.state_index:
-                ck.fail(key, f"{channel!r} is not a channel of model {model.name} (channels: outputs and "
+                ck.fail(key, f"{shown(channel)} is not a channel of model {model.name} (channels: outputs and "
                              "states, as in trajectory.csv)")
 
     channels_t = ck.table(res_t.get("channels", {}), "results.channels")
@@ -552,7 +587,7 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
         ck.string_list(which, key)
         for w in which:
             if w not in M.STATISTICS:
-                ck.fail(key, f"unknown statistic {w!r} (allowed: {', '.join(M.STATISTICS)})")
+                ck.fail(key, f"unknown statistic {shown(w)} (allowed: {', '.join(M.STATISTICS)})")
         if not which:
             ck.fail(key, f"needs at least one of {', '.join(M.STATISTICS)}")
         channels[channel] = tuple(which)
@@ -562,7 +597,7 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
     if not metrics and not channels and not keep:
         ck.fail("results", "nothing to keep: give metrics, channels (statistics) or keep (time series)")
 
-    reference = {}
+    reference, files = {}, []
     ref_t = res_t.get("reference")
     if ref_t is not None and "lateral_deviation" not in metrics:
         ck.fail("results.reference", "only used by the metric lateral_deviation")
@@ -578,8 +613,10 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
             key = f"results.reference.{sc.name}" if isinstance(ref_t, dict) else "results.reference"
             if not isinstance(value, str):
                 ck.fail(key, "must be \"nominal\" or a CSV file with columns x, y [m]")
+            if value != "nominal":
+                files.append(locate(base, value))
             reference[sc.name] = "nominal" if value == "nominal" else _read_path(ck, key, locate(base, value))
-    return Results(tuple(metrics), channels, tuple(keep), reference)
+    return Results(tuple(metrics), channels, tuple(keep), reference, tuple(files))
 
 
 def _execution(ck: _Checker, ex_t) -> Execution:
@@ -590,6 +627,9 @@ def _execution(ck: _Checker, ex_t) -> Execution:
     workers = ex_t.get("workers")
     if workers is not None:
         workers = ck.integer(workers, "execution.workers")
+        if workers > max_local_workers():
+            ck.fail("execution.workers", f"at most {max_local_workers()} worker processes on this machine "
+                                         f"(4 per core), got {workers}")
     flush = ck.number(ex_t.get("flush_seconds", 1.0), "execution.flush_seconds", positive=True)
     return Execution(None if rpt == "auto" else rpt, workers, flush)
 

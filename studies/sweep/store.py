@@ -25,6 +25,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from dualsteer.runtime.files import OutputFolderError, check_output_path
+
 from .spec import SweepError
 
 MANIFEST = "sweep.json"
@@ -59,11 +61,19 @@ def row_schema(parameter_columns: list[str], result_columns: list[str], units: d
 
 def _is_scratch(p: Path) -> bool:
     """What a sweep killed before its manifest was written can leave behind."""
-    return p.name in (".lock", DESIGN) or p.name.startswith(".tmp-")
+    return (p.name in (".lock", DESIGN) or p.name.startswith(".tmp-")
+            or p.name == "runs" and p.is_dir() and not any(p.iterdir()))
 
 
-def folder_state(path: Path, digest: str, resume: bool) -> str:
-    """'new' or 'resume' for the output folder, or a SweepError; writes nothing."""
+def folder_state(path: Path, digest: str, resume: bool, inputs=()) -> str:
+    """'new' or 'resume' for the output folder, or a SweepError; writes nothing.
+    The path is checked like every command's (:func:`check_output_path`: no file
+    in the middle, writable, not another command's output, none of the sweep's
+    ``inputs`` inside)."""
+    try:
+        check_output_path(path, "sweep", inputs)
+    except OutputFolderError as exc:
+        raise SweepError(f"--out {exc}") from None
     if path.exists() and not path.is_dir():
         raise SweepError(f"--out {path}: is a file, not a folder")
     if not path.exists():
