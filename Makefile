@@ -26,8 +26,8 @@ test: install
 test-fast: install
 	$(BIN)/python -m pytest -m "not slow"
 
-## fuzz the loaders of user files (tests/test_fuzz*.py) with FUZZ_EXAMPLES examples each
-## (make test runs 40 each); prints how many examples each loader passed
+## fuzz the loaders of user files and the options of every command (tests/test_fuzz*.py)
+## with FUZZ_EXAMPLES examples each (make test runs 40 each); prints how many each passed
 FUZZ_EXAMPLES ?= 2000
 fuzz: install
 	DUALSTEER_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -s -q tests/test_fuzz*.py

@@ -41,12 +41,14 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
+from dualsteer.runtime.errors import InputError, quoted, shown
 from dualsteer.runtime.files import (
+    KeyChecks,
     ParameterSet,
     Scenario,
     load_parameters,
     load_scenario,
+    path_kind,
     read_toml,
     resolve_near,
 )
@@ -117,41 +119,6 @@ FIT_KEYS = {"max_iterations", "max_relative", "tolerance", "accept_lack_of_fit"}
 MAX_ITERATIONS = 1000
 
 
-class _Checks:
-    """One-line rejections naming the calibration file and the key."""
-
-    def __init__(self, where: str):
-        self.where = where
-
-    def fail(self, key: str | None, what: str):
-        raise ConfigError(f"{self.where}: key {quoted(key)}: {what}" if key else f"{self.where}: {what}")
-
-    def table(self, value, key: str, allowed: set, what: str) -> dict:
-        if not isinstance(value, dict):
-            self.fail(key, f"must be a table ({what}), got {shown(value)}")
-        bad = sorted(set(value) - allowed)
-        if bad:
-            self.fail(f"{key}.{bad[0]}", f"unknown (allowed: {', '.join(sorted(allowed))})")
-        return value
-
-    def number(self, value, key: str, positive: bool = False) -> float:
-        if not finite_number(value):
-            self.fail(key, f"must be a finite number, got {shown(value)}")
-        if positive and value <= 0:
-            self.fail(key, f"must be > 0, got {shown(value)}")
-        return float(value)
-
-    def string(self, value, key: str, what: str) -> str:
-        if not isinstance(value, str) or not value.strip() or "\0" in value:
-            self.fail(key, f"{what} (a string), got {shown(value)}")
-        return value
-
-    def flag(self, value, key: str) -> bool:
-        if not isinstance(value, bool):
-            self.fail(key, f"must be true or false, got {shown(value)}")
-        return value
-
-
 def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calibration:
     """A calibration file, or a table with its keys (``base``: folder for relative names)."""
     if isinstance(path, dict):
@@ -168,7 +135,7 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
     else:
         raise ConfigError(f"load_calibration: a calibration file (TOML) or a table of its keys, got "
                           f"{shown(path)}")
-    ck = _Checks(where)
+    ck = KeyChecks(where, ConfigError)
     bad = sorted(set(table) - TOP)
     if bad:
         ck.fail(bad[0], f"unknown (allowed: {', '.join(sorted(TOP))})")
@@ -191,7 +158,18 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
         mapping = None
         if "mapping" in t:
             mapping = base / ck.string(t["mapping"], f"{key}.mapping", "the mapping table of an MDF file")
-        measurement = load_measurement(base / measured, model, mapping)
+        measured_path = base / measured
+        suffix = measured_path.suffix.lower()
+        if suffix not in (".csv", ".mf4", ".mdf"):
+            ck.fail(f"{key}.measured", f"a measured file .csv or .mf4, got {shown(measured)}")
+        kind = path_kind(measured_path)
+        if kind != "file":
+            ck.fail(f"{key}.measured", f"{measured_path} " + {"folder": "is a folder", "missing": "not found"}
+                    .get(kind, "cannot be read"))
+        if suffix != ".csv" and mapping is None:
+            ck.fail(f"{key}.mapping", "required for an MDF file: the table from logged channel names to "
+                                      "dualsteer channels")
+        measurement = load_measurement(measured_path, model, mapping)
         name = t.get("name", scenario.name)
         if not isinstance(name, str) or not name.strip() or not name.isprintable() or len(name) > 100 \
                 or any(c in name for c in "/\\"):
@@ -236,7 +214,7 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
     return cal
 
 
-def _windows(ck: _Checks, t: dict, key: str, duration: float) -> list[tuple[float, float]]:
+def _windows(ck: KeyChecks, t: dict, key: str, duration: float) -> list[tuple[float, float]]:
     """The fitted time windows of a test: [start, end] pairs within 0..duration [s]."""
     if "windows" not in t:
         return [(0.0, duration)]
@@ -257,7 +235,7 @@ def _windows(ck: _Checks, t: dict, key: str, duration: float) -> list[tuple[floa
     return out
 
 
-def _parameters(ck: _Checks, table: dict, base: Path, tests: list[TestSpec], model: Model) -> ParameterSet:
+def _parameters(ck: KeyChecks, table: dict, base: Path, tests: list[TestSpec], model: Model) -> ParameterSet:
     given = table.get("params")
     if given is None:
         if tests[0].scenario.params is None:
@@ -267,7 +245,7 @@ def _parameters(ck: _Checks, table: dict, base: Path, tests: list[TestSpec], mod
     return load_parameters(resolve_near(base, given, "params"), model)
 
 
-def _free(ck: _Checks, free_t, params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
+def _free(ck: KeyChecks, free_t, params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
     if not isinstance(free_t, dict) or not free_t:
         ck.fail("free", f"at least one [free.\"<key>\"] table is required, got {shown(free_t)}")
     free = []
@@ -303,7 +281,7 @@ def _free(ck: _Checks, free_t, params: ParameterSet) -> tuple[list[FreeParameter
     return free, dirs
 
 
-def _channels(ck: _Checks, chans_t, model: Model, tests: list[TestSpec]) -> list[ChannelSpec]:
+def _channels(ck: KeyChecks, chans_t, model: Model, tests: list[TestSpec]) -> list[ChannelSpec]:
     if not isinstance(chans_t, dict) or not chans_t:
         ck.fail("channels", f"at least one [channels.\"<name>\"] table is required, got {shown(chans_t)}")
     channels = []
@@ -327,7 +305,7 @@ def _channels(ck: _Checks, chans_t, model: Model, tests: list[TestSpec]) -> list
     return channels
 
 
-def _fit_options(ck: _Checks, fit_t, cal: Calibration) -> None:
+def _fit_options(ck: KeyChecks, fit_t, cal: Calibration) -> None:
     ck.table(fit_t, "fit", FIT_KEYS, "max_iterations, max_relative, tolerance, accept_lack_of_fit")
     if "max_iterations" in fit_t:
         v = fit_t["max_iterations"]

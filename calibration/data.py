@@ -25,8 +25,10 @@ from __future__ import annotations
 
 import csv
 import gc
+import logging
 import math
 import sys
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -303,6 +305,18 @@ def load_mapping(path: str | Path, model: Model) -> list[MappingEntry]:
     return out
 
 
+@contextmanager
+def _asammdf_quiet():
+    """asammdf logs what it finds wrong in a file (``asammdf - ERROR - Expected "##FH"
+    block ...``) besides raising: the one-line DataError says it."""
+    logger = logging.getLogger("asammdf")
+    level, logger.level = logger.level, logging.CRITICAL + 1
+    try:
+        yield
+    finally:
+        logger.setLevel(level)
+
+
 def _open_mdf(path: Path):
     """asammdf's MDF of ``path``, or DataError (one line).  A file that asammdf gives
     up on leaves a half-made object whose ``__del__`` fails as well; that happens
@@ -312,11 +326,12 @@ def _open_mdf(path: Path):
     error, hook = None, sys.unraisablehook
     sys.unraisablehook = lambda unraisable: None
     try:
-        try:
-            return MDF(str(path))
-        except Exception as exc:       # asammdf raises many kinds on a file that is not MDF
-            error = f"{type(exc).__name__}: {shown(str(exc))}"
-        gc.collect()
+        with _asammdf_quiet():
+            try:
+                return MDF(str(path))
+            except Exception as exc:       # asammdf raises many kinds on a file that is not MDF
+                error = f"{type(exc).__name__}: {shown(str(exc))}"
+            gc.collect()
     finally:
         sys.unraisablehook = hook
     raise DataError(f"{path}: not a readable MDF file ({error})")
@@ -328,11 +343,21 @@ def load_mdf(path: str | Path, mapping: str | Path, model: Model) -> Measurement
     entries = load_mapping(mapping, model)
     kind = path_kind(path)
     if kind != "file":
-        raise DataError(f"{path}: " + {"folder": "is a folder, not a measured file", "missing": "measured file not found"}
-                        .get(kind, "not a usable file name"))
+        why = {"folder": "is a folder, not a measured file", "missing": "measured file not found"}
+        raise DataError(f"{path}: {why.get(kind, 'not a usable file name')}")
     mdf = _open_mdf(path)
     m = Measurement(path, mapping=mapping)
     try:
+        _read_mdf_channels(mdf, entries, m, path, mapping, model)
+    finally:
+        with _asammdf_quiet():
+            mdf.close()
+    return m
+
+
+def _read_mdf_channels(mdf, entries: list[MappingEntry], m: Measurement, path: Path, mapping: Path,
+                       model: Model) -> None:
+    with _asammdf_quiet():
         for e in entries:
             try:
                 sig = mdf.get(e.logged)
@@ -380,9 +405,6 @@ def load_mdf(path: str | Path, mapping: str | Path, model: Model) -> Measurement
                 raise DataError(f"{path}: MDF channel {quoted(e.logged)}: scale {scale:g} x logged + offset "
                                 f"{e.offset:g} is not finite for every sample (mapping {mapping})")
             m.channels[e.channel] = Series(t, converted, channel_unit(model, e.channel))
-    finally:
-        mdf.close()
-    return m
 
 
 def as_model(model, where: str) -> Model:

@@ -55,8 +55,10 @@ class Sensor:
     def count(self, start: float, end: float) -> float:
         """How many samples :meth:`times` gives from ``start`` to ``end`` (a float:
         also for a rate that would give more than any array can hold)."""
-        return max(math.floor(end * self.rate + 1e-9) - math.ceil(start * self.rate - 1e-9) + 1, 0) \
-            if math.isfinite((end - start) * self.rate) and (end - start) * self.rate < 1e15 else math.inf
+        span = (end - start) * self.rate
+        if not math.isfinite(span) or span > 1e15:          # far beyond any limit: not counted exactly
+            return math.inf
+        return max(math.floor(end * self.rate + 1e-9) - math.ceil(start * self.rate - 1e-9) + 1, 0)
 
     def times(self, start: float, end: float) -> np.ndarray:
         k0, k1 = math.ceil(start * self.rate - 1e-9), math.floor(end * self.rate + 1e-9)

@@ -29,7 +29,8 @@ def test_sensitivity_writes_a_marked_folder_and_replaces_it_as_a_whole(tmp_path,
     args = ["sensitivity", "toy_lift", "--wrt", "bodies.V2.mass", "--out", str(out), "--no-plots"]
     assert main(args) == 0
     info = json.loads((out / "sensitivity.json").read_text())
-    assert info[RUN_MARKER] == {"format": 1, "kind": "sensitivity", "shared": False} and output_folder_state(out) == "run"
+    assert info[RUN_MARKER] == {"format": 1, "kind": "sensitivity", "shared": False}
+    assert output_folder_state(out) == "run"
     header = (out / "sensitivity.csv").read_text().splitlines()[0]
     assert header.startswith("t,") and "d(theta)/d(bodies.V2.mass)" in header
     (out / "stale.txt").write_text("from before\n")

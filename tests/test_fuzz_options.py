@@ -19,8 +19,8 @@ def f(toy_calibration, root):
     sensors.write_text('[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nrate = 50.0\n')
     return {"calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"), "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
-            "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"), "toy": str(root / "params" / "toy.toml"),
-            "vega85": str(root / "params" / "vega85.toml")}
+            "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
+            "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml")}
 
 
 def _lines(name, f):

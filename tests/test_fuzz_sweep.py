@@ -6,7 +6,6 @@ of more than MAX_RUNS runs."""
 import json
 
 import numpy as np
-import pytest
 from dualsteer.studies.sweep.design import build_design
 from dualsteer.studies.sweep.fitfile import load_fit
 from dualsteer.studies.sweep.spec import MAX_RUNS, load_sweep

@@ -82,3 +82,21 @@ def test_ignored_signals_change_nothing():
             _send(signal.SIGINT)
             sum(range(10**6))
         assert pending() is None
+
+
+def test_the_dispatcher_turns_an_interruption_into_one_line(monkeypatch, capsys):
+    import dualsteer.runtime.cli as runtime_cli
+    from dualsteer.cli import main
+
+    def interrupted(command, args):
+        print("CasADi: res failed: KeyboardInterrupt", file=sys.stderr)     # before the signal: kept
+        _send(signal.SIGTERM)
+        sum(range(10**7))
+        pytest.fail("not interrupted")
+    monkeypatch.setattr(runtime_cli, "run", interrupted)
+    assert main(["simulate", "toy_lift"]) == 143
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == "dualsteer: simulate interrupted (SIGTERM); nothing written" and len(err) == 2
+    monkeypatch.setattr(runtime_cli, "run", lambda command, args: (_ for _ in ()).throw(KeyboardInterrupt()))
+    assert main(["simulate", "toy_lift"]) == 130
+    assert capsys.readouterr().err.strip() == "dualsteer: simulate interrupted (SIGINT); nothing written"

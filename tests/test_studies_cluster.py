@@ -30,6 +30,18 @@ runs_per_task = 1
 """
 
 
+def _stop(procs):
+    """Terminate the scheduler and worker processes (killed if they take a minute)."""
+    for p in reversed(procs):
+        p.terminate()
+    for p in reversed(procs):
+        try:
+            p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
 @pytest.fixture
 def dask_cluster(tmp_path):
     """`dask scheduler` + 2 x `dask worker` (one thread each), stopped afterwards."""
@@ -52,14 +64,7 @@ def dask_cluster(tmp_path):
             address = client.scheduler.address
         yield address
     finally:
-        for p in reversed(procs):
-            p.terminate()
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        _stop(procs)
 
 
 def test_a_sweep_through_a_separate_scheduler_and_two_workers(dask_cluster, tmp_path):
@@ -184,14 +189,7 @@ def tls_cluster(certificates, tmp_path_factory):
             client.wait_for_workers(1, timeout=180)
         yield address
     finally:
-        for p in reversed(procs):
-            p.terminate()
-        for p in reversed(procs):
-            try:
-                p.wait(timeout=60)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
+        _stop(procs)
 
 
 def test_a_sweep_on_a_tls_cluster_with_a_self_signed_ca(tls_cluster, certificates, tmp_path):

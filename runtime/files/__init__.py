@@ -15,6 +15,7 @@ _API = {
     "output_folder": ".run", "check_output_folder": ".run", "OutputFolderError": ".run",
     "check_output_path": ".run", "check_output_file": ".run", "write_output_file": ".run",
     "folder_kind": ".run", "run_marker": ".run", "KINDS": ".run",
+    "KeyChecks": ".checks",
     "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile", "path_kind": ".textfile",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)

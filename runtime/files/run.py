@@ -288,6 +288,18 @@ def kept_entries(path: Path) -> list[Path]:
     return [entry for entry in sorted(Path(path).iterdir()) if _holds_output(entry)]
 
 
+def _check_ancestors(path: Path, where: str) -> None:
+    """The nearest existing folder above ``path`` is a folder (not a file in the
+    middle of the path) and writable."""
+    for ancestor in Path(os.path.abspath(path)).parents:
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                raise OutputFolderError(f"{where}: {ancestor} is a file, not a folder")
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                raise OutputFolderError(f"{where}: cannot write into {ancestor} (permission denied)")
+            return
+
+
 def check_output_path(path: str | Path, kind: str, inputs=()) -> None:
     """The checks of an output path that hold for every command, with or without
     ``--force``: every existing part of the path is a folder and the place is
@@ -308,14 +320,7 @@ def _check_output_path(path: Path, kind: str, inputs) -> None:
     where = f"{path}: output folder"
     if "\0" in str(path):
         raise OutputFolderError(f"{path!r}: output folder: not a usable folder name (a NUL byte)")
-    absolute = Path(os.path.abspath(path))
-    for ancestor in absolute.parents:
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                raise OutputFolderError(f"{where}: {ancestor} is a file, not a folder")
-            if not os.access(ancestor, os.W_OK | os.X_OK):
-                raise OutputFolderError(f"{where}: cannot write into {ancestor} (permission denied)")
-            break
+    _check_ancestors(path, where)
     if path.is_dir() and not os.access(path, os.W_OK | os.X_OK):
         raise OutputFolderError(f"{where}: cannot write into it (permission denied)")
     found = folder_kind(path) if path.is_dir() else None
@@ -464,14 +469,7 @@ def check_output_file(path: str | Path, inputs=(), what: str = "output file") ->
         raise OutputFolderError(f"{path}: {what}: not a usable file name")
     if path.is_dir():
         raise OutputFolderError(f"{path}: {what}: is a folder, not a file")
-    absolute = Path(os.path.abspath(path))
-    for ancestor in absolute.parents:
-        if ancestor.exists():
-            if not ancestor.is_dir():
-                raise OutputFolderError(f"{path}: {what}: {ancestor} is a file, not a folder")
-            if not os.access(ancestor, os.W_OK | os.X_OK):
-                raise OutputFolderError(f"{path}: {what}: cannot write into {ancestor} (permission denied)")
-            break
+    _check_ancestors(path, f"{path}: {what}")
     target = _resolved(path)
     if any(_resolved(Path(p)) == target for p in inputs if p is not None):
         raise OutputFolderError(f"{path}: {what}: is an input of this command; choose another file")

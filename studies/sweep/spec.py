@@ -44,8 +44,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number, quoted, reason, shown
+from dualsteer.runtime.errors import InputError, finite_number, reason, shown
 from dualsteer.runtime.files import (
+    KeyChecks,
     ParameterSet,
     Scenario,
     load_parameters,
@@ -182,42 +183,6 @@ class SweepSpec:
 
 # ---------------------------------------------------------------- small checks
 
-class _Checker:
-    def __init__(self, where: str):
-        self.where = where
-
-    def fail(self, key: str, what: str):
-        raise SweepError(f"{self.where}: key {quoted(key)}: {what}")
-
-    def table(self, value, key: str, allowed: set | None = None) -> dict:
-        if not isinstance(value, dict):
-            self.fail(key, "must be a table")
-        if allowed is not None:
-            bad = sorted(set(value) - allowed)
-            if bad:
-                self.fail(f"{key}.{bad[0]}" if key else bad[0], f"unknown (allowed: {', '.join(sorted(allowed))})")
-        return value
-
-    def number(self, value, key: str, positive: bool = False) -> float:
-        if not finite_number(value):
-            self.fail(key, f"must be a finite number, got {shown(value)}")
-        if positive and value <= 0:
-            self.fail(key, f"must be > 0, got {shown(value)}")
-        return float(value)
-
-    def integer(self, value, key: str, minimum: int = 1) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
-            self.fail(key, f"must be an integer >= {minimum}, got {shown(value)}")
-        return value
-
-    def string_list(self, value, key: str) -> list[str]:
-        if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-            self.fail(key, f"must be a list of names, got {shown(value)}")
-        if len(set(value)) != len(value):
-            self.fail(key, "lists a name twice")
-        return value
-
-
 def locate(base: Path, name: str, kind: str | None = None) -> Path:
     """A file named in a sweep file: relative to the sweep file's folder, or
     (``kind`` "scenarios" / "params") a bundled file by name."""
@@ -253,7 +218,7 @@ def load_sweep(source: str | Path | dict) -> SweepSpec:
 def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
     where = str(path) if path else "<sweep>"
     base = path.parent if path else Path.cwd()
-    ck = _Checker(where)
+    ck = KeyChecks(where, SweepError)
     ck.table(table, "", TOP_KEYS)
     name = table.get("name", path.stem if path else "sweep")
     if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
@@ -297,7 +262,7 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
     return _with_digest(spec)
 
 
-def _scenarios(ck: _Checker, table, base: Path, solver_all: dict) -> list[Scenario]:
+def _scenarios(ck: KeyChecks, table, base: Path, solver_all: dict) -> list[Scenario]:
     items = table.get("scenarios")
     if items is None:
         ck.fail("scenarios", "required: a list of scenario files or bundled names (e.g. [\"headland_turn\"])")
@@ -344,7 +309,7 @@ def _scenarios(ck: _Checker, table, base: Path, solver_all: dict) -> list[Scenar
     return out
 
 
-def _base_parameters(ck: _Checker, table, base: Path, scenarios) -> list[ParameterSet]:
+def _base_parameters(ck: KeyChecks, table, base: Path, scenarios) -> list[ParameterSet]:
     given = table.get("params")
     if given is not None and not isinstance(given, str):
         ck.fail("params", "must be a parameter file or the name of a bundled set (string)")
@@ -366,7 +331,7 @@ def _base_parameters(ck: _Checker, table, base: Path, scenarios) -> list[Paramet
     return out
 
 
-def _check_key(ck: _Checker, key: str, where: str, params: list[ParameterSet], scalar: bool = True) -> str:
+def _check_key(ck: KeyChecks, key: str, where: str, params: list[ParameterSet], scalar: bool = True) -> str:
     for ps in params:
         entries = ps.model.parameter_keys.get(key)
         if entries is None:
@@ -379,7 +344,7 @@ def _check_key(ck: _Checker, key: str, where: str, params: list[ParameterSet], s
     return params[0].model.parameter_keys[key][0]["unit"]
 
 
-def _fixed(ck: _Checker, table, params) -> dict:
+def _fixed(ck: KeyChecks, table, params) -> dict:
     fixed_t = ck.table(table.get("set", {}), "set")
     fixed = _flat(fixed_t)
     for key, value in fixed.items():
@@ -396,7 +361,7 @@ def _is_param_leaf(d: dict) -> bool:
     return bool({"values", "min", "max"} & set(d))
 
 
-def _variation(ck: _Checker, vary_t, base: Path, params, fixed) -> Variation:
+def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
     if vary_t is None:
         ck.fail("vary", "required: a table with method and parameters (or fit)")
     ck.table(vary_t, "vary", VARY_KEYS)
@@ -525,7 +490,7 @@ def design_points(vary: Variation) -> int:
     return vary.samples
 
 
-def _check_runs(ck: _Checker, vary: Variation, scenarios: int) -> None:
+def _check_runs(ck: KeyChecks, vary: Variation, scenarios: int) -> None:
     points = design_points(vary)
     runs = points * scenarios
     if runs > MAX_RUNS:
@@ -539,7 +504,7 @@ def _check_runs(ck: _Checker, vary: Variation, scenarios: int) -> None:
                      f"{MAX_RUNS:,} runs")
 
 
-def _read_path(ck: _Checker, key: str, file: Path) -> np.ndarray:
+def _read_path(ck: KeyChecks, key: str, file: Path) -> np.ndarray:
     if path_kind(file) != "file":
         ck.fail(key, f"reference path {file} not found (a CSV with columns x, y [m], or \"nominal\")")
     try:
@@ -559,7 +524,7 @@ def _read_path(ck: _Checker, key: str, file: Path) -> np.ndarray:
     return data
 
 
-def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Results:
+def _results(ck: KeyChecks, res_t, base: Path, scenarios, vary: Variation) -> Results:
     ck.table(res_t, "results", RESULT_KEYS)
     metrics = ck.string_list(res_t.get("metrics", []), "results.metrics")
     models = {sc.model: Model.load(sc.model) for sc in scenarios}
@@ -619,7 +584,7 @@ def _results(ck: _Checker, res_t, base: Path, scenarios, vary: Variation) -> Res
     return Results(tuple(metrics), channels, tuple(keep), reference, tuple(files))
 
 
-def _execution(ck: _Checker, ex_t) -> Execution:
+def _execution(ck: KeyChecks, ex_t) -> Execution:
     ck.table(ex_t, "execution", EXECUTION_KEYS)
     rpt = ex_t.get("runs_per_task", "auto")
     if rpt != "auto":
