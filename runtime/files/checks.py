@@ -14,7 +14,7 @@ class KeyChecks:
         self.error = error
 
     def fail(self, key: str | None, what: str):
-        raise self.error(f"{self.where}: key {quoted(key)}: {what}" if key else f"{self.where}: {what}")
+        raise self.error(f"{self.where}: key {quoted(key)}: {what}" if key is not None else f"{self.where}: {what}")
 
     def table(self, value, key: str, allowed: set | None = None, what: str = "") -> dict:
         if not isinstance(value, dict):
