@@ -34,6 +34,7 @@ from dualsteer.runtime.files import (
     load_scenario,
     output_folder,
 )
+from dualsteer.runtime.errors import InputError, shown
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters
 from dualsteer.runtime.solvers import FailureKind, InitialConditionError, Sensitivities, prepare, solver
@@ -49,6 +50,8 @@ class SimulationFailed(RuntimeError):
 def _parameters(scenario: Scenario, params, model: Model) -> ParameterSet:
     if isinstance(params, ParameterSet):
         return params.for_model(model)
+    if params is not None and not isinstance(params, (str, Path)):
+        raise InputError(f"params: a parameter file, a bundled set or a ParameterSet, got {shown(params)}")
     return load_parameters(params or scenario.params or default_parameters(model), model)
 
 
@@ -104,7 +107,8 @@ class Sensitivity:
         statistics) and, with ``plots``, sensitivity.png; into ``out_dir``, all or
         nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
         out_dir = Path(out_dir)
-        with output_folder(out_dir, force) as (tmp, marker):
+        inputs = [*self.result.scenario.files(), *self.result.params.files()]
+        with output_folder(out_dir, force, kind="sensitivity", inputs=inputs) as (tmp, marker):
             cols = self.columns()
             data = np.column_stack([self.t] + [self.channel(c, k) for c, k in cols])
             header = ",".join(["t"] + [f"d({c})/d({k})" for c, k in cols])
@@ -186,14 +190,16 @@ def simulate_sensitivities(scenario: Scenario, params: ParameterSet, dirs: list[
 
 def sensitivity(scenario, wrt, params=None, compiled=None, per_step: bool = True) -> Sensitivity:
     """Sensitivities of every state and output channel of ``scenario`` (a
-    :class:`Scenario`, a file or a bundled name) with respect to ``wrt``: keys
-    of the parameter file (``"bodies.V2.mass"``, ``"bodies.V1.cm[0]"``) or
-    lists of keys tied to one value (``["cylinders.P1.friction",
-    "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's;
+    :class:`Scenario`, a file or a bundled name) with respect to ``wrt``: a key
+    of the parameter file (``"bodies.V2.mass"``), or a list of keys
+    (``"bodies.V1.cm[0]"``) and lists of keys tied to one value
+    (``["cylinders.P1.friction", "cylinders.P2.friction"]``).  ``params`` defaults to the scenario's;
     ``per_step=False`` linearises the sensitivity equations at every Newton
     iterate instead of once per step (:func:`simulate_sensitivities`)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
+    if not isinstance(per_step, bool):
+        raise InputError(f"sensitivity: per_step must be True or False, got {shown(per_step)}")
     model = Model.load(scenario.model)
     params = _parameters(scenario, params, model)
     dirs = make_directions(params, wrt)

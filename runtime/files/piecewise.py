@@ -35,7 +35,8 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -67,6 +68,7 @@ class Profile:
     kind: str
     edges: tuple[float, ...]                   # breakpoints, strictly increasing
     rows: tuple[tuple[float, ...], ...]        # len(edges) + 1 rows (a, b, A, w, phi, tau, lam)
+    source: Path | None = field(default=None, compare=False)   # the file a table was read from (CSV)
 
     # --- the kinds ------------------------------------------------------------------------
     @classmethod
@@ -92,12 +94,13 @@ class Profile:
         return cls("sine", (float(start),), (_row(offset), wave))
 
     @classmethod
-    def table(cls, times, values) -> "Profile":
+    def table(cls, times, values, source: Path | None = None) -> "Profile":
         """Linear between the samples (``times`` strictly increasing, at least
-        two), held at the first and last value outside them."""
+        two), held at the first and last value outside them; ``source``: the
+        file they were read from, if any."""
         ts, vs = [float(v) for v in times], [float(v) for v in values]
         inner = [_row(vs[j], vs[j + 1] - vs[j], tau=ts[j], lam=ts[j + 1] - ts[j]) for j in range(len(ts) - 1)]
-        return cls("table", tuple(ts), (_row(vs[0]), *inner, _row(vs[-1])))
+        return cls("table", tuple(ts), (_row(vs[0]), *inner, _row(vs[-1])), source)
 
     # --- what derives from the pieces -----------------------------------------------------
     def value(self, t: float) -> float:

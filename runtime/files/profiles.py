@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..errors import InputError, quoted, shown
 from .piecewise import PackedInputs, Profile
-from .textfile import read_text
+from .textfile import path_kind, read_text
 
 __all__ = ["KINDS", "PackedInputs", "Profile", "ProfileError", "parse_profile"]
 
@@ -109,16 +109,17 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
         if any(b <= a for a, b in zip(ts, ts[1:])):
             raise ProfileError(f"{where}: key {quoted(field('time'))}: must be strictly increasing")
         where_t, where_v = f"{where}: key {quoted(field('time'))}", f"{where}: key {quoted(field('value'))}"
+        source = None
     else:
         ts, vs = _read_csv(spec, where, base_dir, field)
-        path = base_dir / spec["file"]
+        path = source = base_dir / spec["file"]
         where_t = f"{path}: column {quoted(spec.get('time_column', 't'))}"
         where_v = f"{path}: column {quoted(spec['column'])}"
     for what, xs in ((where_t, ts), (where_v, vs)):
         if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
             raise ProfileError(f"{what}: differences between neighbours must be finite numbers "
                                f"(values within about +-1e308)")
-    return Profile.table(ts, vs)
+    return Profile.table(ts, vs, source)
 
 
 def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
@@ -132,8 +133,8 @@ def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
                                f"got {shown(value)}")
     path = base_dir / spec["file"]
     time_col, col = spec.get("time_column", "t"), spec["column"]
-    if not path.is_file():
-        why = "is a folder" if path.is_dir() else "not found"
+    if path_kind(path) != "file":
+        why = {"folder": "is a folder", "missing": "not found"}.get(path_kind(path), "not a usable file name")
         raise ProfileError(f"{where}: key {quoted(field('file'))}: cannot read {path} ({why})")
     text = read_text(path, ProfileError, "CSV file")
     try:

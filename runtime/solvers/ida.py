@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .backends import readonly
+from ..interrupt import raise_if_pending
 from .budget import (
     STALL_WINDOW,
     absolute_tolerances,
@@ -106,6 +107,7 @@ class _Stepper:
             tstop = stops[next_stop]
             r = solver.step(tstop, method="onestep", tstop=tstop)
             if not r.success:
+                raise_if_pending()      # a signal inside the residual fails the step: it is no failure
                 failure = self._fail(FailureKind.SOLVER_ERROR, t, str(r.message), y, yp, r.t - t if r.t else 0)
                 break
             interval_steps += 1

@@ -113,6 +113,8 @@ def integrate(form: SemiExplicit, p, x0, z0, grid, U, opts: IdasOptions, compile
     wall time (after the compiled library is loaded).  ``guard()``: a context
     manager around the integrator's evaluation alone (not the conversions of
     its results), e.g. the wall-clock limit's."""
+    if len(grid) < 2:           # casadi.integrator(..., tout=[]) crashes the process (exit 139)
+        raise ValueError("idas_call.integrate: the grid needs at least one time after its start")
     x0 = np.asarray(x0, dtype=float).reshape(-1, 1)
     z0 = np.asarray(z0, dtype=float).reshape(-1, 1)
     p = np.asarray(p, dtype=float).reshape(-1, 1)
