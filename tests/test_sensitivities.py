@@ -167,11 +167,11 @@ def test_an_unknown_channel_to_plot_is_refused_before_the_run(capsys, monkeypatc
 
 def test_a_grid_without_a_time_after_its_start_is_refused_not_a_crash():
     """casadi.integrator(..., tout=[]) ends the process (exit 139): one-point grids are caught first."""
-    from dualsteer.runtime.solvers import idas
-    form = idas.semi_explicit_dae(ds.Model.load("toy"))
+    from dualsteer.runtime.solvers import idas_call, semi_explicit
+    form = semi_explicit.semi_explicit_dae(ds.Model.load("toy"))
     with pytest.raises(ValueError, match="at least one time after its start"):
-        idas.integrate(form, np.zeros(1), np.zeros(1), np.zeros(1), np.array([0.0]), np.zeros((1, 1)),
-                       idas.IdasOptions(1e-6, 1.0, 0.01, 1000))
+        idas_call.integrate(form, np.zeros(1), np.zeros(1), np.zeros(1), np.array([0.0]), np.zeros((1, 1)),
+                            idas_call.IdasOptions(1e-6, 1.0, 0.01, 1000))
 
 
 def test_bad_arguments_of_the_python_functions_are_input_errors():
