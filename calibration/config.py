@@ -40,17 +40,28 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
+import msgspec
 from dualsteer.runtime.errors import InputError, quoted, shown
 from dualsteer.runtime.files import (
-    KeyChecks,
+    Fault,
+    Finite,
     ParameterSet,
     Scenario,
+    Table,
+    check_table,
+    convert_table,
+    flag,
+    integer,
     load_parameters,
     load_scenario,
+    number,
     path_kind,
+    plain_name,
     read_toml,
     resolve_near,
+    text,
 )
 from dualsteer.runtime.model import Model
 
@@ -111,12 +122,148 @@ class Calibration:
         return found + self.params.files()
 
 
-TOP = {"params", "description", "tests", "free", "channels", "fit"}
-TEST_KEYS = {"name", "scenario", "measured", "mapping", "inputs", "windows"}
-FREE_KEYS = {"min", "max", "prior", "prior_sd", "tie"}
-CHANNEL_KEYS = {"noise", "weight", "offset"}
-FIT_KEYS = {"max_iterations", "max_relative", "tolerance", "accept_lack_of_fit"}
 MAX_ITERATIONS = 1000
+UNSET = msgspec.UNSET
+
+
+# -- the schema of calib.toml -----------------------------------------------------------------------
+
+class TestTable(Table):
+    """``[[tests]]``: one test, its scenario and its measured file."""
+    what = "must be a table (scenario, measured, ...)"
+    scenario: Annotated[str, text("required: a scenario file or bundled name (a string)",
+                                  "the test's scenario (inputs, initial state, solver settings)")]
+    measured: Annotated[str, text("required: the measured file (.csv or .mf4) (a string)",
+                                  "the measured file, .csv or .mf4")]
+    name: Annotated[str, msgspec.Meta(description="the test's name (default: the scenario's)",
+                                      extra={"allowed": "a plain name of up to 100 characters without / or \\"})] \
+        | msgspec.UnsetType = UNSET
+    mapping: Annotated[str, text("the mapping table of an MDF file (a string)",
+                                 "the mapping of an MDF file's channels (required for .mf4)")] \
+        | msgspec.UnsetType = UNSET
+    inputs: Annotated[list[str], msgspec.Meta(description="model inputs taken from the measured file",
+                                              extra={"allowed": "a list of model input names"})] = []
+    windows: Annotated[list[tuple[Finite, Finite]], msgspec.Meta(
+        description="only these times are fitted (default: all)", extra={
+            "allowed": "a non-empty list of [start, end] pairs in s", "unit": ""})] | msgspec.UnsetType = UNSET
+
+    def check(self, context: "_Context"):
+        if self.name is not UNSET and not plain_name(self.name):
+            raise Fault("name", f"a plain name of up to 100 characters without / or \\, got {shown(self.name)}")
+        scenario, measurement = context.scenarios[self.scenario], context.measurements[self.measured]
+        model = context.model
+        for input_name in self.inputs:
+            if input_name not in model.input_names:
+                raise Fault("inputs", f"{shown(input_name)} is not an input of model {model.name} "
+                                      f"(allowed: {', '.join(model.input_names)})")
+            if input_name not in measurement.channels:
+                raise Fault("inputs", f"{shown(input_name)} is not in {measurement.path}")
+        if len(set(self.inputs)) != len(self.inputs):
+            raise Fault("inputs", "lists an input twice")
+        if self.windows is not UNSET:
+            if not self.windows:
+                raise Fault("windows", "a non-empty list of [start, end] pairs in s, got []")
+            for a, b in self.windows:
+                if b <= a:
+                    raise Fault("windows", f"end must be after start, got [{a:g}, {b:g}]")
+                if a < 0 or b > scenario.duration * (1 + 1e-12):
+                    raise Fault("windows", f"[{a:g}, {b:g}] must lie within the test, 0 to "
+                                           f"{scenario.duration:g} s (the scenario's duration)")
+
+    def spans(self, duration: float) -> list[tuple[float, float]]:
+        return [(0.0, duration)] if self.windows is UNSET else [(float(a), float(b)) for a, b in self.windows]
+
+
+class FreeTable(Table):
+    """``[free."<key>"]``: a fitted parameter (a key of the parameter file, or key[i])."""
+    what = "must be a table (min, max, prior, prior_sd, tie)"
+    required = "required (bound in SI units)"
+    min: Annotated[float, number(doc="lower bound [SI unit of the key]")]
+    max: Annotated[float, number(doc="upper bound [SI unit of the key]")]
+    prior: Annotated[float, number(doc="mean of a Gaussian prior (within the bounds)")] \
+        | msgspec.UnsetType = UNSET
+    prior_sd: Annotated[float, number(gt=0, doc="its standard deviation")] | msgspec.UnsetType = UNSET
+    tie: Annotated[list[str], msgspec.Meta(description="keys that share this value",
+                                           extra={"allowed": "a list of keys"})] = []
+
+    def check(self, context):
+        if self.max <= self.min:
+            raise Fault("max", f"must be above min ({self.min:g}), got {self.max:g}")
+        if (self.prior is UNSET) != (self.prior_sd is UNSET):
+            raise Fault(None, "give both prior and prior_sd, or neither")
+        if self.prior is not UNSET and not self.min <= self.prior <= self.max:
+            raise Fault("prior", f"must lie within the bounds [{self.min:g}, {self.max:g}], got {self.prior:g}")
+
+
+class ChannelTable(Table):
+    """``[channels."<name>"]``: a fitted channel (outputs and states, as in trajectory.csv)."""
+    what = "must be a table (noise or weight, offset)"
+    noise: Annotated[float, number(gt=0, doc="standard deviation [channel unit]")] | msgspec.UnsetType = UNSET
+    weight: Annotated[float, number(gt=0, doc="1/noise^2 (the noise level unknown: scaled by the "
+                                              "residuals)")] | msgspec.UnsetType = UNSET
+    offset: Annotated[bool, flag("estimate a constant sensor offset per test")] = False
+
+    def check(self, context):
+        if (self.noise is UNSET) == (self.weight is UNSET):
+            raise Fault(None, "give either noise (standard deviation) or weight")
+        if self.noise is UNSET and not 0 < 1.0 / math.sqrt(self.weight) < math.inf:
+            raise Fault("weight", f"must give a finite noise level 1/sqrt(weight), got {shown(self.weight)}")
+
+    def spec(self, name: str) -> ChannelSpec:
+        if self.noise is not UNSET:
+            return ChannelSpec(name, self.noise, False, self.offset)
+        return ChannelSpec(name, 1.0 / math.sqrt(self.weight), True, self.offset)
+
+
+class FitTable(Table):
+    """``[fit]``: options of the fit."""
+    what = "must be a table (max_iterations, max_relative, tolerance, accept_lack_of_fit)"
+    max_iterations: Annotated[int, integer(ge=1, le=MAX_ITERATIONS, doc="iterations of the fit",
+                                           allowed=f"an integer from 1 to {MAX_ITERATIONS}")] \
+        = Calibration.max_iterations
+    max_relative: Annotated[float, number(gt=0, doc="95 % half-width (relative) above which a parameter "
+                                                   "is not identifiable")] = Calibration.max_relative
+    tolerance: Annotated[float, number(gt=0, doc="relative change of the cost that ends the fit")] \
+        = Calibration.tolerance
+    accept_lack_of_fit: Annotated[bool, flag("keep a fit whose cost the noise cannot explain")] \
+        = Calibration.accept_lack_of_fit
+
+
+def _channel_tables() -> str:
+    return "at least one [channels.\"<name>\"] table is required"
+
+
+class CalibrationTable(Table):
+    """A calibration file (calib.toml)."""
+    tests: Annotated[list[TestTable], msgspec.Meta(
+        min_length=1, description="the tests (scenario and measured file each)",
+        extra={"allowed": "at least one [[tests]] table is required"})]
+    free: Annotated[dict[str, FreeTable], msgspec.Meta(
+        min_length=1, description="the fitted parameters",
+        extra={"allowed": "at least one [free.\"<key>\"] table is required"})]
+    channels: Annotated[dict[str, ChannelTable], msgspec.Meta(
+        min_length=1, description="the fitted channels", extra={"allowed": _channel_tables})]
+    params: Annotated[str, text("the parameter set with the start values: a file or a bundled name (a string)",
+                                "the parameter set with the start values (default: the first "
+                                "scenario's)")] | msgspec.UnsetType = UNSET
+    description: str = ""
+    fit: FitTable = FitTable()
+
+    def check(self, context: "_Context"):
+        model = context.model
+        for name in self.channels:
+            if name not in model.output_names and name not in model.state_index:
+                raise Fault(f"channels.{name}", f"not a channel of model {model.name} (outputs and states, "
+                                                f"as in trajectory.csv)")
+
+
+@dataclass
+class _Context:
+    """What the checks of calib.toml's tables are made against: the model, the
+    scenarios and the measured files the tests name."""
+    model: Model
+    scenarios: dict[str, Scenario]
+    measurements: dict[str, Measurement]
 
 
 def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calibration:
@@ -135,67 +282,26 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
     else:
         raise ConfigError(f"load_calibration: a calibration file (TOML) or a table of its keys, got "
                           f"{shown(path)}")
-    ck = KeyChecks(where, ConfigError)
-    bad = sorted(set(table) - TOP)
-    if bad:
-        ck.fail(bad[0], f"unknown (allowed: {', '.join(sorted(TOP))})")
-    if not isinstance(table.get("description", ""), str):
-        ck.fail("description", f"must be a string, got {shown(table['description'])}")
-    tests_t = table.get("tests")
-    if not isinstance(tests_t, list) or not tests_t:
-        ck.fail("tests", f"at least one [[tests]] table is required, got {shown(tests_t)}")
-    tests, model = [], None
-    for k, t in enumerate(tests_t):
-        key = f"tests[{k}]"
-        ck.table(t, key, TEST_KEYS, "scenario, measured, ...")
-        scenario_name = ck.string(t.get("scenario"), f"{key}.scenario", "required: a scenario file or bundled name")
-        measured = ck.string(t.get("measured"), f"{key}.measured", "required: the measured file (.csv or .mf4)")
-        scenario = load_scenario(resolve_near(base, scenario_name, "scenarios"))
-        m_here = Model.load(scenario.model)
-        if model is not None and m_here.name != model.name:
-            ck.fail(f"{key}.scenario", f"model {m_here.name}, but the first test uses {model.name}")
-        model = m_here
-        mapping = None
-        if "mapping" in t:
-            mapping = base / ck.string(t["mapping"], f"{key}.mapping", "the mapping table of an MDF file")
-        measured_path = base / measured
-        suffix = measured_path.suffix.lower()
-        if suffix not in (".csv", ".mf4", ".mdf"):
-            ck.fail(f"{key}.measured", f"a measured file .csv or .mf4, got {shown(measured)}")
-        kind = path_kind(measured_path)
-        if kind != "file":
-            ck.fail(f"{key}.measured", f"{measured_path} " + {"folder": "is a folder", "missing": "not found"}
-                    .get(kind, "cannot be read"))
-        if suffix != ".csv" and mapping is None:
-            ck.fail(f"{key}.mapping", "required for an MDF file: the table from logged channel names to "
-                                      "dualsteer channels")
-        measurement = load_measurement(measured_path, model, mapping)
-        name = t.get("name", scenario.name)
-        if not isinstance(name, str) or not name.strip() or not name.isprintable() or len(name) > 100 \
-                or any(c in name for c in "/\\"):
-            ck.fail(f"{key}.name", f"a plain name of up to 100 characters without / or \\, got {shown(name)}")
-        inputs = t.get("inputs", [])
-        if not isinstance(inputs, list) or not all(isinstance(i, str) for i in inputs):
-            ck.fail(f"{key}.inputs", f"a list of model input names, got {shown(inputs)}")
-        for input_name in inputs:
-            if input_name not in model.input_names:
-                ck.fail(f"{key}.inputs", f"{shown(input_name)} is not an input of model {model.name} "
-                                         f"(allowed: {', '.join(model.input_names)})")
-            if input_name not in measurement.channels:
-                ck.fail(f"{key}.inputs", f"{shown(input_name)} is not in {measurement.path}")
-        if len(set(inputs)) != len(inputs):
-            ck.fail(f"{key}.inputs", "lists an input twice")
-        tests.append(TestSpec(name, scenario, measurement, inputs, _windows(ck, t, key, scenario.duration)))
+    spec = convert_table(table, CalibrationTable, where, ConfigError)
+    context = _files(spec, base, where)
+    check_table(spec, where, ConfigError, context)          # the checks between keys and against the files
+    tests = [TestSpec(t.name if t.name is not UNSET else context.scenarios[t.scenario].name,
+                      context.scenarios[t.scenario], context.measurements[t.measured], list(t.inputs),
+                      t.spans(context.scenarios[t.scenario].duration)) for t in spec.tests]
+    model = context.model
     names = [t.name for t in tests]
     for k, n in enumerate(names):
         if names.index(n) != k:
-            ck.fail(f"tests[{k}].name", f"two tests are called {shown(n)}; give one another name")
-    params = _parameters(ck, table, base, tests, model)
+            _fail(where, f"tests[{k}].name", f"two tests are called {shown(n)}; give one another name")
+    params = _parameters(where, spec, base, tests, model)
     for t in tests:
         for input_name in t.inputs:
             t.scenario.inputs[input_name] = t.measurement.input_profile(input_name)
-    free, dirs = _free(ck, table.get("free"), params)
-    channels = _channels(ck, table.get("channels"), model, tests)
+    free, dirs = _free(where, spec.free, params)
+    channels = [c.spec(name) for name, c in spec.channels.items()]
+    for c in channels:
+        if not any(c.name in t.measurement.channels for t in tests):
+            _fail(where, f"channels.{c.name}", "no test's measured file has this channel")
     for k, t in enumerate(tests):
         fitted = [c.name for c in channels]
         t.measurement.check_span(fitted + t.inputs, t.scenario.duration,
@@ -206,115 +312,64 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
                 ts = t.measurement.channels[c].t
                 in_windows += sum(int(((ts >= a) & (ts <= b)).sum()) for a, b in t.windows)
         if not in_windows:
-            ck.fail(f"tests[{k}].windows" if "windows" in tests_t[k] else f"tests[{k}].measured",
-                    f"no sample of the fitted channels ({', '.join(fitted)}) lies in the test's windows "
-                    f"{shown([list(w) for w in t.windows])} s")
-    cal = Calibration(file, params, tests, free, channels, directions=dirs)
-    _fit_options(ck, table.get("fit", {}), cal)
-    return cal
+            _fail(where, f"tests[{k}].windows" if spec.tests[k].windows is not UNSET else f"tests[{k}].measured",
+                  f"no sample of the fitted channels ({', '.join(fitted)}) lies in the test's windows "
+                  f"{shown([list(w) for w in t.windows])} s")
+    fit = spec.fit
+    return Calibration(file, params, tests, free, channels, fit.max_iterations, fit.max_relative, fit.tolerance,
+                       fit.accept_lack_of_fit, dirs)
 
 
-def _windows(ck: KeyChecks, t: dict, key: str, duration: float) -> list[tuple[float, float]]:
-    """The fitted time windows of a test: [start, end] pairs within 0..duration [s]."""
-    if "windows" not in t:
-        return [(0.0, duration)]
-    windows = t["windows"]
-    key = f"{key}.windows"
-    if not isinstance(windows, list) or not windows or \
-            not all(isinstance(x, list) and len(x) == 2 for x in windows):
-        ck.fail(key, f"a non-empty list of [start, end] pairs in s, got {shown(windows)}")
-    out = []
-    for a, b in windows:
-        a, b = ck.number(a, key), ck.number(b, key)
-        if b <= a:
-            ck.fail(key, f"end must be after start, got [{a:g}, {b:g}]")
-        if a < 0 or b > duration * (1 + 1e-12):
-            ck.fail(key, f"[{a:g}, {b:g}] must lie within the test, 0 to {duration:g} s (the scenario's "
-                         f"duration)")
-        out.append((a, b))
-    return out
+def _fail(where: str, key: str, what: str):
+    raise ConfigError(f"{where}: key {quoted(key)}: {what}")
 
 
-def _parameters(ck: KeyChecks, table: dict, base: Path, tests: list[TestSpec], model: Model) -> ParameterSet:
-    given = table.get("params")
-    if given is None:
+def _files(spec: CalibrationTable, base: Path, where: str) -> _Context:
+    """The scenarios and measured files the tests name (one model for all)."""
+    model, scenarios, measurements = None, {}, {}
+    for k, t in enumerate(spec.tests):
+        key = f"tests[{k}]"
+        scenario = scenarios.get(t.scenario) or load_scenario(resolve_near(base, t.scenario, "scenarios"))
+        m_here = Model.load(scenario.model)
+        if model is not None and m_here.name != model.name:
+            _fail(where, f"{key}.scenario", f"model {m_here.name}, but the first test uses {model.name}")
+        model = m_here
+        scenarios[t.scenario] = scenario
+        measured_path = base / t.measured
+        suffix = measured_path.suffix.lower()
+        if suffix not in (".csv", ".mf4", ".mdf"):
+            _fail(where, f"{key}.measured", f"a measured file .csv or .mf4, got {shown(t.measured)}")
+        kind = path_kind(measured_path)
+        if kind != "file":
+            _fail(where, f"{key}.measured", f"{measured_path} " + {"folder": "is a folder", "missing": "not found"}
+                  .get(kind, "cannot be read"))
+        if suffix != ".csv" and t.mapping is UNSET:
+            _fail(where, f"{key}.mapping", "required for an MDF file: the table from logged channel names to "
+                                           "dualsteer channels")
+        mapping = None if t.mapping is UNSET else base / t.mapping
+        if t.measured not in measurements:
+            measurements[t.measured] = load_measurement(measured_path, model, mapping)
+    return _Context(model, scenarios, measurements)
+
+
+def _parameters(where: str, spec: CalibrationTable, base: Path, tests: list[TestSpec], model: Model) -> ParameterSet:
+    if spec.params is UNSET:
         if tests[0].scenario.params is None:
-            ck.fail("params", "required (the parameter set with the start values)")
+            _fail(where, "params", "required (the parameter set with the start values)")
         return load_parameters(tests[0].scenario.params, model)
-    ck.string(given, "params", "the parameter set with the start values: a file or a bundled name")
-    return load_parameters(resolve_near(base, given, "params"), model)
+    return load_parameters(resolve_near(base, spec.params, "params"), model)
 
 
-def _free(ck: KeyChecks, free_t, params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
-    if not isinstance(free_t, dict) or not free_t:
-        ck.fail("free", f"at least one [free.\"<key>\"] table is required, got {shown(free_t)}")
-    free = []
-    for key, spec in free_t.items():
-        k = f"free.{key}"
-        ck.table(spec, k, FREE_KEYS, "min, max, prior, prior_sd, tie")
-        for req in ("min", "max"):
-            if req not in spec:
-                ck.fail(f"{k}.{req}", "required (bound in SI units)")
-        lo, hi = ck.number(spec["min"], f"{k}.min"), ck.number(spec["max"], f"{k}.max")
-        if hi <= lo:
-            ck.fail(f"{k}.max", f"must be above min ({lo:g}), got {hi:g}")
-        tie = spec.get("tie", [])
-        if not isinstance(tie, list) or not all(isinstance(x, str) for x in tie):
-            ck.fail(f"{k}.tie", f"a list of keys, got {shown(tie)}")
-        prior, prior_sd = spec.get("prior"), spec.get("prior_sd")
-        if (prior is None) != (prior_sd is None):
-            ck.fail(k, "give both prior and prior_sd, or neither")
-        if prior is not None:
-            prior, prior_sd = ck.number(prior, f"{k}.prior"), ck.number(prior_sd, f"{k}.prior_sd", positive=True)
-            if not lo <= prior <= hi:
-                ck.fail(f"{k}.prior", f"must lie within the bounds [{lo:g}, {hi:g}], got {prior:g}")
-        free.append(FreeParameter(key, tie, lo, hi, prior, prior_sd))
-    dirs = directions(params, [[f.key] + f.tie for f in free], where=f"{ck.where}: free")
+def _free(where: str, free_t: dict[str, FreeTable], params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
+    free = [FreeParameter(key, list(f.tie), f.min, f.max, None if f.prior is UNSET else f.prior,
+                          None if f.prior_sd is UNSET else f.prior_sd) for key, f in free_t.items()]
+    dirs = directions(params, [[f.key] + f.tie for f in free], where=f"{where}: free")
     for f, d in zip(free, dirs):
         k = f"free.{f.key}"
         if not f.low <= d.value <= f.high:
-            ck.fail(k, f"start value {d.value:g} (parameter set) is outside [{f.low:g}, {f.high:g}]")
+            _fail(where, k, f"start value {d.value:g} (parameter set) is outside [{f.low:g}, {f.high:g}]")
         if d.positive and f.low <= 0:
-            ck.fail(f"{k}.min", f"a positive quantity needs min > 0, got {f.low:g}")
+            _fail(where, f"{k}.min", f"a positive quantity needs min > 0, got {f.low:g}")
         for bound, value in (("min", f.low), ("max", f.high)):      # the fit may reach either
-            checked_values(params, [d], [value], f"{ck.where}: key {quoted(f'{k}.{bound}')}")
+            checked_values(params, [d], [value], f"{where}: key {quoted(f'{k}.{bound}')}")
     return free, dirs
-
-
-def _channels(ck: KeyChecks, chans_t, model: Model, tests: list[TestSpec]) -> list[ChannelSpec]:
-    if not isinstance(chans_t, dict) or not chans_t:
-        ck.fail("channels", f"at least one [channels.\"<name>\"] table is required, got {shown(chans_t)}")
-    channels = []
-    for name, spec in chans_t.items():
-        k = f"channels.{name}"
-        if name not in model.output_names and name not in model.state_index:
-            ck.fail(k, f"not a channel of model {model.name} (outputs and states, as in trajectory.csv)")
-        ck.table(spec, k, CHANNEL_KEYS, "noise or weight, offset")
-        if ("noise" in spec) == ("weight" in spec):
-            ck.fail(k, "give either noise (standard deviation) or weight")
-        if "noise" in spec:
-            noise, weighted = ck.number(spec["noise"], f"{k}.noise", positive=True), False
-        else:
-            noise, weighted = 1.0 / math.sqrt(ck.number(spec["weight"], f"{k}.weight", positive=True)), True
-        if not 0 < noise < math.inf:
-            ck.fail(f"{k}.weight", f"must give a finite noise level 1/sqrt(weight), got {shown(spec['weight'])}")
-        offset = ck.flag(spec.get("offset", False), f"{k}.offset")
-        if not any(name in t.measurement.channels for t in tests):
-            ck.fail(k, "no test's measured file has this channel")
-        channels.append(ChannelSpec(name, noise, weighted, offset))
-    return channels
-
-
-def _fit_options(ck: KeyChecks, fit_t, cal: Calibration) -> None:
-    ck.table(fit_t, "fit", FIT_KEYS, "max_iterations, max_relative, tolerance, accept_lack_of_fit")
-    if "max_iterations" in fit_t:
-        v = fit_t["max_iterations"]
-        if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_ITERATIONS:
-            ck.fail("fit.max_iterations", f"an integer from 1 to {MAX_ITERATIONS}, got {shown(v)}")
-        cal.max_iterations = v
-    if "max_relative" in fit_t:
-        cal.max_relative = ck.number(fit_t["max_relative"], "fit.max_relative", positive=True)
-    if "tolerance" in fit_t:
-        cal.tolerance = ck.number(fit_t["tolerance"], "fit.tolerance", positive=True)
-    if "accept_lack_of_fit" in fit_t:
-        cal.accept_lack_of_fit = ck.flag(fit_t["accept_lack_of_fit"], "fit.accept_lack_of_fit")

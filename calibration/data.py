@@ -31,10 +31,12 @@ import sys
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
+import msgspec
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
-from dualsteer.runtime.files import Profile, path_kind, read_text, read_toml
+from dualsteer.runtime.errors import InputError, quoted, shown
+from dualsteer.runtime.files import Fault, Profile, Table, number, path_kind, read_text, read_toml, validate
 from dualsteer.runtime.model import Model
 
 
@@ -164,10 +166,14 @@ def channel_unit(model: Model, name: str) -> str:
 
 
 def _unknown(model: Model, where: str, name: str) -> DataError:
+    return DataError(f"{where}: {_not_a_channel(model, name)}")
+
+
+def _not_a_channel(model: Model, name: str) -> str:
     close = sorted(n for n in channel_names(model) if n.lower() == name.lower()
                    or n.split(".")[-1] == name.split(".")[-1])[:3]
     hint = f" (did you mean {', '.join(close)}?)" if close else " (use the column names of trajectory.csv)"
-    return DataError(f"{where}: column {quoted(name)}: not a channel or input of model {model.name}{hint}")
+    return f"column {quoted(name)}: not a channel or input of model {model.name}{hint}"
 
 
 def load_csv(path: str | Path, model: Model) -> Measurement:
@@ -245,11 +251,57 @@ class MappingEntry:
 
 
 def _unit_mismatch(where: str, unit: str, channel: str, channel_si: str) -> DataError:
+    return DataError(f"{where}: {_wrong_unit(unit, channel, channel_si)}")
+
+
+def _wrong_unit(unit: str, channel: str, channel_si: str) -> str:
     si = UNITS[unit][1]
-    return DataError(f"{where}: unit {shown(unit)} is a unit of {QUANTITIES.get(si, si)} [{si}], but "
-                     f"channel {quoted(channel)} is a {QUANTITIES.get(channel_si, channel_si)} "
-                     f"[{channel_si}] (allowed units: "
-                     f"{', '.join(u for u, (_, s) in UNITS.items() if s == channel_si and u) or channel_si})")
+    return (f"unit {shown(unit)} is a unit of {QUANTITIES.get(si, si)} [{si}], but "
+            f"channel {quoted(channel)} is a {QUANTITIES.get(channel_si, channel_si)} "
+            f"[{channel_si}] (allowed units: "
+            f"{', '.join(u for u, (_, s) in UNITS.items() if s == channel_si and u) or channel_si})")
+
+
+class MappingEntryTable(Table):
+    """``[channels."<logged name>"]`` of a mapping: the dualsteer channel a logged
+    channel is, and how its values convert (dualsteer value = scale * logged + offset)."""
+    what = "must be a table with 'channel' (and unit, scale, offset)"
+    channel: Annotated[str, msgspec.Meta(description="the dualsteer channel (trajectory.csv names, inputs)",
+                                         extra={"allowed": "required, the dualsteer channel name"})]
+    unit: Annotated[str, msgspec.Meta(description="the logged unit (default: the MDF file's)")] \
+        | msgspec.UnsetType = msgspec.UNSET
+    scale: Annotated[float, number(doc="factor to the channel's SI unit (default: from the unit)")] \
+        | msgspec.UnsetType = msgspec.UNSET
+    offset: Annotated[float, number(doc="added after the scale [SI unit of the channel]")] = 0.0
+
+    def check(self, model: Model):
+        if self.unit is not msgspec.UNSET and self.unit not in UNITS and self.scale is msgspec.UNSET:
+            raise Fault("unit", f"unknown unit {shown(self.unit)} (known: {', '.join(k for k in UNITS if k)}; "
+                                f"another unit needs an explicit scale)")
+        if self.scale is not msgspec.UNSET and self.scale == 0:
+            raise Fault("scale", "must not be 0 (dualsteer value = scale * logged + offset)")
+
+
+class MappingTable(Table):
+    """A mapping (TOML) from logged MDF channel names to dualsteer channels."""
+    channels: Annotated[dict[str, MappingEntryTable], msgspec.Meta(
+        min_length=1, description="one entry per logged channel",
+        extra={"allowed": "a table of [channels.<logged name>] entries is required"})]
+    description: str = ""
+
+    def check(self, model: Model):
+        allowed, source = channel_names(model), {}
+        for logged, entry in self.channels.items():
+            key = f"channels.{logged}"
+            if entry.channel not in allowed:
+                raise Fault(f"{key}.channel", _not_a_channel(model, entry.channel))
+            if entry.channel in source:
+                raise Fault(f"{key}.channel", f"channel {quoted(entry.channel)} is also the target of "
+                                              f"{quoted('channels.' + source[entry.channel])}: one logged "
+                                              f"channel per dualsteer channel")
+            source[entry.channel] = logged
+            if entry.unit in UNITS and UNITS[entry.unit][1] != channel_unit(model, entry.channel):
+                raise Fault(f"{key}.unit", _wrong_unit(entry.unit, entry.channel, channel_unit(model, entry.channel)))
 
 
 def load_mapping(path: str | Path, model: Model) -> list[MappingEntry]:
@@ -257,51 +309,10 @@ def load_mapping(path: str | Path, model: Model) -> list[MappingEntry]:
     each entry's unit checked against its channel's unit, one logged channel per
     dualsteer channel, a non-zero finite scale."""
     path = Path(path)
-    table = read_toml(path, DataError)
-    extra = set(table) - {"channels", "description"}
-    if extra:
-        raise DataError(f"{path}: key {quoted(sorted(extra)[0])}: unknown (allowed: channels, description)")
-    if not isinstance(table.get("description", ""), str):
-        raise DataError(f"{path}: key 'description': must be a string, got {shown(table['description'])}")
-    chans = table.get("channels")
-    if not isinstance(chans, dict) or not chans:
-        raise DataError(f"{path}: key 'channels': a table of [channels.<logged name>] entries is required")
-    allowed = channel_names(model)
-    out, source = [], {}
-    for logged, spec in chans.items():
-        where = f"{path}: key {quoted('channels.' + logged)}"
-        field_of = lambda k: f"{path}: key {quoted(f'channels.{logged}.{k}')}"   # noqa: E731
-        if not isinstance(spec, dict):
-            raise DataError(f"{where}: must be a table with 'channel' (and unit, scale, offset)")
-        bad = set(spec) - {"channel", "unit", "scale", "offset"}
-        if bad:
-            raise DataError(f"{field_of(sorted(bad)[0])}: unknown (allowed: channel, unit, scale, offset)")
-        name = spec.get("channel")
-        if not isinstance(name, str):
-            raise DataError(f"{field_of('channel')}: required, the dualsteer channel name, got {shown(name)}")
-        if name not in allowed:
-            raise _unknown(model, field_of("channel"), name)
-        if name in source:
-            raise DataError(f"{field_of('channel')}: channel {quoted(name)} is also the target of "
-                            f"{quoted('channels.' + source[name])}: one logged channel per dualsteer channel")
-        source[name] = logged
-        unit = spec.get("unit")
-        scale = spec.get("scale")
-        if unit is not None and (not isinstance(unit, str) or (unit not in UNITS and scale is None)):
-            raise DataError(f"{field_of('unit')}: unknown unit {shown(unit)} (known: "
-                            f"{', '.join(k for k in UNITS if k)}; another unit needs an explicit scale)")
-        if unit in UNITS and UNITS[unit][1] != channel_unit(model, name):
-            raise _unit_mismatch(field_of("unit"), unit, name, channel_unit(model, name))
-        offset = spec.get("offset", 0.0)
-        for k, v in (("scale", scale), ("offset", offset)):
-            if v is None:
-                continue
-            if not finite_number(v):
-                raise DataError(f"{field_of(k)}: must be a finite number, got {shown(v)}")
-        if scale is not None and scale == 0:
-            raise DataError(f"{field_of('scale')}: must not be 0 (dualsteer value = scale * logged + offset)")
-        out.append(MappingEntry(logged, name, unit, None if scale is None else float(scale), float(offset)))
-    return out
+    table = validate(read_toml(path, DataError), MappingTable, str(path), DataError, model)
+    return [MappingEntry(logged, e.channel, None if e.unit is msgspec.UNSET else e.unit,
+                         None if e.scale is msgspec.UNSET else e.scale, e.offset)
+            for logged, e in table.channels.items()]
 
 
 @contextmanager

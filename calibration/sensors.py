@@ -25,10 +25,12 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
+from typing import Annotated
 
+import msgspec
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
-from dualsteer.runtime.files import RUN_MARKER, output_folder, read_toml
+from dualsteer.runtime.errors import InputError, quoted, shown
+from dualsteer.runtime.files import RUN_MARKER, Fault, Table, integer, number, output_folder, read_toml, validate
 from dualsteer.runtime.model import Model
 
 from .data import Measurement, Series, as_model, channel_names, channel_unit, write_mdf
@@ -94,6 +96,43 @@ def bundled_sensors(model: Model) -> Path:
     return model.own_file(name) or Path(str(resources.files("dualsteer.calibration").joinpath(name)))
 
 
+_SEED = "must be a non-negative integer"
+
+
+class SensorTable(Table):
+    """``[sensors.<name>]``: one sensor."""
+    what = "must be a table (channels, noise, bias, rate, seed)"
+    channels: Annotated[list[str], msgspec.Meta(
+        min_length=1, description="the channels it measures (trajectory.csv names, or model inputs)",
+        extra={"allowed": "a list of channel names is required"})]
+    noise: Annotated[float, number(ge=0, doc="standard deviation, white Gaussian [channel unit]")]
+    rate: Annotated[float, number(gt=0, unit="Hz", doc="sampling rate (samples at k / rate)")]
+    bias: Annotated[float, number(doc="constant offset added to every sample [channel unit]")] = 0.0
+    seed: Annotated[int, integer(ge=0, allowed=_SEED, doc="random seed of this sensor")] \
+        | msgspec.UnsetType = msgspec.UNSET
+
+
+class SensorSetTable(Table):
+    """A sensor set (TOML)."""
+    sensors: Annotated[dict[str, SensorTable], msgspec.Meta(
+        min_length=1, description="the sensors, by any name",
+        extra={"allowed": "a table of [sensors.<name>] entries is required"})]
+    seed: Annotated[int, integer(ge=0, allowed=_SEED, doc="random seed of the whole set")] = 0
+    description: str = ""
+
+    def check(self, model: Model):
+        allowed, measured_by = channel_names(model), {}
+        for name, sensor in self.sensors.items():
+            key = f"sensors.{name}.channels"
+            for c in sensor.channels:
+                if c not in allowed:
+                    raise Fault(key, f"{shown(c)} is not a channel or input of model {model.name}")
+                if c in measured_by:
+                    other = "twice" if measured_by[c] == name else f"also by sensor {shown(measured_by[c])}"
+                    raise Fault(key, f"{shown(c)} is measured {other}: one sensor per channel")
+                measured_by[c] = name
+
+
 def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
     """A sensor set file, or (``None``) the bundled logger of the model's family.
     A channel is measured by one sensor at most."""
@@ -101,52 +140,10 @@ def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
         raise SensorError(f"sensors: a sensor-set file (TOML), got {shown(path)}")
     model = as_model(model, "load_sensors")
     path = bundled_sensors(model) if path is None else Path(path)
-    table = read_toml(path, SensorError)
-    bad = set(table) - {"seed", "sensors", "description"}
-    if bad:
-        raise SensorError(f"{path}: key {quoted(sorted(bad)[0])}: unknown (allowed: description, seed, sensors)")
-    if not isinstance(table.get("description", ""), str):
-        raise SensorError(f"{path}: key 'description': must be a string, got {shown(table['description'])}")
-    seed = table.get("seed", 0)
-    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
-        raise SensorError(f"{path}: key 'seed': must be a non-negative integer, got {shown(seed)}")
-    specs = table.get("sensors")
-    if not isinstance(specs, dict) or not specs:
-        raise SensorError(f"{path}: key 'sensors': a table of [sensors.<name>] entries is required")
-    allowed = channel_names(model)
-    sensors, measured_by = [], {}
-    for name, spec in specs.items():
-        where = f"{path}: key {quoted('sensors.' + name)}"
-        key = lambda k: f"{path}: key {quoted(f'sensors.{name}.{k}')}"    # noqa: E731
-        if not isinstance(spec, dict):
-            raise SensorError(f"{where}: must be a table (channels, noise, bias, rate, seed)")
-        bad = set(spec) - {"channels", "noise", "bias", "rate", "seed"}
-        if bad:
-            raise SensorError(f"{key(sorted(bad)[0])}: unknown (allowed: bias, channels, noise, rate, seed)")
-        chans = spec.get("channels")
-        if not isinstance(chans, list) or not chans or not all(isinstance(c, str) for c in chans):
-            raise SensorError(f"{key('channels')}: a list of channel names is required, got {shown(chans)}")
-        for c in chans:
-            if c not in allowed:
-                raise SensorError(f"{key('channels')}: {shown(c)} is not a channel or input of model {model.name}")
-            if c in measured_by:
-                other = "twice" if measured_by[c] == name else f"also by sensor {shown(measured_by[c])}"
-                raise SensorError(f"{key('channels')}: {shown(c)} is measured {other}: one sensor per channel")
-            measured_by[c] = name
-        vals = {}
-        for k, default, positive in (("noise", None, False), ("bias", 0.0, False), ("rate", None, True)):
-            v = spec.get(k, default)
-            if v is None:
-                raise SensorError(f"{key(k)}: required")
-            if not finite_number(v) or (positive and v <= 0) or (k == "noise" and v < 0):
-                what = "> 0" if positive else (">= 0" if k == "noise" else "a finite number")
-                raise SensorError(f"{key(k)}: must be {what}, got {shown(v)}")
-            vals[k] = float(v)
-        s_seed = spec.get("seed")
-        if s_seed is not None and (isinstance(s_seed, bool) or not isinstance(s_seed, int) or s_seed < 0):
-            raise SensorError(f"{key('seed')}: must be a non-negative integer, got {shown(s_seed)}")
-        sensors.append(Sensor(name, tuple(chans), vals["noise"], vals["bias"], vals["rate"], s_seed))
-    return SensorSet(path, sensors, seed)
+    table = validate(read_toml(path, SensorError), SensorSetTable, str(path), SensorError, model)
+    sensors = [Sensor(name, tuple(s.channels), s.noise, s.bias, s.rate, None if s.seed is msgspec.UNSET else s.seed)
+               for name, s in table.sensors.items()]
+    return SensorSet(path, sensors, table.seed)
 
 
 def measure(run, sensors: SensorSet, inputs=None) -> Measurement:

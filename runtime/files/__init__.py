@@ -1,6 +1,7 @@
 """The files a user writes or a command reads back (``dualsteer.runtime.files``):
 scenarios, parameter sets, input profiles, bundled data, run folders and the
-rules for output folders, text files read with one-line errors."""
+rules for output folders, text files read with one-line errors, and the
+declared schemas of the files (``schema``: :class:`Table`, :func:`validate`)."""
 from dualsteer._exports import lazy_exports
 
 _API = {
@@ -16,6 +17,9 @@ _API = {
     "check_output_path": ".run", "check_output_file": ".run", "write_output_file": ".run",
     "folder_kind": ".run", "run_marker": ".run", "KINDS": ".run",
     "KeyChecks": ".checks",
+    "Table": ".schema", "Fault": ".schema", "Finite": ".schema", "number": ".schema", "integer": ".schema",
+    "text": ".schema", "flag": ".schema", "validate": ".schema", "convert_table": ".schema", "check_table": ".schema", "schema_keys": ".schema",
+    "plain_name": ".schema", "PROFILE": ".profiles", "build_profile": ".profiles",
     "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile", "path_kind": ".textfile",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)

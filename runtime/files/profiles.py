@@ -1,51 +1,158 @@
 """Typed input profiles (never Python from a file): constant, step, ramp, sine,
-piecewise-linear table, CSV file, parsed and validated into the one
-representation of :mod:`dualsteer.runtime.files.piecewise` (pieces between
-breakpoints), from which every evaluation derives."""
+piecewise-linear table, CSV file.  A profile of a scenario is a number (a
+constant) or a table with ``kind``, declared by the schemas below
+(:data:`PROFILE`), and built into the one representation of
+:mod:`dualsteer.runtime.files.piecewise` (pieces between breakpoints), from
+which every evaluation derives."""
 from __future__ import annotations
 
 import csv
 import math
 from pathlib import Path
+from typing import Annotated, Union
+
+import msgspec
 
 from ..errors import InputError, quoted, shown
 from .piecewise import PackedInputs, Profile
+from .schema import UNSET, Fault, Finite, Table, field, number, text, validate
 from .textfile import path_kind, read_text
 
-__all__ = ["KINDS", "PackedInputs", "Profile", "ProfileError", "parse_profile"]
-
-KINDS = ("constant", "step", "ramp", "sine", "table", "csv")
-FIELDS = {
-    "constant": {"value"},
-    "step": {"time", "before", "after"},
-    "ramp": {"start", "end", "from", "to"},
-    "sine": {"amplitude", "omega", "frequency", "phase", "offset", "start"},
-    "table": {"time", "value"},
-    "csv": {"file", "column", "time_column"},
-}
-REQUIRED = {
-    "constant": {"value"},
-    "step": {"time", "before", "after"},
-    "ramp": {"start", "end", "from", "to"},
-    "sine": {"amplitude"},
-    "table": {"time", "value"},
-    "csv": {"file", "column"},
-}
+__all__ = ["KINDS", "PROFILE", "PackedInputs", "Profile", "ProfileError", "parse_profile", "build_profile"]
 
 
 class ProfileError(InputError):
     pass
 
 
-def _finite(where, key, value) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-    try:
-        ok = ok and math.isfinite(value)
-    except OverflowError:          # an int too large for a float
-        ok = False
-    if not ok:
-        raise ProfileError(f"{where}: key {quoted(key)}: must be a finite number, got {shown(value)}")
-    return float(value)
+class ProfileTable(Table, tag_field="kind"):
+    """A profile given as a table; ``kind`` names which.  Each kind builds its
+    :class:`Profile` with ``profile(where, base_dir, key)``."""
+
+
+def _finite_difference(spec, b: str, a: str) -> None:
+    if not math.isfinite(getattr(spec, b) - getattr(spec, a)):
+        raise Fault(b.rstrip("_"), f"{b.rstrip('_')} - {a.rstrip('_')} must be a finite number, got "
+                                   f"{shown(getattr(spec, b))} - {shown(getattr(spec, a))}")
+
+
+class Constant(ProfileTable, tag="constant"):
+    unknown = "not a field of a constant profile"
+    required = "required for a constant profile"
+    value: Annotated[float, number(doc="the value [input unit]")]
+
+    def profile(self, where, base_dir, key):
+        return Profile.constant(self.value)
+
+
+class Step(ProfileTable, tag="step"):
+    unknown = "not a field of a step profile"
+    required = "required for a step profile"
+    time: Annotated[float, number(unit="s", doc="when the value changes")]
+    before: Annotated[float, number(doc="the value before `time` [input unit]")]
+    after: Annotated[float, number(doc="the value from `time` on [input unit]")]
+
+    def profile(self, where, base_dir, key):
+        return Profile.step(self.time, self.before, self.after)
+
+
+class Ramp(ProfileTable, tag="ramp"):
+    unknown = "not a field of a ramp profile"
+    required = "required for a ramp profile"
+    start: Annotated[float, number(unit="s", doc="when the ramp starts")]
+    end: Annotated[float, number(unit="s", doc="when it ends (after start)")]
+    from_: Annotated[float, number(doc="the value until start [input unit]")] = field(name="from")
+    to: Annotated[float, number(doc="the value from end on [input unit]")]
+
+    def check(self, context):
+        if self.end <= self.start:
+            raise Fault("end", "must be after 'start'")
+        _finite_difference(self, "end", "start")
+        _finite_difference(self, "to", "from_")
+
+    def profile(self, where, base_dir, key):
+        return Profile.ramp(self.start, self.end, self.from_, self.to)
+
+
+class Sine(ProfileTable, tag="sine"):
+    unknown = "not a field of a sine profile"
+    required = "required for a sine profile"
+    amplitude: Annotated[float, number(doc="half the peak-to-peak value [input unit]")]
+    omega: Annotated[float, number(unit="rad/s", doc="angular frequency (or `frequency`)")] | msgspec.UnsetType = UNSET
+    frequency: Annotated[float, number(unit="Hz", doc="frequency (or `omega`); default 0")] | msgspec.UnsetType = UNSET
+    phase: Annotated[float, number(unit="rad", doc="phase at `start`")] = 0.0
+    offset: Annotated[float, number(doc="the mean value [input unit]")] = 0.0
+    start: Annotated[float, number(unit="s", doc="when the sine starts (the value is offset before)")] = 0.0
+
+    @property
+    def angular(self) -> float:
+        return self.omega if self.omega is not UNSET else 2 * math.pi * (self.frequency or 0.0)
+
+    def check(self, context):
+        if self.omega is not UNSET and self.frequency is not UNSET:
+            raise Fault("frequency", "give either omega [rad/s] or frequency [Hz]")
+        if not math.isfinite(self.angular):
+            raise Fault("frequency", f"too large, got {shown(self.frequency)}")
+        if not math.isfinite(abs(self.amplitude) + abs(self.offset)):
+            raise Fault("amplitude", f"offset +- amplitude must be finite, got {shown(self.amplitude)}")
+
+    def profile(self, where, base_dir, key):
+        return Profile.sine(self.amplitude, self.angular, self.phase, self.offset, self.start)
+
+
+_TABLE_LISTS = "must be two lists of equal length >= 2 (time [s], value)"
+
+
+class TableProfile(ProfileTable, tag="table"):
+    unknown = "not a field of a table profile"
+    required = "required for a table profile"
+    time: Annotated[list[Finite], msgspec.Meta(description="sample times, strictly increasing [s]")]
+    value: Annotated[list[Finite], msgspec.Meta(description="the values at those times, linear between "
+                                                            "them, held outside [input unit]")]
+
+    def check(self, context):
+        if len(self.time) != len(self.value) or len(self.time) < 2:
+            raise Fault("time", f"{_TABLE_LISTS}, got {shown(self.time)} and {shown(self.value)}")
+        if any(b <= a for a, b in zip(self.time, self.time[1:])):
+            raise Fault("time", "must be strictly increasing")
+        for name, xs in (("time", self.time), ("value", self.value)):
+            if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
+                raise Fault(name, "differences between neighbours must be finite numbers (values within "
+                                  "about +-1e308)")
+
+    def profile(self, where, base_dir, key):
+        return Profile.table(self.time, self.value, None)
+
+
+class CsvProfile(ProfileTable, tag="csv"):
+    unknown = "not a field of a csv profile"
+    required = "required for a csv profile"
+    file: Annotated[str, text("must be a file name (string)", "a CSV file, relative to the scenario")]
+    column: Annotated[str, text("must be a column name (string)", "the column of the values")]
+    time_column: Annotated[str, text("must be a column name (string)", "the column of the times [s]")] = "t"
+
+    def profile(self, where, base_dir, key):
+        ts, vs = _read_csv(self, where, base_dir, lambda name: f"{key}.{name}" if key else name)
+        path = base_dir / self.file
+        for column, xs in ((self.time_column, ts), (self.column, vs)):
+            if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
+                raise ProfileError(f"{path}: column {quoted(column)}: differences between neighbours must be "
+                                   f"finite numbers (values within about +-1e308)")
+        return Profile.table(ts, vs, path)
+
+
+KINDS = ("constant", "step", "ramp", "sine", "table", "csv")
+# A profile: a number (a constant) or a table with `kind`.
+PROFILE = Annotated[Union[Finite, Constant, Step, Ramp, Sine, TableProfile, CsvProfile],
+                    msgspec.Meta(description="a number (constant) or a table with kind",
+                                 extra={"allowed": f"must be a number or a table with 'kind' ({', '.join(KINDS)})"})]
+
+
+def build_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
+    """The :class:`Profile` of a profile converted by the schema (:data:`PROFILE`)."""
+    if isinstance(spec, ProfileTable):
+        return spec.profile(where, base_dir, key)
+    return Profile.constant(spec)
 
 
 def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
@@ -53,86 +160,17 @@ def parse_profile(spec, where: str, base_dir: Path, key: str = "") -> Profile:
     a bare number is a constant.  Errors start with ``where`` (the file) and
     name ``key`` (e.g. ``inputs.valve_front``) and its fields
     (``key 'inputs.valve_front.kind'``)."""
-    def field(name: str) -> str:
-        return f"{key}.{name}" if key else name
-
-    whole = f" key {quoted(key)}:" if key else ""
     if isinstance(spec, (int, float)) and not isinstance(spec, bool):
-        return Profile.constant(_finite(where, key or "value", spec))
-    if not isinstance(spec, dict):
-        raise ProfileError(f"{where}:{whole} must be a number or a table with 'kind' "
-                           f"({', '.join(KINDS)}), got {shown(spec)}")
-    kind = spec.get("kind")
-    if not isinstance(kind, str) or kind not in KINDS:
-        raise ProfileError(f"{where}: key {quoted(field('kind'))}: allowed {', '.join(KINDS)}, "
-                           f"got {shown(kind)}")
-    extra = set(spec) - FIELDS[kind] - {"kind"}
-    if extra:
-        raise ProfileError(f"{where}: key {quoted(field(sorted(extra)[0]))}: not a field of a {kind} "
-                           f"profile (allowed: {', '.join(sorted(FIELDS[kind]))})")
-    missing = REQUIRED[kind] - set(spec)
-    if missing:
-        raise ProfileError(f"{where}: key {quoted(field(sorted(missing)[0]))}: required for a {kind} "
-                           f"profile")
-    num = lambda k, default=None: _finite(where, field(k), spec[k]) if k in spec else default
-    if kind == "constant":
-        return Profile.constant(num("value"))
-    if kind == "step":
-        return Profile.step(num("time"), num("before"), num("after"))
-    if kind == "ramp":
-        if num("end") <= num("start"):
-            raise ProfileError(f"{where}: key {quoted(field('end'))}: must be after 'start'")
-        for a, b in (("start", "end"), ("from", "to")):
-            if not math.isfinite(num(b) - num(a)):
-                raise ProfileError(f"{where}: key {quoted(field(b))}: {b} - {a} must be a finite "
-                                   f"number, got {shown(spec[b])} - {shown(spec[a])}")
-        return Profile.ramp(num("start"), num("end"), num("from"), num("to"))
-    if kind == "sine":
-        if "omega" in spec and "frequency" in spec:
-            raise ProfileError(f"{where}: key {quoted(field('frequency'))}: give either omega "
-                               f"[rad/s] or frequency [Hz]")
-        omega = num("omega") if "omega" in spec else 2 * math.pi * num("frequency", 0.0)
-        if not math.isfinite(omega):
-            raise ProfileError(f"{where}: key {quoted(field('frequency'))}: too large, got "
-                               f"{shown(spec['frequency'])}")
-        if not math.isfinite(abs(num("amplitude")) + abs(num("offset", 0.0))):
-            raise ProfileError(f"{where}: key {quoted(field('amplitude'))}: offset +- amplitude must "
-                               f"be finite, got {shown(spec['amplitude'])}")
-        return Profile.sine(num("amplitude"), omega, num("phase", 0.0), num("offset", 0.0), num("start", 0.0))
-    if kind == "table":
-        ts, vs = spec["time"], spec["value"]
-        if not isinstance(ts, list) or not isinstance(vs, list) or len(ts) != len(vs) or len(ts) < 2:
-            raise ProfileError(f"{where}: keys {quoted(field('time'))}, {quoted(field('value'))}: two "
-                               f"lists of equal length >= 2, got {shown(ts)} and {shown(vs)}")
-        ts = [_finite(where, field("time"), v) for v in ts]
-        vs = [_finite(where, field("value"), v) for v in vs]
-        if any(b <= a for a, b in zip(ts, ts[1:])):
-            raise ProfileError(f"{where}: key {quoted(field('time'))}: must be strictly increasing")
-        where_t, where_v = f"{where}: key {quoted(field('time'))}", f"{where}: key {quoted(field('value'))}"
-        source = None
-    else:
-        ts, vs = _read_csv(spec, where, base_dir, field)
-        path = source = base_dir / spec["file"]
-        where_t = f"{path}: column {quoted(spec.get('time_column', 't'))}"
-        where_v = f"{path}: column {quoted(spec['column'])}"
-    for what, xs in ((where_t, ts), (where_v, vs)):
-        if not all(math.isfinite(b - a) for a, b in zip(xs, xs[1:])):
-            raise ProfileError(f"{what}: differences between neighbours must be finite numbers "
-                               f"(values within about +-1e308)")
-    return Profile.table(ts, vs, source)
+        spec = validate(spec, PROFILE, where, ProfileError, prefix=key or "value")
+        return Profile.constant(spec)
+    return build_profile(validate(spec, PROFILE, where, ProfileError, prefix=key), where, base_dir, key)
 
 
-def _read_csv(spec, where, base_dir: Path, field=lambda name: name):
+def _read_csv(spec: CsvProfile, where, base_dir: Path, field=lambda name: name):
     """Time and value columns of a CSV file (a header line naming the columns,
     then one row of numbers per line)."""
-    for name, default in (("file", None), ("column", None), ("time_column", "t")):
-        value = spec.get(name, default)
-        if not isinstance(value, str) or not value or "\0" in value:
-            raise ProfileError(f"{where}: key {quoted(field(name))}: must be a "
-                               f"{'file name' if name == 'file' else 'column name'} (string), "
-                               f"got {shown(value)}")
-    path = base_dir / spec["file"]
-    time_col, col = spec.get("time_column", "t"), spec["column"]
+    path = base_dir / spec.file
+    time_col, col = spec.time_column, spec.column
     if path_kind(path) != "file":
         why = {"folder": "is a folder", "missing": "not found"}.get(path_kind(path), "not a usable file name")
         raise ProfileError(f"{where}: key {quoted(field('file'))}: cannot read {path} ({why})")

@@ -6,17 +6,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
-from ..errors import InputError, finite_number, quoted, shown
+import msgspec
+
+from ..errors import InputError, shown
 from ..model import Model
 from .data import resolve, resolve_near
-from .profiles import Profile, ProfileError, parse_profile
+from .profiles import PROFILE, Profile, ProfileError, Sine, build_profile
+from .schema import UNSET, Fault, Table, integer, number, plain_name, text, validate
 from .textfile import read_toml
 
-TOP_KEYS = {"name", "description", "model", "params", "duration", "output_rate", "initial",
-            "inputs", "solver"}
-INITIAL_KEYS = {"position", "heading", "speed", "settle", "states", "pressure"}
-SOLVER_KEYS = {"rtol", "atol", "max_step", "max_steps", "min_step_ratio", "max_wall_time"}
 # The results of a run are held in memory (t, y, y', outputs) before they are
 # written: a scenario whose output grid would need more than this is refused.
 MAX_RESULT_BYTES = 2 * 1024**3
@@ -79,20 +79,6 @@ class Scenario:
         return times
 
 
-def _num(where, key, value, positive=False) -> float:
-    if not finite_number(value):
-        raise ScenarioError(f"{where}: key {quoted(key)}: must be a finite number, got {shown(value)}")
-    if positive and value <= 0:
-        raise ScenarioError(f"{where}: key {quoted(key)}: must be > 0, got {shown(value)}")
-    return float(value)
-
-
-def _table(where, key, value) -> dict:
-    if not isinstance(value, dict):
-        raise ScenarioError(f"{where}: key {quoted(key)}: must be a table, got {shown(value)}")
-    return value
-
-
 def _size(n_bytes: float) -> str:
     for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"):
         if n_bytes < 1024 or unit == "EiB":
@@ -121,15 +107,105 @@ def check_output_grid(where: str, duration: float, rate: float, model: Model) ->
     return int(round(intervals))
 
 
-def _plain_name(where, value) -> str:
-    """A scenario name: also the default results folder, so no path."""
-    text = value if isinstance(value, str) else None
-    if (text is None or not text.strip() or len(text) > 100 or text in (".", "..")
-            or any(c in text for c in "/\\") or not text.isprintable()):
-        raise ScenarioError(f"{where}: key 'name': must be a plain name of up to 100 printable "
-                            f"characters without / or \\ (it names the results folder), "
-                            f"got {shown(value)}")
-    return text
+# -- the schema of a scenario file --------------------------------------------------------------
+
+class InitialTable(Table):
+    """``[initial]``: where and how the vehicle starts."""
+    position: Annotated[tuple[float, float], msgspec.Meta(
+        description="world x, y of V1's reference point", extra={"allowed": "must be [x, y] in m"})] = Initial.position
+    heading: Annotated[float, number(unit="rad", doc="yaw of V1")] = Initial.heading
+    speed: Annotated[float, number(unit="m/s", doc="forward speed, wheels rolling")] = Initial.speed
+    settle: Annotated[bool, msgspec.Meta(description="find the static equilibrium on the tyres first",
+                                         extra={"allowed": "must be true or false"})] = Initial.settle
+    pressure: Annotated[float, number(unit="Pa", doc="all hydraulic pressures (default: tank)")] \
+        | msgspec.UnsetType = UNSET
+    states: Annotated[dict[str, Annotated[float, number()]], msgspec.Meta(
+        description="independent states by name (state unit)",
+        extra={"allowed": "must be a table of state = value"})] = {}
+
+    def check(self, model: Model):
+        free = [model.state_names[i] for i in model.states_in("q", "u", "x")]
+        for state in self.states:
+            if state not in free:
+                raise Fault(f"states.{state}", f"not an independent state of model {model.name} "
+                                               f"(allowed: {', '.join(free)})")
+
+    def initial(self) -> Initial:
+        return Initial(tuple(float(v) for v in self.position), self.heading, self.speed, self.settle,
+                       None if self.pressure is UNSET else self.pressure, dict(self.states))
+
+
+class SolverTable(Table):
+    """``[solver]``: tolerances and the solver-effort budget (docs/errors.md)."""
+    rtol: Annotated[float, number(gt=0, lt=1, doc="relative tolerance")] = SolverOptions.rtol
+    atol: Annotated[float, number(gt=0, doc="factor on each state's absolute tolerance")] = SolverOptions.atol
+    max_step: Annotated[float, number(gt=0, unit="s", doc="largest step")] = SolverOptions.max_step
+    max_steps: Annotated[int, integer(ge=1, le=MAX_STEPS_LIMIT, doc="steps allowed in one output "
+                                                                     "interval")] = SolverOptions.max_steps
+    min_step_ratio: Annotated[float, number(gt=0, lt=1, doc="the run fails when its mean step is below "
+                                                            "this x min(max_step, output interval)")] \
+        = SolverOptions.min_step_ratio
+    max_wall_time: Annotated[float, number(gt=0, unit="s", doc="the run fails after this much wall-clock "
+                                                               "time")] = SolverOptions.max_wall_time
+
+    def options(self) -> SolverOptions:
+        return SolverOptions(**msgspec.structs.asdict(self))
+
+
+def _models() -> str:
+    return f"allowed {', '.join(Model.available())}"
+
+
+_PLAIN_NAME = ("must be a plain name of up to 100 printable characters without / or \\ (it names the "
+               "results folder)")
+
+
+class ScenarioTable(Table):
+    """A scenario file."""
+    what = "must be a table of scenario keys"
+    duration: Annotated[float, number(gt=0, unit="s", doc="simulated time")]
+    name: Annotated[str, msgspec.Meta(description="the name of the run (default: the file's name)",
+                                      extra={"allowed": _PLAIN_NAME})] | msgspec.UnsetType = UNSET
+    description: str = ""
+    model: Annotated[str, msgspec.Meta(description="the generated model (default: the first of generated/)",
+                                       extra={"allowed": _models})] \
+        | msgspec.UnsetType = UNSET
+    params: Annotated[str, text("must be a file name (string)", "the parameter file or the name of a "
+                                "bundled set (default: the model's)")] | msgspec.UnsetType = UNSET
+    output_rate: Annotated[float, number(gt=0, unit="Hz", doc="output points per second")] = 20.0
+    initial: InitialTable = InitialTable()
+    inputs: Annotated[dict[str, PROFILE], msgspec.Meta(
+        description="a profile per model input (default 0)", extra={"allowed": "must be a table"})] = {}
+    solver: SolverTable = SolverTable()
+
+    def check(self, context):
+        """The name, the model, the output grid and the inputs; gives the model
+        to the tables inside."""
+        if self.name is not UNSET:
+            if not plain_name(self.name):
+                raise Fault("name", f"{_PLAIN_NAME}, got {shown(self.name)}")
+        model_name = Model.default() if self.model is UNSET else self.model
+        if model_name not in Model.available():
+            raise Fault("model", f"allowed {', '.join(Model.available())}, got {shown(self.model)}")
+        model = Model.load(model_name)
+        try:
+            check_output_grid("", self.duration, self.output_rate, model)
+        except ScenarioError as exc:
+            raise Fault(None, str(exc)[2:]) from None
+        for input_name, spec in self.inputs.items():
+            if input_name not in model.input_names:
+                raise Fault(f"inputs.{input_name}", f"not an input of model {model.name} "
+                                                    f"(allowed: {', '.join(model.input_names)})")
+            for k, (omega, start, phase) in enumerate(_oscillations(spec)):
+                if not math.isfinite(abs(omega) * max(abs(start), abs(self.duration - start)) + abs(phase)):
+                    raise Fault(f"inputs.{input_name}.omega", f"omega (t - start) + phase must stay finite "
+                                f"for t in 0..{self.duration:g} s, got omega = {omega:g} rad/s, start = "
+                                f"{start:g} s")
+        return model
+
+
+def _oscillations(spec) -> list[tuple[float, float, float]]:
+    return [(spec.angular, spec.start, spec.phase)] if isinstance(spec, Sine) else []
 
 
 def load_scenario(path: str | Path | dict) -> Scenario:
@@ -146,101 +222,18 @@ def load_scenario(path: str | Path | dict) -> Scenario:
 
 
 def scenario_from_table(table: dict, path: Path | None = None) -> Scenario:
+    """A scenario from a table of its keys (``path``: the file it was read from)."""
     where = str(path) if path else "<scenario>"
     base = path.parent if path else Path.cwd()
-    if not isinstance(table, dict):
-        raise ScenarioError(f"{where}: must be a table of scenario keys, got {shown(table)}")
-    extra = set(table) - TOP_KEYS
-    if extra:
-        raise ScenarioError(f"{where}: key {quoted(sorted(extra)[0])}: unknown "
-                            f"(allowed: {', '.join(sorted(TOP_KEYS))})")
-    model_name = table.get("model", Model.default())
-    if not isinstance(model_name, str) or model_name not in Model.available():
-        raise ScenarioError(f"{where}: key 'model': allowed {', '.join(Model.available())}, "
-                            f"got {shown(model_name)}")
-    model = Model.load(model_name)
-    if "duration" not in table:
-        raise ScenarioError(f"{where}: key 'duration': required [s]")
-    duration = _num(where, "duration", table["duration"], positive=True)
-    rate = _num(where, "output_rate", table.get("output_rate", 20.0), positive=True)
-    check_output_grid(where, duration, rate, model)
-    params = table.get("params")
-    if params is not None and (not isinstance(params, str) or not params.strip() or "\0" in params):
-        raise ScenarioError(f"{where}: key 'params': must be a file name (string), got {shown(params)}")
-    name = _plain_name(where, table["name"]) if "name" in table else (path.stem if path else "scenario")
-    description = table.get("description", "")
-    if not isinstance(description, str):
-        raise ScenarioError(f"{where}: key 'description': must be a string, got {shown(description)}")
-
-    ini_t = _table(where, "initial", table.get("initial", {}))
-    bad = set(ini_t) - INITIAL_KEYS
-    if bad:
-        raise ScenarioError(f"{where}: key {quoted('initial.' + sorted(bad)[0])}: unknown "
-                            f"(allowed: {', '.join(sorted(INITIAL_KEYS))})")
-    initial = Initial()
-    if "position" in ini_t:
-        pos = ini_t["position"]
-        if not isinstance(pos, list) or len(pos) != 2:
-            raise ScenarioError(f"{where}: key 'initial.position': must be [x, y] in m, got {shown(pos)}")
-        initial.position = tuple(_num(where, "initial.position", v) for v in pos)
-    initial.heading = _num(where, "initial.heading", ini_t.get("heading", 0.0))
-    initial.speed = _num(where, "initial.speed", ini_t.get("speed", 0.0))
-    settle = ini_t.get("settle", True)
-    if not isinstance(settle, bool):
-        raise ScenarioError(f"{where}: key 'initial.settle': must be true or false, got {shown(settle)}")
-    initial.settle = settle
-    if "pressure" in ini_t:
-        initial.pressure = _num(where, "initial.pressure", ini_t["pressure"])
-    states = ini_t.get("states", {})
-    if not isinstance(states, dict):
-        raise ScenarioError(f"{where}: key 'initial.states': must be a table of state = value, "
-                            f"got {shown(states)}")
-    free = [model.state_names[i] for i in model.states_in("q", "u", "x")]
-    for state, value in states.items():
-        if state not in free:
-            raise ScenarioError(f"{where}: key {quoted('initial.states.' + state)}: not an independent "
-                                f"state of model {model_name} (allowed: {', '.join(free)})")
-        initial.states[state] = _num(where, f"initial.states.{state}", value)
-
-    inputs_t = _table(where, "inputs", table.get("inputs", {}))
+    s = validate(table, ScenarioTable, where, ScenarioError)
+    model = Model.load(Model.default() if s.model is UNSET else s.model)
     inputs = {}
-    for input_name in inputs_t:
-        if input_name not in model.input_names:
-            raise ScenarioError(f"{where}: key {quoted('inputs.' + input_name)}: not an input of model "
-                                f"{model_name} (allowed: {', '.join(model.input_names)})")
     for input_name in model.input_names:
-        spec = inputs_t.get(input_name, 0.0)
         try:
-            inputs[input_name] = parse_profile(spec, where, base, key=f"inputs.{input_name}")
+            inputs[input_name] = build_profile(s.inputs.get(input_name, 0.0), where, base, f"inputs.{input_name}")
         except ProfileError as exc:
             raise ScenarioError(str(exc)) from None
-        for omega, start, phase in inputs[input_name].oscillations():   # omega (t - start) + phase
-            if not math.isfinite(abs(omega) * max(abs(start), abs(duration - start)) + abs(phase)):
-                raise ScenarioError(f"{where}: key {quoted(f'inputs.{input_name}.omega')}: omega (t - start) "
-                                    f"+ phase must stay finite for t in 0..{duration:g} s, got omega = "
-                                    f"{omega:g} rad/s, start = {start:g} s")
-
-    solver = _solver_options(where, _table(where, "solver", table.get("solver", {})))
-    return Scenario(path, name, description, model_name, resolve_near(base, params, "params") if params else None,
-                    duration, rate, initial, inputs, solver)
-
-
-def _solver_options(where: str, solver_t: dict) -> SolverOptions:
-    bad = set(solver_t) - SOLVER_KEYS
-    if bad:
-        raise ScenarioError(f"{where}: key {quoted('solver.' + sorted(bad)[0])}: unknown "
-                            f"(allowed: {', '.join(sorted(SOLVER_KEYS))})")
-    solver = SolverOptions()
-    for key in ("rtol", "atol", "max_step", "min_step_ratio", "max_wall_time"):
-        if key in solver_t:
-            setattr(solver, key, _num(where, f"solver.{key}", solver_t[key], positive=True))
-    for key in ("rtol", "min_step_ratio"):
-        if getattr(solver, key) >= 1:
-            raise ScenarioError(f"{where}: key 'solver.{key}': must be < 1, got {shown(solver_t[key])}")
-    if "max_steps" in solver_t:
-        v = solver_t["max_steps"]
-        if isinstance(v, bool) or not isinstance(v, int) or not 0 < v <= MAX_STEPS_LIMIT:
-            raise ScenarioError(f"{where}: key 'solver.max_steps': must be an integer from 1 to "
-                                f"{MAX_STEPS_LIMIT}, got {shown(v)}")
-        solver.max_steps = v
-    return solver
+    name = s.name if s.name is not UNSET else (path.stem if path else "scenario")
+    params = resolve_near(base, s.params, "params") if s.params is not UNSET else None
+    return Scenario(path, name, s.description, model.name, params, s.duration, s.output_rate,
+                    s.initial.initial(), inputs, s.solver.options())

@@ -14,10 +14,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Annotated
 
+import msgspec
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number, quoted, shown
-from dualsteer.runtime.files import read_json
+from dualsteer.runtime.errors import InputError, quoted, shown
+from dualsteer.runtime.files import Fault, Finite, Table, read_json, validate
 
 
 MAX_KEYS = 1000            # fitted parameters of one fit.json (a 1000 x 1000 covariance)
@@ -55,44 +57,58 @@ class FitFile:
         return chosen
 
 
+class CovarianceTable(Table):
+    """``covariance``: of the fitted values [SI], one row per key."""
+    what = "required: an object with 'keys' and 'matrix'"
+    keys: Annotated[list[str], msgspec.Meta(min_length=1, description="the fitted keys, the order of the rows",
+                                            extra={"allowed": "must be a non-empty list of parameter keys"})]
+    matrix: Annotated[list[list[Finite]], msgspec.Meta(
+        description="the covariance [SI units of the keys, squared]",
+        extra={"allowed": "must be a list of lists of finite numbers (one row per key)"})]
+
+    def check(self, context):
+        n = len(self.keys)
+        if len(set(self.keys)) != n:
+            raise Fault("keys", "lists a key twice")
+        if n > MAX_KEYS:
+            raise Fault("keys", f"{n} keys; at most {MAX_KEYS} parameters can be sampled")
+        if len(self.matrix) != n or not all(len(row) == n for row in self.matrix):
+            raise Fault("matrix", f"must be a {n} x {n} list of lists (one row per key)")
+
+
+class FitJsonTable(Table, forbid_unknown_fields=False):
+    """A fit.json (other keys, e.g. the report's, are left alone)."""
+    what = "must be a JSON object with 'parameters' and 'covariance'"
+    parameters: Annotated[dict[str, Finite], msgspec.Meta(
+        min_length=1, description="parameter key -> estimate [SI]",
+        extra={"allowed": "required: an object of parameter key -> estimate [SI]"})]
+    covariance: CovarianceTable
+    ties: Annotated[dict[str, list[str]], msgspec.Meta(
+        description="first key -> the keys that take its value",
+        extra={"allowed": "must be an object of first key -> list of tied keys"})] = {}
+
+    def check(self, context):
+        for k in self.covariance.keys:
+            if k not in self.parameters:
+                raise Fault("covariance.keys", f"{shown(k)} has no estimate in 'parameters'")
+        for first, others in self.ties.items():
+            if first not in self.parameters:
+                raise Fault(f"ties.{first}", "the first key of a tie must have an estimate in 'parameters'")
+            for k in others:
+                if k in self.parameters:
+                    raise Fault(f"ties.{first}", f"{shown(k)} also has its own estimate (a tied key appears once)")
+
+
 def load_fit(path: str | Path) -> FitFile:
     """Read and validate a fit.json (shape, finite numbers, a symmetric positive
     semi-definite covariance over keys that have estimates)."""
     path = Path(path)
-    table = read_json(path, FitFileError)
-    if not isinstance(table, dict):
-        raise FitFileError(f"{path}: must be a JSON object with 'parameters' and 'covariance'")
+    fit = validate(read_json(path, FitFileError), FitJsonTable, str(path), FitFileError)
 
     def fail(key, what):
         raise FitFileError(f"{path}: key {quoted(key)}: {what}")
 
-    est = table.get("parameters")
-    if not isinstance(est, dict) or not est:
-        fail("parameters", "required: an object of parameter key -> estimate [SI]")
-    for k, v in est.items():
-        if not finite_number(v):
-            fail(f"parameters.{k}", f"must be a finite number, got {shown(v)}")
-    cov = table.get("covariance")
-    if not isinstance(cov, dict):
-        fail("covariance", "required: an object with 'keys' and 'matrix'")
-    keys = cov.get("keys")
-    if not isinstance(keys, list) or not keys or not all(isinstance(k, str) for k in keys):
-        fail("covariance.keys", "must be a non-empty list of parameter keys")
-    if len(set(keys)) != len(keys):
-        fail("covariance.keys", "lists a key twice")
-    for k in keys:
-        if k not in est:
-            fail("covariance.keys", f"{shown(k)} has no estimate in 'parameters'")
-    matrix = cov.get("matrix")
-    n = len(keys)
-    if n > MAX_KEYS:
-        fail("covariance.keys", f"{n} keys; at most {MAX_KEYS} parameters can be sampled")
-    if (not isinstance(matrix, list) or len(matrix) != n
-            or not all(isinstance(row, list) and len(row) == n for row in matrix)):
-        fail("covariance.matrix", f"must be a {n} x {n} list of lists (one row per key)")
-    if not all(finite_number(v) for row in matrix for v in row):
-        fail("covariance.matrix", "must hold finite numbers only")
-    C = np.array(matrix, dtype=float)
+    C = np.array(fit.covariance.matrix, dtype=float).reshape(len(fit.covariance.keys), -1)
     scale = max(float(np.max(np.abs(C))), 1e-300)
     if scale > 1e150:
         fail("covariance.matrix", f"entries up to {scale:.3g}: not the covariance of values in SI units")
@@ -104,17 +120,5 @@ def load_fit(path: str | Path) -> FitFile:
         fail("covariance.matrix", "its eigenvalues cannot be computed (not a covariance)")
     if smallest < -1e-9 * scale:
         fail("covariance.matrix", "must be positive semi-definite (a covariance)")
-    ties_t = table.get("ties", {})
-    if not isinstance(ties_t, dict):
-        fail("ties", "must be an object of first key -> list of tied keys")
-    ties = {}
-    for first, others in ties_t.items():
-        if first not in est:
-            fail(f"ties.{first}", "the first key of a tie must have an estimate in 'parameters'")
-        if not isinstance(others, list) or not all(isinstance(k, str) for k in others):
-            fail(f"ties.{first}", "must be a list of parameter keys")
-        for k in others:
-            if k in est:
-                fail(f"ties.{first}", f"{shown(k)} also has its own estimate (a tied key appears once)")
-        ties[first] = tuple(others)
-    return FitFile(path, {k: float(v) for k, v in est.items()}, tuple(keys), 0.5 * (C + C.T), ties)
+    return FitFile(path, dict(fit.parameters), tuple(fit.covariance.keys), 0.5 * (C + C.T),
+                   {first: tuple(others) for first, others in fit.ties.items()})

@@ -42,19 +42,28 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Annotated, Any, Literal, Union
 
+import msgspec
 import numpy as np
-from dualsteer.runtime.errors import InputError, finite_number, reason, shown
+from dualsteer.runtime.errors import InputError, reason, shown
 from dualsteer.runtime.files import (
+    Fault,
+    Finite,
     KeyChecks,
     ParameterSet,
     Scenario,
+    Table,
+    integer,
     load_parameters,
+    number,
     path_kind,
     read_text,
     read_toml,
     resolve_near,
     scenario_from_table,
+    text,
+    validate,
 )
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
@@ -62,15 +71,9 @@ from dualsteer.runtime.simulation import default_parameters
 from . import metrics as M
 from .fitfile import FitFile, load_fit
 
-TOP_KEYS = {"name", "description", "params", "backend", "scenarios", "vary", "set", "solver",
-            "results", "execution"}
-SCENARIO_KEYS = {"file", "name", "duration", "output_rate", "solver"}
 METHODS = ("grid", "list", "lhs", "sobol", "covariance")
-VARY_KEYS = {"method", "parameters", "samples", "seed", "sobol_indices", "fit"}
-PARAM_FIELDS = {"values", "min", "max", "count", "log", "tied"}
-RESULT_KEYS = {"metrics", "channels", "keep", "reference"}
-EXECUTION_KEYS = {"runs_per_task", "workers", "flush_seconds"}
 BACKENDS = ("numba", "casadi")
+UNSET = msgspec.UNSET
 
 
 # the most runs a sweep may plan (checked before the design is made: a grid of 1e5 x 1e5
@@ -181,6 +184,159 @@ class SweepSpec:
         return out
 
 
+# ---------------------------------------------------------------- the schema of a sweep file
+
+_NAMES = msgspec.Meta(extra={"allowed": "must be a list of names"})
+
+
+class ScenarioRef(Table):
+    """An entry of ``scenarios``: a scenario file with the sweep's changes."""
+    what = "must be a scenario file, a bundled name or a table {file = ...}"
+    file: Annotated[str, msgspec.Meta(description="a scenario file, relative to the sweep file, or a bundled "
+                                                  "scenario", extra={
+        "allowed": "required: a scenario file or the name of a bundled scenario"})]
+    name: Annotated[str, msgspec.Meta(description="its label in the results (default: the scenario's name)",
+                                      extra={"allowed": "must be a name without '/', '\\' or '='"})] \
+        | msgspec.UnsetType = UNSET
+    duration: Annotated[float, number(gt=0, unit="s", doc="instead of the scenario's")] | msgspec.UnsetType = UNSET
+    output_rate: Annotated[float, number(gt=0, unit="Hz", doc="instead of the scenario's")] \
+        | msgspec.UnsetType = UNSET
+    solver: Annotated[dict[str, Any], msgspec.Meta(description="keys of the scenario's [solver] table")] = {}
+
+    def check(self, context):
+        if self.name is not UNSET and (not self.name or any(c in self.name for c in "/\\=")):
+            raise Fault("name", f"must be a name without '/', '\\' or '=', got {shown(self.name)}")
+
+
+class VaryTable(Table):
+    """``[vary]``: what the design varies."""
+    what = "must be a table (method, parameters, samples, seed, sobol_indices, fit)"
+    method: Annotated[Literal["grid", "list", "lhs", "sobol", "covariance"],
+                      msgspec.Meta(description="how the design points are made")]
+    parameters: Annotated[dict[str, Any], msgspec.Meta(
+        description="parameter key -> {values = [...]} or {min, max} (, count, log, tied)")] \
+        | msgspec.UnsetType = UNSET
+    samples: Annotated[int, integer(ge=2, doc="design points of lhs, sobol, covariance")] \
+        | msgspec.UnsetType = UNSET
+    seed: Annotated[int, integer(ge=0, doc="random seed of the samples")] = 0
+    sobol_indices: Annotated[bool, msgspec.Meta(description="the Saltelli design for Sobol indices (sobol)")] = False
+    fit: Annotated[str, text("required for method \"covariance\": a fit.json written by a calibration",
+                             "a fit.json (method covariance)")] | msgspec.UnsetType = UNSET
+
+    def check(self, context):
+        sampled = self.method in ("lhs", "sobol", "covariance")
+        if sampled and self.samples is UNSET:
+            raise Fault("samples", f"required for method {shown(self.method)}: the number of samples")
+        if sampled and self.method == "sobol" and self.samples & (self.samples - 1):
+            raise Fault("samples", f"must be a power of 2 for Sobol sequences (e.g. "
+                                   f"{1 << self.samples.bit_length()}), got {self.samples}")
+        if not sampled and self.samples is not UNSET:
+            raise Fault("samples", f"only for lhs, sobol and covariance (method {shown(self.method)} makes "
+                                   "its points from the parameters' values)")
+        if self.sobol_indices and self.method != "sobol":
+            raise Fault("sobol_indices", "needs method = \"sobol\" (the Saltelli design of Sobol samples)")
+        if self.method == "covariance":
+            if self.parameters is not UNSET:
+                raise Fault("parameters", "not used with method \"covariance\": the fit's covariance keys are "
+                                          "varied")
+            if self.fit is UNSET:
+                raise Fault("fit", "required for method \"covariance\": a fit.json written by a calibration")
+        else:
+            if self.fit is not UNSET:
+                raise Fault("fit", "only for method \"covariance\"")
+            if not self.parameters:
+                raise Fault("parameters", "required: a table of parameter key -> {values = [...]} or {min, max}")
+
+
+class ParameterRange(Table):
+    """``[vary.parameters]``: how one parameter (a key of the model family) is varied."""
+    what = "must be a table: {values = [...]}, {min = ..., max = ...} (, count, log, tied)"
+    values: Annotated[list[Finite], msgspec.Meta(
+        min_length=1, description="the values (grid, list) [unit of the key]",
+        extra={"allowed": "must be a non-empty list of finite numbers"})] | msgspec.UnsetType = UNSET
+    min: Annotated[float, number(doc="lower bound [unit of the key]")] | msgspec.UnsetType = UNSET
+    max: Annotated[float, number(doc="upper bound [unit of the key]")] | msgspec.UnsetType = UNSET
+    count: Annotated[int, integer(ge=2, doc="values from min to max (grid)")] | msgspec.UnsetType = UNSET
+    log: Annotated[bool, msgspec.Meta(description="spaced (or sampled) evenly in log")] = False
+    tied: Annotated[list[str], msgspec.Meta(description="keys that take the same value",
+                                            extra={"allowed": "must be a list of names"})] = []
+
+    def check(self, context):
+        if len(set(self.tied)) != len(self.tied):
+            raise Fault("tied", "lists a name twice")
+        if self.values is not UNSET and (self.min, self.max, self.count) != (UNSET, UNSET, UNSET):
+            raise Fault(None, "give either values or min, max (and count), not both")
+
+
+class ResultsTable(Table):
+    """``[results]``: what each run keeps."""
+    metrics: Annotated[list[str], msgspec.Meta(description="metrics of each run (studies/sweep/metrics.py)",
+                                               extra={"allowed": "must be a list of names"})] = []
+    channels: Annotated[dict[str, Any], msgspec.Meta(
+        description="channel -> statistics (max, min, mean, final, ...)")] = {}
+    keep: Annotated[list[str], msgspec.Meta(description="channels kept as full time series",
+                                            extra={"allowed": "must be a list of names"})] = []
+    reference: Annotated[Union[str, dict[str, Any]], msgspec.Meta(
+        description="lateral_deviation's reference: \"nominal\" or a CSV of x, y [m] (per scenario: a table)",
+        extra={"allowed": "must be \"nominal\" or a CSV file with columns x, y [m]"})] \
+        | msgspec.UnsetType = UNSET
+
+    def check(self, context):
+        for key in ("metrics", "keep"):
+            names = getattr(self, key)
+            if len(set(names)) != len(names):
+                raise Fault(key, "lists a name twice")
+        if not self.metrics and not self.channels and not self.keep:
+            raise Fault(None, "nothing to keep: give metrics, channels (statistics) or keep (time series)")
+        if self.reference is not UNSET and "lateral_deviation" not in self.metrics:
+            raise Fault("reference", "only used by the metric lateral_deviation")
+
+
+class ExecutionTable(Table):
+    """``[execution]``: how the runs are spread over Dask workers."""
+    runs_per_task: Annotated[Union[Literal["auto"], Annotated[int, msgspec.Meta(ge=1)]], msgspec.Meta(
+        description="runs per Dask task (auto: from the measured run time)",
+        extra={"allowed": "must be \"auto\" or an integer >= 1"})] = "auto"
+    workers: Annotated[int, integer(ge=1, doc="size of the local cluster (default: the cores)")] \
+        | msgspec.UnsetType = UNSET
+    flush_seconds: Annotated[float, number(gt=0, unit="s", doc="how often results are written")] = 1.0
+
+    def check(self, context):
+        if self.workers is not UNSET and self.workers > max_local_workers():
+            raise Fault("workers", f"at most {max_local_workers()} worker processes on this machine "
+                                   f"(4 per core), got {self.workers}")
+
+
+class SweepTable(Table):
+    """A sweep file."""
+    scenarios: Annotated[Union[str, ScenarioRef, list[Union[str, ScenarioRef]]], msgspec.Meta(
+        description="scenario files, bundled names or tables {file = ...}",
+        extra={"allowed": "must be a non-empty list of scenario files, names or tables {file = ...}"})]
+    vary: Annotated[VaryTable, msgspec.Meta(description="what the design varies")]
+    name: Annotated[str, msgspec.Meta(description="the sweep's name (default: the file's)",
+                                      extra={"allowed": "must be a non-empty name without slashes"})] \
+        | msgspec.UnsetType = UNSET
+    description: str = ""
+    params: Annotated[str, text("must be a parameter file or the name of a bundled set (string)",
+                                "the parameter set (default: each scenario's)")] | msgspec.UnsetType = UNSET
+    backend: Annotated[Literal["numba", "casadi"], msgspec.Meta(description="the solver backend")] = "numba"
+    set_: Annotated[dict[str, Any], msgspec.Meta(description="parameter key -> value, the same in every run")] \
+        = msgspec.field(default_factory=dict, name="set")
+    solver: Annotated[dict[str, Any], msgspec.Meta(description="overrides of every scenario's [solver]")] = {}
+    results: ResultsTable = ResultsTable()
+    execution: ExecutionTable = ExecutionTable()
+
+    def check(self, context):
+        if self.name is not UNSET and (not self.name or any(c in self.name for c in "/\\")):
+            raise Fault("name", f"must be a non-empty name without slashes, got {shown(self.name)}")
+        if isinstance(self.scenarios, list) and not self.scenarios:
+            raise Fault("scenarios", "must be a non-empty list of scenario files, names or tables {file = ...}")
+
+    def scenario_list(self) -> list[ScenarioRef]:
+        items = self.scenarios if isinstance(self.scenarios, list) else [self.scenarios]
+        return [ScenarioRef(file=item) if isinstance(item, str) else item for item in items]
+
+
 # ---------------------------------------------------------------- small checks
 
 def locate(base: Path, name: str, kind: str | None = None) -> Path:
@@ -219,28 +375,18 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
     where = str(path) if path else "<sweep>"
     base = path.parent if path else Path.cwd()
     ck = KeyChecks(where, SweepError)
-    ck.table(table, "", TOP_KEYS)
-    name = table.get("name", path.stem if path else "sweep")
-    if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
-        ck.fail("name", f"must be a non-empty name without slashes, got {shown(name)}")
-    description = table.get("description", "")
-    if not isinstance(description, str):
-        ck.fail("description", "must be a string")
-    backend = table.get("backend", "numba")
-    if backend not in BACKENDS:
-        ck.fail("backend", f"allowed {', '.join(BACKENDS)}, got {shown(backend)}")
-
-    solver_all = ck.table(table.get("solver", {}), "solver")
-    scenarios = _scenarios(ck, table, base, solver_all)
+    spec = validate(table, SweepTable, where, SweepError)
+    name = spec.name if spec.name is not UNSET else (path.stem if path else "sweep")
+    scenarios = _scenarios(ck, spec, base)
     models = {e.model for e in scenarios}
     families = {Model.load(m).family for m in models}
     if len(families) > 1:
         ck.fail("scenarios", f"the scenarios use models of different families ({', '.join(sorted(families))}); "
                              "a sweep varies one family's parameters")
-    params = _base_parameters(ck, table, base, scenarios)
+    params = _base_parameters(ck, spec, base, scenarios)
 
-    fixed = _fixed(ck, table, params)
-    vary = _variation(ck, table.get("vary"), base, params, fixed)
+    fixed = _fixed(ck, spec.set_, params)
+    vary = _variation(ck, spec.vary, base, params, fixed)
     _check_runs(ck, vary, len(scenarios))
     nominal_changes = dict(fixed)
     if vary.fit is not None:
@@ -253,54 +399,48 @@ def sweep_from_table(table: dict, path: Path | None) -> SweepSpec:
             source = "the fit's estimates" if vary.fit is not None else "[set]"
             ck.fail("set", f"{source} make an invalid parameter set: {reason(exc)}")
         entries.append((sc, nominal))
-    results = _results(ck, table.get("results", {}), base, [sc for sc, _ in entries], vary)
-    execution = _execution(ck, table.get("execution", {}))
-    spec = SweepSpec(path, name, description, backend,
-                     tuple(ScenarioEntry(label, sc, ps) for (sc, ps), label in
-                           zip(entries, [s.name for s in scenarios])),
-                     vary, fixed, results, execution, table)
-    return _with_digest(spec)
+    results = _results(ck, spec.results, base, [sc for sc, _ in entries])
+    ex = spec.execution
+    execution = Execution(None if ex.runs_per_task == "auto" else ex.runs_per_task,
+                          None if ex.workers is UNSET else ex.workers, ex.flush_seconds)
+    sweep = SweepSpec(path, name, spec.description, spec.backend,
+                      tuple(ScenarioEntry(label, sc, ps) for (sc, ps), label in
+                            zip(entries, [s.name for s in scenarios])),
+                      vary, fixed, results, execution, table)
+    return _with_digest(sweep)
 
 
-def _scenarios(ck: KeyChecks, table, base: Path, solver_all: dict) -> list[Scenario]:
-    items = table.get("scenarios")
-    if items is None:
-        ck.fail("scenarios", "required: a list of scenario files or bundled names (e.g. [\"headland_turn\"])")
-    if isinstance(items, (str, dict)):
-        items = [items]
-    if not isinstance(items, list) or not items:
-        ck.fail("scenarios", "must be a non-empty list of scenario files, names or tables {file = ...}")
+def _scenarios(ck: KeyChecks, spec: SweepTable, base: Path) -> list[Scenario]:
     out, names = [], set()
-    for i, item in enumerate(items):
+    for i, entry in enumerate(spec.scenario_list()):
         key = f"scenarios[{i}]"
-        entry = {"file": item} if isinstance(item, str) else item
-        ck.table(entry, key, SCENARIO_KEYS)
-        file = entry.get("file")
-        if not isinstance(file, str):
-            ck.fail(f"{key}.file", "required: a scenario file or the name of a bundled scenario")
-        spath = locate(base, file, "scenarios")
+        spath = locate(base, entry.file, "scenarios")
         if path_kind(spath) != "file":
-            ck.fail(f"{key}.file", f"scenario {shown(file)} not found (a file, relative to the sweep file, "
+            ck.fail(f"{key}.file", f"scenario {shown(entry.file)} not found (a file, relative to the sweep file, "
                                    "or a bundled scenario name)")
         try:
             stable = read_toml(spath, SweepError)
         except SweepError as exc:
             ck.fail(f"{key}.file", str(exc))
+        changed = ["name"] if entry.name is not UNSET else []
         for k in ("duration", "output_rate"):
-            if k in entry:
-                stable[k] = ck.number(entry[k], f"{key}.{k}", positive=True)
-        solver = {**stable.get("solver", {}), **solver_all,
-                  **ck.table(entry.get("solver", {}), f"{key}.solver")}
+            if getattr(entry, k) is not UNSET:
+                stable[k] = getattr(entry, k)
+                changed.append(k)
+        given = stable.get("solver", {})
+        solver = {**(given if isinstance(given, dict) else {}), **spec.solver, **entry.solver}
         if solver:
-            stable["solver"] = solver
+            stable["solver"] = solver if isinstance(given, dict) else given
+        if entry.solver:
+            changed.append("solver")
         try:
             scenario = scenario_from_table(stable, spath)
         except InputError as exc:
-            changed = sorted(set(entry) - {"file"}) + (["solver"] if solver_all else [])
+            changed = sorted(changed) + (["solver"] if spec.solver else [])
             what = f" (with the sweep's {', '.join(changed)})" if changed else ""
             ck.fail(key, f"{spath}{what}: {reason(exc)}")
-        label = entry.get("name", scenario.name)
-        if not isinstance(label, str) or not label or any(c in label for c in "/\\="):
+        label = scenario.name if entry.name is UNSET else entry.name
+        if not label or any(c in label for c in "/\\="):
             ck.fail(f"{key}.name", f"must be a name without '/', '\\' or '=', got {shown(label)}")
         if label in names:
             ck.fail(f"{key}.name", f"two scenarios are called {shown(label)}; give one a different name")
@@ -309,10 +449,8 @@ def _scenarios(ck: KeyChecks, table, base: Path, solver_all: dict) -> list[Scena
     return out
 
 
-def _base_parameters(ck: KeyChecks, table, base: Path, scenarios) -> list[ParameterSet]:
-    given = table.get("params")
-    if given is not None and not isinstance(given, str):
-        ck.fail("params", "must be a parameter file or the name of a bundled set (string)")
+def _base_parameters(ck: KeyChecks, spec: SweepTable, base: Path, scenarios) -> list[ParameterSet]:
+    given = None if spec.params is UNSET else spec.params
     loaded = {}
     out = []
     for sc in scenarios:
@@ -344,8 +482,7 @@ def _check_key(ck: KeyChecks, key: str, where: str, params: list[ParameterSet], 
     return params[0].model.parameter_keys[key][0]["unit"]
 
 
-def _fixed(ck: KeyChecks, table, params) -> dict:
-    fixed_t = ck.table(table.get("set", {}), "set")
+def _fixed(ck: KeyChecks, fixed_t: dict, params) -> dict:
     fixed = _flat(fixed_t)
     for key, value in fixed.items():
         _check_key(ck, key, f"set.{key}", params, scalar=False)
@@ -361,39 +498,11 @@ def _is_param_leaf(d: dict) -> bool:
     return bool({"values", "min", "max"} & set(d))
 
 
-def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
-    if vary_t is None:
-        ck.fail("vary", "required: a table with method and parameters (or fit)")
-    ck.table(vary_t, "vary", VARY_KEYS)
-    method = vary_t.get("method")
-    if method not in METHODS:
-        ck.fail("vary.method", f"allowed {', '.join(METHODS)}, got {shown(method)}")
-    seed = ck.integer(vary_t.get("seed", 0), "vary.seed", minimum=0)
-    samples = vary_t.get("samples")
-    sampled = method in ("lhs", "sobol", "covariance")
-    if sampled:
-        if samples is None:
-            ck.fail("vary.samples", f"required for method {shown(method)}: the number of samples")
-        samples = ck.integer(samples, "vary.samples", minimum=2)
-        if method == "sobol" and samples & (samples - 1):
-            ck.fail("vary.samples", f"must be a power of 2 for Sobol sequences (e.g. {1 << samples.bit_length()}), "
-                                    f"got {samples}")
-    elif samples is not None:
-        ck.fail("vary.samples", f"only for lhs, sobol and covariance (method {shown(method)} makes "
-                                "its points from the parameters' values)")
-    sobol_indices = vary_t.get("sobol_indices", False)
-    if not isinstance(sobol_indices, bool):
-        ck.fail("vary.sobol_indices", "must be true or false")
-    if sobol_indices and method != "sobol":
-        ck.fail("vary.sobol_indices", "needs method = \"sobol\" (the Saltelli design of Sobol samples)")
-
+def _variation(ck: KeyChecks, vary_t: VaryTable, base: Path, params, fixed) -> Variation:
+    method, seed = vary_t.method, vary_t.seed
+    samples = None if vary_t.samples is UNSET else vary_t.samples
     if method == "covariance":
-        if "parameters" in vary_t:
-            ck.fail("vary.parameters", "not used with method \"covariance\": the fit's covariance keys are varied")
-        fit_name = vary_t.get("fit")
-        if not isinstance(fit_name, str):
-            ck.fail("vary.fit", "required for method \"covariance\": a fit.json written by a calibration")
-        fit = load_fit(locate(base, fit_name))
+        fit = load_fit(locate(base, vary_t.fit))
         tied_to = {k: first for first, ks in fit.ties.items() for k in ks}
         varied = []
         for key in fit.all_keys():
@@ -405,21 +514,14 @@ def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
             elif key not in tied_to and key not in fit.estimates:
                 ck.fail("vary.fit", f"{shown(key)} has neither an estimate nor a tie")
         return Variation(method, tuple(varied), samples, seed, False, fit)
-    if "fit" in vary_t:
-        ck.fail("vary.fit", "only for method \"covariance\"")
-
-    raw = ck.table(vary_t.get("parameters"), "vary.parameters") if "parameters" in vary_t else None
-    if not raw:
-        ck.fail("vary.parameters", "required: a table of parameter key -> {values = [...]} or {min, max}")
+    raw = vary_t.parameters
     flat = _flat(raw, leaf=_is_param_leaf)
     varied, seen = [], set()
-    for key, spec in flat.items():
+    for key, given in flat.items():
         k = f"vary.parameters.{key}"
-        if not isinstance(spec, dict):
-            ck.fail(k, "must be a table: {values = [...]}, {min = ..., max = ...} (, count, log, tied)")
-        ck.table(spec, k, PARAM_FIELDS)
+        spec = validate(given, ParameterRange, ck.where, SweepError, prefix=k)
         unit = _check_key(ck, key, k, params)
-        tied = tuple(ck.string_list(spec.get("tied", []), f"{k}.tied"))
+        tied = tuple(spec.tied)
         for t in (key, *tied):
             if t in seen:
                 ck.fail(k, f"{shown(t)} is varied (or tied) twice")
@@ -430,19 +532,11 @@ def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
             tunit = _check_key(ck, t, f"{k}.tied", params)
             if tunit != unit:
                 ck.fail(f"{k}.tied", f"{shown(t)} is in {tunit}, {shown(key)} in {unit}: a tie needs the same unit")
-        log = spec.get("log", False)
-        if not isinstance(log, bool):
-            ck.fail(f"{k}.log", "must be true or false")
         values = low = high = count = None
-        if "values" in spec:
+        if spec.values is not UNSET:
             if method not in ("grid", "list"):
                 ck.fail(f"{k}.values", f"method {shown(method)} samples within bounds: give min and max")
-            if {"min", "max", "count"} & set(spec):
-                ck.fail(k, "give either values or min, max (and count), not both")
-            vals = spec["values"]
-            if not isinstance(vals, list) or not vals or not all(finite_number(v) for v in vals):
-                ck.fail(f"{k}.values", f"must be a non-empty list of finite numbers [{unit}], got {shown(vals)}")
-            values = tuple(float(v) for v in vals)
+            values = tuple(spec.values)
             if len(set(values)) != len(values) and method == "grid":
                 ck.fail(f"{k}.values", "lists a value twice")
             probe = values
@@ -450,18 +544,18 @@ def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
             if method == "list":
                 ck.fail(f"{k}.values", "required for method \"list\" (the runs are the values, in order)")
             for b in ("min", "max"):
-                if b not in spec:
+                if getattr(spec, b) is UNSET:
                     ck.fail(f"{k}.{b}", f"required [{unit}]")
-            low, high = ck.number(spec["min"], f"{k}.min"), ck.number(spec["max"], f"{k}.max")
+            low, high = spec.min, spec.max
             if not high > low:
                 ck.fail(f"{k}.max", f"must be > min ({low}), got {high}")
-            if log and low <= 0:
+            if spec.log and low <= 0:
                 ck.fail(f"{k}.min", f"must be > 0 for log = true, got {low}")
             if method == "grid":
-                if "count" not in spec:
+                if spec.count is UNSET:
                     ck.fail(f"{k}.count", "required for a grid from min and max (the number of values)")
-                count = ck.integer(spec["count"], f"{k}.count", minimum=2)
-            elif "count" in spec:
+                count = spec.count
+            elif spec.count is not UNSET:
                 ck.fail(f"{k}.count", f"only for grids; method {shown(method)} uses vary.samples")
             probe = (low, high)
         for value in probe:
@@ -470,13 +564,13 @@ def _variation(ck: KeyChecks, vary_t, base: Path, params, fixed) -> Variation:
                     ps.replace({**fixed, **{t: value for t in (key, *tied)}})
                 except InputError as exc:
                     ck.fail(k, f"{value:g} is not allowed: {reason(exc)}")
-        varied.append(Varied(key, unit, values, low, high, count, log, tied))
+        varied.append(Varied(key, unit, values, low, high, count, spec.log, tied))
     if method == "list":
         lengths = {len(v.values) for v in varied}
         if len(lengths) > 1:
             ck.fail("vary.parameters", f"method \"list\" needs the same number of values for every parameter, "
                                        f"got {', '.join(f'{v.key}: {len(v.values)}' for v in varied)}")
-    return Variation(method, tuple(varied), samples, seed, sobol_indices, None)
+    return Variation(method, tuple(varied), samples, seed, vary_t.sobol_indices, None)
 
 
 def design_points(vary: Variation) -> int:
@@ -524,9 +618,8 @@ def _read_path(ck: KeyChecks, key: str, file: Path) -> np.ndarray:
     return data
 
 
-def _results(ck: KeyChecks, res_t, base: Path, scenarios, vary: Variation) -> Results:
-    ck.table(res_t, "results", RESULT_KEYS)
-    metrics = ck.string_list(res_t.get("metrics", []), "results.metrics")
+def _results(ck: KeyChecks, res_t: ResultsTable, base: Path, scenarios) -> Results:
+    metrics = res_t.metrics
     models = {sc.model: Model.load(sc.model) for sc in scenarios}
     for name in metrics:
         if name not in M.METRICS:
@@ -542,9 +635,8 @@ def _results(ck: KeyChecks, res_t, base: Path, scenarios, vary: Variation) -> Re
                 ck.fail(key, f"{shown(channel)} is not a channel of model {model.name} (channels: outputs and "
                              "states, as in trajectory.csv)")
 
-    channels_t = ck.table(res_t.get("channels", {}), "results.channels")
     channels = {}
-    for channel, which in _flat(channels_t).items():
+    for channel, which in _flat(res_t.channels).items():
         key = f"results.channels.{channel}"
         channel_exists(key, channel)
         if isinstance(which, str):
@@ -556,16 +648,12 @@ def _results(ck: KeyChecks, res_t, base: Path, scenarios, vary: Variation) -> Re
         if not which:
             ck.fail(key, f"needs at least one of {', '.join(M.STATISTICS)}")
         channels[channel] = tuple(which)
-    keep = ck.string_list(res_t.get("keep", []), "results.keep")
+    keep = res_t.keep
     for c in keep:
         channel_exists("results.keep", c)
-    if not metrics and not channels and not keep:
-        ck.fail("results", "nothing to keep: give metrics, channels (statistics) or keep (time series)")
 
     reference, files = {}, []
-    ref_t = res_t.get("reference")
-    if ref_t is not None and "lateral_deviation" not in metrics:
-        ck.fail("results.reference", "only used by the metric lateral_deviation")
+    ref_t = None if res_t.reference is UNSET else res_t.reference
     if "lateral_deviation" in metrics:
         ref_t = "nominal" if ref_t is None else ref_t
         per = ref_t if isinstance(ref_t, dict) else {sc.name: ref_t for sc in scenarios}
@@ -582,21 +670,6 @@ def _results(ck: KeyChecks, res_t, base: Path, scenarios, vary: Variation) -> Re
                 files.append(locate(base, value))
             reference[sc.name] = "nominal" if value == "nominal" else _read_path(ck, key, locate(base, value))
     return Results(tuple(metrics), channels, tuple(keep), reference, tuple(files))
-
-
-def _execution(ck: KeyChecks, ex_t) -> Execution:
-    ck.table(ex_t, "execution", EXECUTION_KEYS)
-    rpt = ex_t.get("runs_per_task", "auto")
-    if rpt != "auto":
-        rpt = ck.integer(rpt, "execution.runs_per_task")
-    workers = ex_t.get("workers")
-    if workers is not None:
-        workers = ck.integer(workers, "execution.workers")
-        if workers > max_local_workers():
-            ck.fail("execution.workers", f"at most {max_local_workers()} worker processes on this machine "
-                                         f"(4 per core), got {workers}")
-    flush = ck.number(ex_t.get("flush_seconds", 1.0), "execution.flush_seconds", positive=True)
-    return Execution(None if rpt == "auto" else rpt, workers, flush)
 
 
 def _with_digest(spec: SweepSpec) -> SweepSpec:
