@@ -175,7 +175,8 @@ class ScenarioTable(Table):
     output_rate: Annotated[float, number(gt=0, unit="Hz", doc="output points per second")] = 20.0
     initial: InitialTable = InitialTable()
     inputs: Annotated[dict[str, PROFILE], msgspec.Meta(
-        description="a profile per model input (default 0)", extra={"allowed": "must be a table"})] = {}
+        description="a profile per model input (default 0): a number, or a table with kind = constant, step, "
+                    "ramp, sine, table or csv and the keys of that kind", extra={"allowed": "must be a table"})] = {}
     solver: SolverTable = SolverTable()
 
     def check(self, context):

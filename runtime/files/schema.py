@@ -378,27 +378,69 @@ def allowed(annotation, value=None) -> str:
 
 # -- the schema as documentation -------------------------------------------------------------------
 
-def schema_keys(schema: type[Table], prefix: str = "") -> list[tuple[str, str, str, str]]:
-    """``(key, what is allowed, unit, default)`` of every key of ``schema``, the
-    keys of the tables inside it as ``table.key`` (``<name>``: a key the user
-    chooses)."""
+def schema_keys(schema, prefix: str = "", kind: str = "") -> list[tuple[str, str, str, str, str]]:
+    """``(key, meaning, what is allowed, unit, default)`` of every key of
+    ``schema``, the keys of the tables inside it as ``table.key`` (``<name>``:
+    a key the user chooses, ``[]``: an item of a list; the keys of one kind of
+    a tagged table say ``(kind = "...")``)."""
     rows = []
     hints = typing.get_type_hints(schema, include_extras=True)
     for info in msgspec.structs.fields(schema):
         annotation = hints.get(info.name, info.type)
         key = _join(prefix, info.encode_name)
-        meta = _meta(annotation)
-        default = ("" if info.default is msgspec.NODEFAULT and info.default_factory is msgspec.NODEFAULT
-                   else "" if info.default is UNSET or info.default is None
-                   else repr(info.default) if info.default is not msgspec.NODEFAULT else "")
-        if info.default is msgspec.NODEFAULT and info.default_factory is msgspec.NODEFAULT:
-            default = "required"
-        doc = _doc(annotation)
-        rows.append((key, doc or allowed(annotation), meta.get("unit", ""), default))
-        for inner in _inner_tables(annotation):
-            name, table = inner
-            rows += schema_keys(table, _join(key, name) if name else key)
+        doc = _doc(annotation) or _table_doc(annotation)
+        rows.append((key, f'(kind = "{kind}") {doc}' if kind else doc, _kind_of(annotation),
+                     _meta(annotation).get("unit", ""), _default(info)))
+        for name, table in _inner_tables(annotation):
+            tag = table.__struct_config__.tag or ""
+            rows += schema_keys(table, key + name, tag)
     return rows
+
+
+def _table_doc(annotation) -> str:
+    base = _plain(annotation, None)
+    if isinstance(base, type) and issubclass(base, Table) and base.__doc__:
+        return base.__doc__.split("\n\n")[0].replace("\n", " ").split(": ", 1)[-1].strip()
+    return ""
+
+
+def _kind_of(annotation) -> str:
+    """What a key takes, for the reference tables: ``finite number > 0``, ``table``, ..."""
+    meta = _meta(annotation)
+    bounds = " and ".join(f"{_OPERATORS[b]} {meta[b]:g}" for b in ("gt", "ge", "lt", "le") if b in meta)
+    if meta.get("kind") == "number":
+        return f"finite number {bounds}".strip()
+    if meta.get("kind") == "integer":
+        return f"integer {bounds}".strip()
+    members = [m for m in _members(annotation) if m is not msgspec.UnsetType]
+    names = []
+    for m in members:
+        base = _plain(m, None)
+        origin = get_origin(base)
+        names.append("true or false" if base is bool else "string" if base is str
+                     else "finite number" if base in (int, float) and base is not int else "integer" if base is int
+                     else " or ".join(f'"{a}"' for a in get_args(base)) if origin is Literal
+                     else "list" if origin in (list, tuple) else "table" if origin is dict
+                     or isinstance(base, type) and issubclass(base, msgspec.Struct) else "")
+    return " or ".join(dict.fromkeys(n for n in names if n))
+
+
+def _default(info) -> str:
+    """A key's default as written in TOML (``required``, or blank for none or a table)."""
+    if info.default is msgspec.NODEFAULT and info.default_factory is msgspec.NODEFAULT:
+        return "required"
+    value = info.default
+    if value is msgspec.NODEFAULT or value is UNSET or isinstance(value, (Table, dict, list)) and not value:
+        return ""
+    if isinstance(value, Table):
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    if isinstance(value, tuple):
+        return repr(list(value))
+    return repr(value)
 
 
 def _inner_tables(annotation) -> list[tuple[str, type]]:
@@ -408,10 +450,9 @@ def _inner_tables(annotation) -> list[tuple[str, type]]:
     if isinstance(base, type) and issubclass(base, Table):
         return [("", base)]
     if get_origin(base) is dict:
-        return [("<name>", t) for _, t in _inner_tables(get_args(base)[1])]
+        return [(".<name>" + name, t) for name, t in _inner_tables(get_args(base)[1])]
     if get_origin(base) in (list, tuple) and get_args(base):
-        return [("[]", t) for _, t in _inner_tables(get_args(base)[0])]
+        return [("[]" + name, t) for name, t in _inner_tables(get_args(base)[0])]
     if get_origin(base) is Union:
-        return [(f"<{m.__struct_config__.tag}>" if m.__struct_config__.tag else "", m)
-                for m in get_args(base) if isinstance(m, type) and issubclass(m, Table)]
+        return [("", m) for m in get_args(base) if isinstance(m, type) and issubclass(m, Table)]
     return []
