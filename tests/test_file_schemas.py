@@ -9,8 +9,7 @@ from typing import Annotated
 import msgspec
 import pytest
 from dualsteer.runtime.errors import InputError
-from dualsteer.runtime.files import Fault, Table, number, validate
-from dualsteer.runtime.files.schema import schema_keys
+from dualsteer.runtime.files import Fault, Table, number, schema_keys, validate
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -104,6 +103,7 @@ def test_docs_files_md_is_what_the_schemas_say():
 
 
 def test_every_profile_kind_has_a_schema():
-    from dualsteer.runtime.files.profiles import KINDS, PROFILE
-    from dualsteer.runtime.files.schema import _tags
-    assert _tags(PROFILE) == list(KINDS)
+    from dualsteer.runtime.files.profiles import KINDS
+    from dualsteer.runtime.files import ScenarioTable
+    documented = {row[1].split('"')[1] for row in schema_keys(ScenarioTable) if row[1].startswith("(kind = ")}
+    assert documented == set(KINDS)

@@ -27,9 +27,8 @@ def schemas() -> list[tuple[str, str, type]]:
     from dualsteer.calibration.config import CalibrationTable
     from dualsteer.calibration.data import MappingTable
     from dualsteer.calibration.sensors import SensorSetTable
-    from dualsteer.runtime.files.scenario import ScenarioTable
-    from dualsteer.studies.sweep.fitfile import FitJsonTable
-    from dualsteer.studies.sweep.spec import SweepTable
+    from dualsteer.runtime.files import ScenarioTable
+    from dualsteer.studies.sweep import FitJsonTable, SweepTable
     return [
         ("Scenario", "a scenario file (`scenarios/*.toml`; `dualsteer simulate`)", ScenarioTable),
         ("Calibration", "calib.toml (`dualsteer calibrate`)", CalibrationTable),
@@ -45,7 +44,7 @@ def _cell(text: str) -> str:
 
 
 def render() -> str:
-    from dualsteer.runtime.files.schema import schema_keys
+    from dualsteer.runtime.files import schema_keys
     out = [HEADER]
     for title, what, schema in schemas():
         out += [f"## {title}", "", f"{what[0].upper()}{what[1:]}.", "",

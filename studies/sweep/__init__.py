@@ -24,6 +24,7 @@ _API = {
     "probe_scheduler": ".cluster",
     "load_sweep": ".spec", "sweep_from_table": ".spec", "SweepSpec": ".spec", "SweepError": ".spec",
     "build_design": ".design",
+    "SweepTable": ".spec", "FitJsonTable": ".fitfile",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)
