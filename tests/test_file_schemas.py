@@ -107,3 +107,11 @@ def test_every_profile_kind_has_a_schema():
     from dualsteer.runtime.files import ScenarioTable
     documented = {row[1].split('"')[1] for row in schema_keys(ScenarioTable) if row[1].startswith("(kind = ")}
     assert documented == set(KINDS)
+
+
+def test_a_numpy_float_from_the_python_api_is_a_number():
+    """validation/turning.py builds scenario tables with np.deg2rad(...) values."""
+    import numpy as np
+    plant = validate({"pumps": {"P1": {"flow": np.float64(2e-4)}}, "times": [np.float64(0.5)]}, Plant,
+                     "plant.toml", InputError)
+    assert type(plant.pumps["P1"].flow) is float and plant.times == [0.5]

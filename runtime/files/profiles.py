@@ -100,15 +100,17 @@ class Sine(ProfileTable, tag="sine"):
         return Profile.sine(self.amplitude, self.angular, self.phase, self.offset, self.start)
 
 
-_TABLE_LISTS = "must be two lists of equal length >= 2 (time [s], value)"
+_TABLE_LISTS = "must be two lists of equal length >= 2 (time [s], value) of finite numbers"
 
 
 class TableProfile(ProfileTable, tag="table"):
     unknown = "not a field of a table profile"
     required = "required for a table profile"
-    time: Annotated[list[Finite], msgspec.Meta(description="sample times, strictly increasing [s]")]
+    time: Annotated[list[Finite], msgspec.Meta(description="sample times, strictly increasing [s]",
+                                               extra={"allowed": _TABLE_LISTS})]
     value: Annotated[list[Finite], msgspec.Meta(description="the values at those times, linear between "
-                                                            "them, held outside [input unit]")]
+                                                            "them, held outside [input unit]",
+                                                extra={"allowed": _TABLE_LISTS})]
 
     def check(self, context):
         if len(self.time) != len(self.value) or len(self.time) < 2:

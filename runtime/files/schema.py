@@ -118,6 +118,7 @@ def validate(table, schema, where: str, error: type[InputError], context=None,
 def convert_table(table, schema, where: str, error: type[InputError], prefix: str = ""):
     """``table`` converted to ``schema`` (types, bounds, unknown and missing
     keys), without the checks of :meth:`Table.check`."""
+    table = _plain_floats(table)
     try:
         return msgspec.convert(table, schema, strict=True)
     except msgspec.ValidationError as exc:
@@ -134,6 +135,20 @@ def check_table(tree, where: str, error: type[InputError], context=None, prefix:
     except _Located as exc:
         raise error(_line(where, exc.key, exc.what)) from None
     return tree
+
+
+def _plain_floats(value):
+    """``value`` with subclasses of float (numpy's float64, from the Python API)
+    as floats, which msgspec takes as numbers only when exactly float."""
+    if isinstance(value, float):
+        return float(value) if type(value) is not float else value
+    if isinstance(value, dict):
+        return {k: _plain_floats(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_plain_floats(v) for v in value]
+    if isinstance(value, tuple):
+        return tuple(_plain_floats(v) for v in value)
+    return value
 
 
 class _Located(Exception):
@@ -353,7 +368,9 @@ def allowed(annotation, value=None) -> str:
             return f"must be a finite number{unit}"
         broken = [f"{_OPERATORS[b]} {v:g}" for b, v in bounds
                   if not {"gt": value > v, "ge": value >= v, "lt": value < v, "le": value <= v}[b]]
-        return f"must be {broken[0] if broken else ' and '.join(f'{_OPERATORS[b]} {v:g}' for b, v in bounds)}{unit}"
+        if not broken:                  # a finite number of a type msgspec does not take as one
+            return f"must be a finite number{unit}"
+        return f"must be {broken[0]}{unit}"
     if kind == "integer":
         if "ge" in meta and "le" in meta:
             return f"must be an integer from {meta['ge']} to {meta['le']}"

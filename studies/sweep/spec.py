@@ -212,7 +212,8 @@ class VaryTable(Table):
     """``[vary]``: what the design varies."""
     what = "must be a table (method, parameters, samples, seed, sobol_indices, fit)"
     method: Annotated[Literal["grid", "list", "lhs", "sobol", "covariance"],
-                      msgspec.Meta(description="how the design points are made")]
+                      msgspec.Meta(description="how the design points are made: grid, list, lhs, sobol "
+                                               "or covariance")]
     parameters: Annotated[dict[str, Any], msgspec.Meta(
         description="parameter key -> {values = [...]} or {min, max} (, count, log, tied)")] \
         | msgspec.UnsetType = UNSET
@@ -310,9 +311,11 @@ class ExecutionTable(Table):
 class SweepTable(Table):
     """A sweep file."""
     scenarios: Annotated[Union[str, ScenarioRef, list[Union[str, ScenarioRef]]], msgspec.Meta(
-        description="scenario files, bundled names or tables {file = ...}",
+        description="a list of scenario files or bundled names (e.g. [\"headland_turn\"]) or tables "
+                    "{file = ...}",
         extra={"allowed": "must be a non-empty list of scenario files, names or tables {file = ...}"})]
-    vary: Annotated[VaryTable, msgspec.Meta(description="what the design varies")]
+    vary: Annotated[VaryTable, msgspec.Meta(description="what the design varies: a table with method and "
+                                                        "parameters (or fit)")]
     name: Annotated[str, msgspec.Meta(description="the sweep's name (default: the file's)",
                                       extra={"allowed": "must be a non-empty name without slashes"})] \
         | msgspec.UnsetType = UNSET
