@@ -95,7 +95,7 @@ TARGETS = [
     ("sensitivities to 10 parameters vs the 11 runs of forward differences (CPU, faster backend)",
      lambda r: r["calibration"]["sensitivities"]["ratio"], "<=", 0.3, "x"),
     ("warm `dualsteer simulate scenarios/figure8.toml` process", lambda r: r["simulation"]["cli_with_plots"]["wall"],
-     "<", 3.0, "s"),
+     "<", 1.5, "s"),
     ("numba cold compile", lambda r: r["numba_cold"]["module"], "<", 10.0, "s"),
     ("numba cache-warm start (import numba + module)", lambda r: r["numba_warm"]["wall"], "<", 0.5, "s"),
     ("sweep throughput, 2 workers vs 1 (headland turn)", lambda r: r["sweep"]["tractor"]["throughput_ratio"],

@@ -210,7 +210,9 @@ def _sensitivity_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--params", help="parameter file (default: the scenario's)")
     p.add_argument("--out", help="output folder (default: results/<scenario>-sensitivity): new, empty or an "
                                  "earlier output folder of sensitivity (replaced as a whole)")
-    p.add_argument("--channels", nargs="+", metavar="NAME", help="channels to plot (default: a few key ones)")
+    p.add_argument("--channels", nargs="+", metavar="NAME",
+                   help="channels to write and plot (default: every channel in sensitivity.csv, a few key ones "
+                        "in the plot)")
     p.add_argument("--no-plots", action="store_true", help="skip sensitivity.png")
     p.add_argument("--force", action="store_true", help=FORCE_HELP)
 

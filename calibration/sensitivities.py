@@ -95,21 +95,27 @@ class Sensitivity:
         d = self.directions[self.keys.index(key)]
         return d.value * self.channel(name, key)
 
-    def columns(self) -> list[tuple[str, str]]:
+    def columns(self, channels: list[str] | None = None) -> list[tuple[str, str]]:
+        """(channel, key) of every column of sensitivity.csv after ``t``: ``channels``
+        (default: every output, then every state that is no output) for each direction."""
         model = self.result.model
-        chans = model.output_names + [s for s in model.state_names if s not in model.output_names]
+        chans = channels or model.output_names + [s for s in model.state_names if s not in model.output_names]
         return [(c, d.name) for d in self.directions for c in chans]
 
     def write(self, out_dir: str | Path, channels: list[str] | None = None, plots: bool = True,
               force: bool = False) -> Path:
-        """sensitivity.csv (``t``, then ``d(channel)/d(key)`` for every channel and
-        direction), units.json, sensitivity.json (directions, values, solver
-        statistics) and, with ``plots``, sensitivity.png; into ``out_dir``, all or
-        nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
+        """sensitivity.csv (``t``, then ``d(channel)/d(key)`` for each of ``channels``
+        and direction; default: every channel), units.json, sensitivity.json
+        (directions, values, solver statistics) and, with ``plots``,
+        sensitivity.png (``channels``; default: :meth:`default_channels`); into
+        ``out_dir``, all or nothing, by the rules of run folders
+        (:func:`runtime.files.run.output_folder`)."""
         out_dir = Path(out_dir)
         inputs = [*self.result.scenario.files(), *self.result.params.files()]
+        for name in channels or ():
+            self.channel(name)                   # KeyError for a channel the model lacks, before writing
         with output_folder(out_dir, force, kind="sensitivity", inputs=inputs) as (tmp, marker):
-            cols = self.columns()
+            cols = self.columns(channels)
             data = np.column_stack([self.t] + [self.channel(c, k) for c, k in cols])
             header = ",".join(["t"] + [f"d({c})/d({k})" for c, k in cols])
             np.savetxt(tmp / "sensitivity.csv", data, delimiter=",", header=header, comments="", fmt="%.10g")

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 
 from .errors import InputError
@@ -51,23 +52,29 @@ def _simulate(args) -> int:
     from .model import Model
     from .simulation import simulate
     from .solvers import InitialConditionError
+    from .viewing import PlotProcess
 
     try:
         scenario, params, out = prepare_simulate(args)
-        model = Model.load(scenario.model)
-        if args.backend == "numba" and not model.numba_is_compiled():
-            print(f"compiling the numba code of model {model.name} (first use only, 15-30 s) ...",
-                  file=sys.stderr)
-        result = simulate(scenario, params=params, backend=args.backend, progress=not args.quiet)
     except InputError as exc:
         return _bad_input(exc)
-    except InitialConditionError as exc:
-        print(f"dualsteer: error: initial conditions: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    try:
-        result.write(out, plots=not args.no_plots, force=args.force)
-    except InputError as exc:
-        return _bad_input(exc)
+    # the plots' process imports matplotlib on the other core while this one integrates
+    with PlotProcess() if not args.no_plots else nullcontext() as renderer:
+        try:
+            model = Model.load(scenario.model)
+            if args.backend == "numba" and not model.numba_is_compiled():
+                print(f"compiling the numba code of model {model.name} (first use only, 15-30 s) ...",
+                      file=sys.stderr)
+            result = simulate(scenario, params=params, backend=args.backend, progress=not args.quiet)
+        except InputError as exc:
+            return _bad_input(exc)
+        except InitialConditionError as exc:
+            print(f"dualsteer: error: initial conditions: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        try:
+            result.write(out, plots=not args.no_plots, force=args.force, renderer=renderer)
+        except InputError as exc:
+            return _bad_input(exc)
     s = result.stats
     rtf = s.get("real_time_factor")
     print(f"{scenario.name}: {result.t[-1]:.2f} s simulated on {args.backend} in {s['wall_time']:.2f} s "

@@ -107,13 +107,15 @@ class Result(RunViews):
             "tip_over": self.tip_over,
         }
 
-    def write(self, out_dir: str | Path, plots: bool = True, force: bool = False) -> Path:
+    def write(self, out_dir: str | Path, plots: bool = True, force: bool = False, renderer=None) -> Path:
         """trajectory.csv, units.json, summary.json, parameters.json (every value
         used, by file key) and the PNG plots into ``out_dir``: a new or empty
         folder, or an earlier run folder, which is replaced as a whole; a folder
         holding other files only with ``force=True`` (see :mod:`runtime.files.run`).
         Everything is written to a temporary folder next to it first and then
-        moved into place, so an interrupted write leaves no half-written run."""
+        moved into place, so an interrupted write leaves no half-written run.
+        ``renderer``: a :class:`~dualsteer.runtime.viewing.PlotProcess` started
+        before the run, to render the plots in (default: this process)."""
         out_dir = Path(out_dir)
         with output_folder(out_dir, force, kind="simulate",
                            inputs=[*self.scenario.files(), *self.params.files()]) as (tmp, marker):
@@ -126,7 +128,9 @@ class Result(RunViews):
             (tmp / "summary.json").write_text(json.dumps({**self.summary(), RUN_MARKER: marker}, indent=2) + "\n")
             (tmp / "parameters.json").write_text(json.dumps(
                 {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
-            if plots:
+            if plots and renderer is not None:
+                renderer.render(self, tmp)
+            elif plots:
                 from .viewing import standard_plots
                 standard_plots(self, tmp)
         return out_dir

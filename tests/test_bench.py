@@ -160,4 +160,43 @@ def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):
 
     traj = solver("numba").solve(problem, step_callback=monitor)
     assert traj.complete and seen["checked"] == traj.statistics.steps > 10
-    assert seen["errors"] > 0 and seen["probe"].error_test_failures() >= 0 and seen["probe"].last_order() >= 1
+    assert seen["errors"] > 0 and seen["probe"].last_order() >= 1
+
+
+def _failures_by_step(model, params, after: float) -> list[tuple[float, int, float]]:
+    """(t, IDA's error-test failures so far, last step) after each step of the toy
+    for 0.5 s with its valve stepped from 0 to ``after`` at t = 0.25 s."""
+    import dualsteer as ds
+    from dualsteer.runtime.solvers import prepare, solver
+
+    from bench.ida_probe import IdaProbe
+    scen = ds.load_scenario({
+        "name": "jump", "model": "toy", "params": str(ds.data_path("toy")), "duration": 0.5, "output_rate": 50.0,
+        "inputs": {"valve_boom": {"kind": "step", "time": 0.25, "before": 0.0, "after": after}},
+        "solver": {"rtol": 1e-7, "atol": 0.01, "max_step": 0.01}})
+    seen, probe = [], {}
+
+    def monitor(step):
+        ida = probe.setdefault("ida", IdaProbe(step.native, model.n))
+        seen.append((step.t, ida.error_test_failures(), ida.last_step()))
+
+    assert solver("numba").solve(prepare(model, params, scen), step_callback=monitor).complete
+    return seen
+
+
+def test_ida_probe_counts_the_error_test_failures_of_a_jump(toy, toy_params):
+    """IDAGetNumErrTestFails through bench/ida_probe.py: the valve jumping open at
+    0.25 s makes IDA's error test fail (it cuts its step below 1e-6 s to pass the
+    jump), the same run without the jump fails none near 0.25 s, and neither fails
+    on the smooth stretch from 0.05 to 0.24 s (only the settling start fails)."""
+    def failures(seen, t0, t1):
+        before = [f for t, f, _ in seen if t < t0]
+        return max(f for t, f, _ in seen if t <= t1) - (before[-1] if before else 0)
+
+    jump, still = _failures_by_step(toy, toy_params, 1.0), _failures_by_step(toy, toy_params, 0.0)
+    for seen in (jump, still):
+        counts = [f for _, f, _ in seen]
+        assert counts == sorted(counts)                       # a counter: never decreases
+        assert failures(seen, 0.05, 0.24) == 0
+    assert failures(jump, 0.24, 0.26) >= 2 and failures(still, 0.24, 0.26) == 0
+    assert min(h for t, _, h in jump if 0.24 <= t <= 0.26) < 1e-6 < min(h for t, _, h in still if 0.24 <= t <= 0.26)

@@ -10,6 +10,7 @@ import tomllib
 
 import numpy as np
 import pytest
+from helpers import coloured_share
 
 import dualsteer as ds
 from dualsteer.calibration.parameters import directions, with_values
@@ -110,14 +111,16 @@ def test_the_fit_recovers_seven_parameters_and_flags_the_unseen_one(measured, ca
         row = next(line for line in report.splitlines() if line.startswith(f"| {key}"))
         low, high = (float(v) for v in row.split("|")[4].split(".."))
         assert low <= true <= high, (key, low, true, high)
-        assert abs(estimate - true) < 3 * sd[keys.index(key)] * 1.2, key
+        # the estimate's error is normal with the covariance's sd (linearised, the noise as stated): each of
+        # the seven |z| < 3 with 99.73 %, all seven with 98 %, for one draw of the noise (fixed: test data)
+        assert abs(estimate - true) < 3 * sd[keys.index(key)], (key, (estimate - true) / sd[keys.index(key)])
     assert "not identifiable" in report and UNSEEN in report
     # how the fit ran (a switch to per-point sensitivities, a noise floor) is told with its iterations
     for line in report.splitlines():
         if "linearised at every Newton" in line or "noise floor" in line:
             assert report.index(line) > report.index("## Iterations"), line
     for figure in ("fit_1_slalom.png", "fit_2_lockturn.png", "correlation.png"):
-        assert (out / figure).stat().st_size > 5000
+        assert coloured_share(out / figure) > 0.002, figure      # shows coloured data, not only axes and text
     print(f"fit: {fit['iterations']} iterations; {summary.strip()}")
 
 

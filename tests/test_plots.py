@@ -1,8 +1,13 @@
 """The plots show what they say: the right channels, limits and settings,
 one line per run when runs are overlaid."""
+import io
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
-from dualsteer.runtime.viewing import plots
+from dualsteer.runtime.viewing import PlotProcess, plots
 
 
 def _lines(ax):
@@ -14,17 +19,35 @@ def _hlines(ax):
                    and ln.get_ydata()[0] == ln.get_ydata()[1]})
 
 
+def _pixels(source) -> np.ndarray:
+    """The RGBA pixels of a PNG file or of a figure rendered as plots.save does (dpi 110)."""
+    from PIL import Image
+    if not isinstance(source, (str, Path)):
+        buf = io.BytesIO()
+        source.savefig(buf, format="png", dpi=110)
+        source = buf
+    return np.asarray(Image.open(source).convert("RGBA"))
+
+
 def test_every_standard_figure_for_the_tractor(short_tractor_run, tmp_path):
+    """Every standard figure is written, every visible axes has data lines and a
+    unit, and the PNG shows the lines: hiding them changes a share of its pixels."""
     made = plots.standard_plots(short_tractor_run, tmp_path)
     assert sorted(p.stem for p in made) == sorted(plots.STANDARD)
     for p in made:
-        assert p.stat().st_size > 10_000
-    for make in plots.STANDARD.values():
-        fig = make(short_tractor_run)
-        for ax in fig.axes:
-            if ax.get_visible():
-                assert "[" in ax.get_ylabel(), f"{make.__name__}: y label without unit"
+        fig = plots.STANDARD[p.stem](short_tractor_run)
+        visible = [ax for ax in fig.axes if ax.get_visible()]
+        for ax in visible:
+            assert "[" in ax.get_ylabel(), f"{p.stem}: y label without unit"
+            assert _lines(ax), f"{p.stem}: an axes without data lines"
         assert fig._suptitle.get_text()
+        written = _pixels(p)
+        for ax in visible:
+            for line in _lines(ax):
+                line.set_visible(False)
+        blank = _pixels(fig)
+        assert written.shape == blank.shape, p.stem
+        assert np.mean(np.any(written != blank, axis=-1)) > 0.005, f"{p.stem}: the PNG does not show its lines"
 
 
 def test_plots_rendered_in_two_processes_equal_those_of_one(short_tractor_run, tmp_path, monkeypatch):
@@ -38,6 +61,56 @@ def test_plots_rendered_in_two_processes_equal_those_of_one(short_tractor_run, t
     assert [p.name for p in forked] == [p.name for p in single] == [f"{n}.png" for n in plots.STANDARD]
     for a, b in zip(forked, single):
         assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def test_an_empty_figure_has_no_coloured_pixels_and_a_line_has(tmp_path):
+    """tests/helpers.py's coloured_share, the check that a written PNG shows data."""
+    from helpers import coloured_share
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(4, 3))
+    ax = fig.subplots()
+    ax.set_xlabel("t [s]")
+    ax.grid(True, alpha=0.3)
+    plots.save(fig, tmp_path / "empty.png")
+    ax.plot([0, 1, 2], [0, 1, 0])
+    plots.save(fig, tmp_path / "line.png")
+    assert coloured_share(tmp_path / "empty.png") == 0.0
+    assert coloured_share(tmp_path / "line.png") > 0.002
+
+
+def test_the_plot_process_writes_the_bytes_this_process_writes(short_tractor_result, tmp_path, monkeypatch):
+    """PlotProcess (forked before a run, given the run's channels after it) writes
+    the same PNG files as standard_plots of the Result in this process; when its
+    child has died, render() renders them here."""
+    if not plots._fork_is_safe():
+        pytest.skip("no safe fork here: PlotProcess renders in this process")
+    with PlotProcess() as renderer:
+        assert renderer._child.is_alive()
+        early = renderer.render(short_tractor_result, tmp_path / "early")
+    dead = PlotProcess()
+    dead._child.kill()
+    dead._child.join()
+    fallback = dead.render(short_tractor_result, tmp_path / "fallback")
+    monkeypatch.setattr(plots, "_fork_is_safe", lambda: False)
+    here = plots.standard_plots(short_tractor_result, tmp_path / "here")
+    assert [p.name for p in early] == [p.name for p in fallback] == [p.name for p in here]
+    for a, b, c in zip(early, fallback, here):
+        assert a.read_bytes() == b.read_bytes() == c.read_bytes(), a.name
+
+
+def test_the_simulate_command_leaves_matplotlib_to_its_plot_process(root, tmp_path):
+    """`dualsteer simulate` writes its plots from a forked child: its own process
+    never imports matplotlib (a command imports only what it uses)."""
+    if not plots._fork_is_safe():
+        pytest.skip("no safe fork here: the plots are rendered in the command's process")
+    code = ("import sys; from dualsteer.cli import main; "
+            f"code = main(['simulate', 'toy_lift', '--out', {str(tmp_path / 'run')!r}, '--quiet']); "
+            "print(code, 'matplotlib' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, check=True)
+    assert out.stdout.splitlines()[-1] == "0 False", out.stderr
+    from dualsteer.runtime.files import load_run
+    expected = plots.figures(load_run(tmp_path / "run"))
+    assert len(expected) > 3 and sorted(p.stem for p in (tmp_path / "run").glob("*.png")) == sorted(expected)
 
 
 def test_angles_are_in_degrees(short_tractor_run):

@@ -3,8 +3,11 @@ plain simulation, with many directions at once (casadi issue 4383: wrong joint
 Jacobians with three or more directions in cvodes), ties, array elements, and
 the sensitivities in IDAS's error control (casadi issue 2509: fsens_err_con
 made IDAS fail)."""
+import json
+
 import numpy as np
 import pytest
+from helpers import coloured_share
 
 import dualsteer as ds
 from dualsteer.calibration.parameters import ParameterKeyError, directions, with_values
@@ -114,11 +117,31 @@ def test_outputs_and_states_and_the_written_table(joint, tmp_path):
     # theta is both a state and an output: the two derivatives are the same numbers
     np.testing.assert_allclose(sens.d_states[:, sens.result.model.state_index["theta"], :],
                                sens.channel("theta"), rtol=1e-9, atol=1e-15)
-    out = sens.write(tmp_path / "s", channels=["theta", "p_boom_A"])
-    header = (out / "sensitivity.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "t" and "d(theta)/d(bodies.V2.mass)" in header
-    assert len(header) == 1 + 9 * len(sens.columns()) // 9
-    assert (out / "sensitivity.png").stat().st_size > 1000
+    # channels= selects the columns of sensitivity.csv and the panels of the plot alike
+    chosen = ["theta", "p_boom_A"]
+    out = sens.write(tmp_path / "s", channels=chosen)
+    table = np.genfromtxt(out / "sensitivity.csv", delimiter=",", names=True, deletechars="")
+    assert list(table.dtype.names) == ["t"] + [f"d({c})/d({k})" for k in sens.keys for c in chosen]
+    np.testing.assert_allclose(table["t"], sens.t, rtol=1e-9)
+    for k in sens.keys:
+        for c in chosen:
+            np.testing.assert_allclose(table[f"d({c})/d({k})"], sens.channel(c, k), rtol=1e-9, atol=1e-300)
+    units = json.loads((out / "units.json").read_text())
+    assert units["d(p_boom_A)/d(bodies.V2.mass)"] == "Pa/kg" and len(units) == len(table.dtype.names)
+    fig = sens.plot(chosen)
+    assert [ax.get_ylabel().split("\n")[0] for ax in fig.axes] == chosen
+    for ax, c in zip(fig.axes, chosen):
+        assert [ln.get_label() for ln in ax.get_lines()] == [d.label for d in sens.directions]
+        for ln, k in zip(ax.get_lines(), sens.keys):
+            np.testing.assert_allclose(ln.get_ydata(), sens.relative(c, k))
+    assert coloured_share(out / "sensitivity.png") > 0.005      # the PNG shows the lines
+    everything = sens.write(tmp_path / "all", plots=False)
+    header = (everything / "sensitivity.csv").read_text().splitlines()[0].split(",")
+    model = sens.result.model
+    assert len(header) == 1 + 9 * len(set(model.output_names) | set(model.state_names))
+    with pytest.raises(KeyError, match="no channel 'thetta'"):
+        sens.write(tmp_path / "bad", channels=["thetta"])
+    assert not (tmp_path / "bad").exists()
 
 
 @pytest.mark.slow

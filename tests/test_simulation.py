@@ -38,8 +38,9 @@ def test_solver_failure_keeps_results_and_says_why(root, tmp_path):
     r = simulate(scen)
     assert not r.complete
     f = r.failure
-    assert f["time"] >= 0.0 and f["cause"] and len(f["states"]) > 0
-    assert all("state" in s and "value" in s for s in f["states"])
+    # the failure lies after the last output kept and before the end; its states are the model's
+    assert r.t[-1] <= f["time"] < scen.duration and f["cause"] and len(f["states"]) > 0
+    assert all(s["state"] in r.model.state_names and np.isfinite(s["value"]) for s in f["states"])
     out = r.write(tmp_path / "run")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "incomplete" and summary["failure"]["cause"] == f["cause"]

@@ -6,6 +6,7 @@ import subprocess
 import sys
 import tomllib
 
+import numpy as np
 import pytest
 from dualsteer.runtime.files.scenario import scenario_from_table
 from dualsteer.runtime.simulation import simulate
@@ -27,7 +28,9 @@ def assert_failure_report(r, fragment):
     assert not r.complete
     f = r.failure
     assert fragment in f["cause"] and "solver-effort budget" in f["cause"]
-    assert f["time"] >= 0 and f["states"] and all("state" in s and "value" in s for s in f["states"])
+    # the failure lies after the last output kept and before the end; its states are the model's
+    assert r.t[-1] <= f["time"] < r.scenario.duration and f["states"]
+    assert all(s["state"] in r.model.state_names and np.isfinite(s["value"]) for s in f["states"])
     assert len(r.t) == len(r.y) >= 1                  # what was computed is kept
 
 

@@ -13,6 +13,7 @@ from typing import Sequence
 import numpy as np
 from matplotlib.figure import Figure  # figures without pyplot: no global state, shown inline by Jupyter
 
+from .plot_process import fork_is_safe as _fork_is_safe
 from .pose import body_pose
 from .scene import SceneError, drawing_for, frame_box, run_vehicle, wheel_tracks
 
@@ -399,17 +400,6 @@ def figures(runs, names: Sequence[str] | None = None) -> Figures:
 
 # the standard figures in two groups of about equal rendering time
 _SECOND_PROCESS = ("pressures", "tyre_forces", "trajectory")
-
-
-def _fork_is_safe() -> bool:
-    """Whether this process can fork a child to render figures: a POSIX fork
-    start method, not macOS (its frameworks are not fork-safe), and no other
-    thread (a thread holding a lock at the fork would leave it held in the child;
-    IPython kernels always run threads)."""
-    import multiprocessing
-    import threading
-    return ("fork" in multiprocessing.get_all_start_methods() and sys.platform != "darwin"
-            and threading.active_count() == 1)
 
 
 def _render(runs, names, out_dir: Path, conn) -> None:
