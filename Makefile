@@ -36,9 +36,10 @@ fuzz: install
 derive: install
 	$(BIN)/dualsteer derive
 
-## fail when generated/ is stale
+## fail when generated/ is stale, or the public API does not type-check (mypy: tools/typecheck.py)
 check: install
 	$(BIN)/dualsteer derive --check
+	$(BIN)/python tools/typecheck.py
 
 ## run every validation check and write docs/validation.md (+ docs/img/validation)
 validate: install

@@ -4,16 +4,18 @@ importing one small module of a package (or ``import dualsteer``) does not
 load the heavy libraries the package's other modules need."""
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from importlib import import_module
 
 
-def lazy_exports(package: str, api: dict[str, str | tuple[str, str | None]]):
+def lazy_exports(package: str, api: Mapping[str, str | Sequence[str | None]]):
     """``__getattr__`` and ``__dir__`` for a package whose public names are
     ``api``: name -> module (relative to ``package`` when it starts with a
     dot), or name -> (module, attribute; None for the module itself)."""
     def where(name: str) -> tuple[str, str | None]:
         spec = api[name]
         module, attr = (spec, name) if isinstance(spec, str) else spec
+        assert module is not None
         return (package + module if module.startswith(".") else module), attr
 
     def __getattr__(name: str):
