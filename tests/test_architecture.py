@@ -21,14 +21,19 @@ def _module_of(path: Path) -> str:
     return ".".join(parts)
 
 
-def _imports(folder):
-    """(file, absolute module name) of every import in ``folder``, relative ones resolved."""
+def _imports(folder, typing: bool = True):
+    """(file, absolute module name) of every import in ``folder``, relative ones resolved;
+    without ``typing``, not those under ``if TYPE_CHECKING:`` (only type checkers run them)."""
     for path in sorted((ROOT / folder).rglob("*.py")):
         tree = ast.parse(path.read_text())
         package = _module_of(path).split(".")
         if path.name != "__init__.py":
             package = package[:-1]
+        skip = set() if typing else {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
+                                     and ast.unparse(block.test) == "TYPE_CHECKING" for n in ast.walk(block)}
         for node in ast.walk(tree):
+            if id(node) in skip:
+                continue
             if isinstance(node, ast.Import):
                 for a in node.names:
                     yield path, a.name
@@ -148,7 +153,7 @@ def _room_of(module: str) -> str | None:
 def test_rooms_are_entered_through_their_public_api():
     bad = []
     for folder in PACKAGE_CODE:
-        for path, module in _imports(folder):
+        for path, module in _imports(folder, typing=False):     # dualsteer/__init__.py types the public API
             room = _room_of(module)
             if room and module != room and _room_of(_module_of(path)) != room:
                 bad.append((str(path.relative_to(ROOT)), module))
