@@ -2,7 +2,7 @@
 docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
-evaluation, simulation, steps, sweep, calibration, hydraulics, fmu, scaling) and
+evaluation, simulation, steps, sweep, calibration, fit, hydraulics, fmu, scaling) and
 keep the others from bench/results.json)."""
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, evaluation, fmu, hydraulics, simulation, steps, sweep
+from . import calibration, evaluation, fit, fmu, hydraulics, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -20,7 +20,7 @@ DOC = ROOT / "docs" / "performance.md"
 IMG = ROOT / "docs" / "img" / "performance"
 
 
-PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "hydraulics",
+PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "hydraulics",
          "fmu", "scaling")
 
 
@@ -57,6 +57,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["sweep"] = sweep.run(quick)
     if "calibration" in parts:
         res["calibration"] = calibration.run()
+    if "fit" in parts:
+        res["fit"] = fit.run(1 if quick else 3)
     if "hydraulics" in parts:
         res["hydraulics"] = hydraulics.run(quick)
     if "fmu" in parts:
@@ -94,6 +96,8 @@ TARGETS = [
      ">", 1.0, "x"),
     ("sensitivities to 10 parameters vs the 11 runs of forward differences (CPU, faster backend)",
      lambda r: r["calibration"]["sensitivities"]["ratio"], "<=", 0.3, "x"),
+    ("fit of figure8 (25 s) + headland_turn (10 s) from the defaults, multiple shooting (median wall)",
+     lambda r: r["fit"]["multiple_wall_median"], "<=", 60.0, "s"),
     ("warm `dualsteer simulate scenarios/figure8.toml` process", lambda r: r["simulation"]["cli_with_plots"]["wall"],
      "<", 3.0, "s"),
     ("numba cold compile", lambda r: r["numba_cold"]["module"], "<", 10.0, "s"),
@@ -237,6 +241,8 @@ def render(r: dict) -> str:
         L += sweep.render(r["sweep"])
     if "calibration" in r:
         L += calibration.render(r["calibration"])
+    if "fit" in r:
+        L += fit.render(r["fit"])
     if "hydraulics" in r:
         L += hydraulics.render(r["hydraulics"])
     if "fmu" in r:

@@ -28,6 +28,9 @@ Everything not named stays as in the parameter set.
     max_iterations = 25
     max_relative = 0.5                     # 95 % half-width above which a parameter is not identifiable
     accept_lack_of_fit = false             # true: keep a fit whose cost the noise cannot explain
+    shooting = "auto"                      # "single", "multiple"; auto: multiple for a test over 6 s
+    segment = 2.0                          # [s] multiple-shooting segment length
+    keep = false                           # true: keep a fit with an estimate on a bound
 
 Everything is checked here, before any simulation: the types of all keys;
 the windows within each test; every sample of the fitted channels and measured
@@ -100,6 +103,9 @@ class Calibration:
     max_relative: float = 0.5
     tolerance: float = 1e-4
     accept_lack_of_fit: bool = False
+    shooting: str = "auto"             # "auto", "single" or "multiple" (calibration/shooting.py)
+    segment: float = 2.0               # [s] length of a multiple-shooting segment
+    keep: bool = False                 # keep a fit with an estimate on a bound or a lack of fit
     directions: list[Direction] = field(default_factory=list)
 
     def files(self) -> list[Path]:
@@ -115,7 +121,8 @@ TOP = {"params", "description", "tests", "free", "channels", "fit"}
 TEST_KEYS = {"name", "scenario", "measured", "mapping", "inputs", "windows"}
 FREE_KEYS = {"min", "max", "prior", "prior_sd", "tie"}
 CHANNEL_KEYS = {"noise", "weight", "offset"}
-FIT_KEYS = {"max_iterations", "max_relative", "tolerance", "accept_lack_of_fit"}
+FIT_KEYS = {"max_iterations", "max_relative", "tolerance", "accept_lack_of_fit", "shooting", "segment", "keep"}
+SHOOTING = ("auto", "single", "multiple")
 MAX_ITERATIONS = 1000
 
 
@@ -306,7 +313,8 @@ def _channels(ck: KeyChecks, chans_t, model: Model, tests: list[TestSpec]) -> li
 
 
 def _fit_options(ck: KeyChecks, fit_t, cal: Calibration) -> None:
-    ck.table(fit_t, "fit", FIT_KEYS, "max_iterations, max_relative, tolerance, accept_lack_of_fit")
+    ck.table(fit_t, "fit", FIT_KEYS, "max_iterations, max_relative, tolerance, accept_lack_of_fit, shooting, "
+             "segment, keep")
     if "max_iterations" in fit_t:
         v = fit_t["max_iterations"]
         if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_ITERATIONS:
@@ -318,3 +326,13 @@ def _fit_options(ck: KeyChecks, fit_t, cal: Calibration) -> None:
         cal.tolerance = ck.number(fit_t["tolerance"], "fit.tolerance", positive=True)
     if "accept_lack_of_fit" in fit_t:
         cal.accept_lack_of_fit = ck.flag(fit_t["accept_lack_of_fit"], "fit.accept_lack_of_fit")
+    if "shooting" in fit_t:
+        if fit_t["shooting"] not in SHOOTING:
+            ck.fail("fit.shooting", f"one of {', '.join(SHOOTING)}, got {shown(fit_t['shooting'])}")
+        cal.shooting = fit_t["shooting"]
+    if "segment" in fit_t:
+        cal.segment = ck.number(fit_t["segment"], "fit.segment", positive=True)
+        if not 0.05 <= cal.segment <= 60.0:
+            ck.fail("fit.segment", f"a segment length from 0.05 to 60 s, got {shown(fit_t['segment'])}")
+    if "keep" in fit_t:
+        cal.keep = ck.flag(fit_t["keep"], "fit.keep")

@@ -24,7 +24,9 @@ from dualsteer.runtime.interrupt import raise_if_pending
 from .config import Calibration, load_calibration
 from .identifiability import Z95, Identifiability
 from .parameters import Direction, with_values
+from .samples import fitted_samples
 from .sensitivities import SimulationFailed, simulate_sensitivities
+from .shooting import STATE_SCALE, multiple_shooting, use_multiple_shooting
 
 # [0.5 chi^2 units] a predicted decrease this small is a third of a standard deviation
 # of the estimates (0.5 k^2 with k = 0.32): below it, a failed line search is the end
@@ -32,19 +34,26 @@ NOISE_FLOOR_GAIN = 0.05
 # a converged fit fails when noise of the stated levels would give its cost or more with
 # a probability below this (chi-square test of 2 x cost, :func:`lack_of_fit`)
 LACK_OF_FIT_LEVEL = 1e-6
+# fits with identifiability re-judged at the estimate (a parameter freed again means one more)
+MAX_ROUNDS = 3
 
 
 class FitNotConverged(RuntimeError):
     """The fit stopped without converging (the message says why)."""
 
 
-class LackOfFit(FitNotConverged):
-    """The fit converged, but to a cost that the stated noise cannot explain
-    (:func:`lack_of_fit`); ``fit`` is the fit, for a look at it."""
+class NotTrusted(FitNotConverged):
+    """The fit converged, but not to a result to report with intervals (an estimate on a bound:
+    :func:`_judge`); ``fit`` is the fit, for a look at it."""
 
     def __init__(self, message: str, fit: "Fit"):
         super().__init__(message)
         self.fit = fit
+
+
+class LackOfFit(NotTrusted):
+    """The fit converged, but to a cost that the stated noise cannot explain
+    (:func:`lack_of_fit`); ``fit`` is the fit, for a look at it."""
 
 
 def lack_of_fit(cost: float, samples: int, parameters: int, level: float = LACK_OF_FIT_LEVEL) -> str | None:
@@ -96,21 +105,29 @@ class Fit:
     analysis: Identifiability | None = None
     notes: list[str] = field(default_factory=list)         # what the data cannot tell apart
     run_notes: list[str] = field(default_factory=list)     # how the fit ran (solver, noise floor, weights)
+    problems: list[str] = field(default_factory=list)      # why the result is not to be trusted (kept: [fit] keep)
+    covariance_considered_scaled: np.ndarray | None = None # with the fixed parameters' uncertainty (consider)
 
     @property
     def keys(self) -> list[str]:
         return [d.name for d in self.directions]
 
-    def _sd_scaled(self) -> np.ndarray:
+    def _scaled(self, plain: bool = False) -> np.ndarray:
+        if plain or self.covariance_considered_scaled is None:
+            return self.covariance_scaled
+        return self.covariance_considered_scaled
+
+    def _sd_scaled(self, plain: bool = False) -> np.ndarray:
         sd = np.full(len(self.directions), np.nan)
         idx = np.flatnonzero(self.identifiable)
-        sd[idx] = np.sqrt(np.abs(np.diag(self.covariance_scaled)))
+        sd[idx] = np.sqrt(np.abs(np.diag(self._scaled(plain))))
         return sd
 
-    def intervals(self) -> list[tuple[float, float] | None]:
-        """95 % intervals [SI] (None for an unidentifiable parameter)."""
+    def intervals(self, plain: bool = False) -> list[tuple[float, float] | None]:
+        """95 % intervals [SI] (None for an unidentifiable parameter): with the uncertainty of the
+        parameters kept fixed (consider covariance), or ``plain`` (as if those were exact)."""
         out = []
-        for d, v, sd, kind, ok in zip(self.directions, self.estimate, self._sd_scaled(), self.scale_kind,
+        for d, v, sd, kind, ok in zip(self.directions, self.estimate, self._sd_scaled(plain), self.scale_kind,
                                       self.identifiable):
             if not ok:
                 out.append(None)
@@ -121,15 +138,16 @@ class Fit:
                 out.append((v - Z95 * sd * s, v + Z95 * sd * s))
         return out
 
-    def covariance(self) -> tuple[list[str], np.ndarray]:
-        """Covariance [SI] of the identified parameters (linearised at the estimate)."""
+    def covariance(self, plain: bool = False) -> tuple[list[str], np.ndarray]:
+        """Covariance [SI] of the identified parameters (linearised at the estimate; with the fixed
+        parameters' uncertainty unless ``plain``)."""
         idx = np.flatnonzero(self.identifiable)
         g = []
         for i in idx:
             d, v = self.directions[i], self.estimate[i]
             g.append(v if self.scale_kind[i] == "log" else max(abs(d.value), 1e-3))
         g = np.array(g)
-        return [self.keys[i] for i in idx], self.covariance_scaled * np.outer(g, g)
+        return [self.keys[i] for i in idx], self._scaled(plain) * np.outer(g, g)
 
     def correlation(self) -> tuple[list[str], np.ndarray]:
         keys, C = self.covariance()
@@ -152,9 +170,11 @@ class Fit:
 
     def table(self) -> list[dict]:
         rows = []
-        for d, v, iv, ok in zip(self.directions, self.estimate, self.intervals(), self.identifiable):
+        for d, v, iv, ip, ok in zip(self.directions, self.estimate, self.intervals(), self.intervals(plain=True),
+                                    self.identifiable):
             rows.append({"key": d.label, "start": d.value, "estimate": float(v) if ok else None,
                          "low": iv[0] if iv else None, "high": iv[1] if iv else None, "unit": d.unit,
+                         "plain_low": ip[0] if ip else None, "plain_high": ip[1] if ip else None,
                          "identifiable": bool(ok)})
         return rows
 
@@ -200,17 +220,7 @@ def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active
     rs, Js, runs, rows = [], [], [], []
     offset = 0
     for test in cal.tests:
-        sampled = {}
-        for ch in cal.channels:
-            if ch.name not in test.measurement.channels:
-                continue
-            ser = test.measurement.channels[ch.name]
-            keep = np.zeros(len(ser.t), dtype=bool)
-            for a, b in test.windows:
-                keep |= (ser.t >= a) & (ser.t <= b)
-            keep &= (ser.t >= 0) & (ser.t <= test.scenario.duration)
-            if keep.any():
-                sampled[ch.name] = (ser.t[keep], ser.values[keep], ch)
+        sampled = fitted_samples(cal, test)
         times = np.unique(np.concatenate([[0.0]] + [v[0] for v in sampled.values()]))
         sens = simulate_sensitivities(test.scenario, params, sub, times, per_step=per_step)
         test_rows = []
@@ -268,6 +278,155 @@ def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s):
     return r, J, labels
 
 
+def _prior_rows(cal, free_mask, kinds, s, phi_all):
+    """The prior rows over the free directions: phi_free -> [(residual, d residual / d phi_free)]."""
+    act = np.flatnonzero(free_mask)
+
+    def rows(phi_free):
+        full = phi_all.copy()
+        full[act] = phi_free
+        values = _to_values(full, kinds, s)
+        dv = _dvalue_dphi(values, kinds, s)
+        out = []
+        for j, k in enumerate(act):
+            f = cal.free[k]
+            if f.prior is None:
+                continue
+            row = np.zeros(len(act))
+            row[j] = dv[k] / f.prior_sd
+            out.append(((values[k] - f.prior) / f.prior_sd, row))
+        return out
+    return rows
+
+
+def _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar):
+    def progress(h):
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(cost=f"{h['cost']:.5g}", defect=f"{h['defect']:.2e}")
+    shot = multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi,
+                             _prior_rows(cal, free_mask, kinds, s, _to_phi(values, kinds, s)), progress)
+    if not shot.converged:
+        h = shot.history[-1] if shot.history else {"cost": np.nan, "defect": np.nan}
+        raise FitNotConverged(f"calibration did not converge (multiple shooting, {shot.segments} segments): "
+                              f"{shot.why} (cost {h['cost']:.6g}, largest continuity defect {h['defect']:.3g} "
+                              f"in units of {STATE_SCALE:g} x the state's absolute tolerance)")
+    return shot
+
+
+def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, run_notes):
+    """The fit of the ``free_mask`` directions from ``values`` (single or multiple shooting by
+    :func:`~.shooting.use_multiple_shooting`); ``ev``: the evaluation at ``values``.  Appends to
+    ``history`` and ``run_notes``; returns (phi, evaluation, cost) or raises FitNotConverged."""
+    shot = None
+    phi = _to_phi(values, kinds, s)
+    if use_multiple_shooting(cal):
+        shot = _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar)
+        start = len(history)
+        history.extend({**h, "iteration": start + h["iteration"]} for h in shot.history)
+        run_notes.extend(shot.notes)
+        phi = _to_phi(shot.values, kinds, s)
+        try:          # single shooting from there: the whole runs, their residuals and covariance
+            ev = evaluate(cal, dirs, shot.values, free_mask)
+        except SimulationFailed as exc:
+            raise FitNotConverged(f"the single-shooting run at the multiple-shooting estimate failed: {exc}") \
+                from None
+        run_notes.append(f"multiple shooting converged in {len(shot.history) - 1} iterations "
+                         f"({shot.wall:.1f} s); residuals and covariance from the whole runs at its estimate")
+    r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+    cost = 0.5 * float(r @ r)
+    lam = 1e-3
+    history.append({"iteration": len(history), "cost": cost, "step": 0.0, "lambda": lam, "accepted": True,
+                    "shooting": "single"})
+    first = len(history)
+    # a multiple-shooting estimate is the estimate (its step criterion is in standard deviations):
+    # single-shooting iterations over a long, path-unstable run would only add its integration noise
+    converged, gain = shot is not None, np.inf
+    # the sensitivities linearised once per step: as accurate as the integration, but near
+    # the optimum, where the gradient J^T r is small against J and r, their differences
+    # from the exact derivatives of the discrete run can turn Gauss-Newton's step the
+    # wrong way; the first line search that fails goes on with the exact ones
+    per_step = True
+    for it in range(first, first + (0 if converged else cal.max_iterations)):
+        g = J.T @ r
+        # a parameter on its bound with the gradient pushing it out stays there (active set)
+        f_lo, f_hi = lo[free_mask], hi[free_mask]
+        blocked = ((phi[free_mask] - f_lo < BOUND_TOLERANCE) & (g > 0)) | \
+            ((f_hi - phi[free_mask] < BOUND_TOLERANCE) & (g < 0))
+        J = np.where(blocked[None, :], 0.0, J)
+        g = np.where(blocked, 0.0, g)
+        H = J.T @ J + np.diag(blocked.astype(float))
+        D = np.diag(np.maximum(np.diag(H), 1e-12 * max(np.max(np.diag(H)), 1e-300)))
+        # Gauss-Newton's predicted decrease: below 1e-3 (0.5 chi^2 units: a thousandth of the
+        # change that moves an estimate by one standard deviation) nothing left to gain
+        gn = np.linalg.lstsq(J, -r, rcond=None)[0]
+        gain = 0.5 * float(-(g @ gn))
+        if gain < 1e-3:
+            converged = True
+            history.append({"iteration": it, "cost": cost, "step": 0.0, "lambda": lam, "accepted": True,
+                            "shooting": "single"})
+            break
+        accepted = False
+        for _ in range(12):
+            try:
+                delta = -np.linalg.solve(H + lam * D, g)
+            except np.linalg.LinAlgError:
+                lam *= 10
+                continue
+            trial = phi.copy()
+            trial[free_mask] = np.clip(phi[free_mask] + delta, lo[free_mask], hi[free_mask])
+            step = float(np.max(np.abs(trial - phi)))
+            try:
+                ev_t = evaluate(cal, dirs, _to_values(trial, kinds, s), free_mask, per_step)
+                r_t, J_t, _ = _system(cal, dirs, trial, phi, free_mask, ev_t, kinds, s)
+                cost_t = 0.5 * float(r_t @ r_t)
+            except SimulationFailed:
+                raise_if_pending()          # a signal is no rejected step
+                cost_t = np.inf
+            if cost_t < cost:
+                accepted = True
+                drop = cost - cost_t
+                phi, ev, r, J, cost = trial, ev_t, r_t, J_t, cost_t
+                lam = max(lam / 3, 1e-9)
+                break
+            lam *= 4
+        history.append({"iteration": it, "cost": cost, "step": step if accepted else 0.0, "lambda": lam,
+                        "accepted": accepted, "shooting": "single"})
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(cost=f"{cost:.5g}", step=f"{step:.2e}")
+        if not accepted and per_step:
+            per_step = False
+            try:
+                ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask, per_step)
+            except SimulationFailed:
+                raise_if_pending()
+                break
+            r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+            cost = 0.5 * float(r @ r)
+            run_notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
+                             "iterate (a line search with the ones linearised per step failed)")
+            continue
+        if not accepted:
+            # the cost of a simulated run is only as smooth as its integration: when no step
+            # lowers it and Gauss-Newton promises less than NOISE_FLOOR_GAIN, the estimates
+            # are within a third of a standard deviation of the optimum
+            if gain < NOISE_FLOOR_GAIN:
+                converged = True
+                run_notes.append(f"stopped at the simulation's noise floor: no step lowered the cost "
+                                 f"and Gauss-Newton predicted {gain:.3g} more (0.5 chi^2 units)")
+            break
+        if step < cal.tolerance or drop < 1e-9 * max(cost, 1.0):
+            converged = True
+            break
+    if not converged:
+        why = "no step lowered the cost" if not history[-1]["accepted"] else \
+            f"{cal.max_iterations} iterations without convergence"
+        raise FitNotConverged(f"calibration did not converge: {why} (cost {cost:.6g}, last step "
+                              f"{history[-1]['step']:.3g} in scaled units, predicted gain {gain:.3g})")
+    return phi, ev, cost
+
+
 def calibrate(config, progress: bool = True) -> Fit:
     """Fit the free parameters of ``config`` (a calibration file or a
     :class:`~dualsteer.calibration.config.Calibration`) to its tests.  Raises
@@ -301,91 +460,35 @@ def calibrate(config, progress: bool = True) -> Fit:
     notes = [g["text"] for g in start_info.groups()]
     if not free_mask.any():
         raise FitNotConverged("no free parameter is identifiable from these data: " + "; ".join(notes))
-    r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
-    cost = 0.5 * float(r @ r)
-    lam = 1e-3
-    history = [{"iteration": 0, "cost": cost, "step": 0.0, "lambda": lam, "accepted": True}]
-    converged, gain = False, np.inf
     run_notes: list[str] = []
-    # the sensitivities linearised once per step: as accurate as the integration, but near
-    # the optimum, where the gradient J^T r is small against J and r, their differences
-    # from the exact derivatives of the discrete run can turn Gauss-Newton's step the
-    # wrong way; the first line search that fails goes on with the exact ones
-    per_step = True
+    history: list[dict] = []
+    ev_all = ev
     try:
-        for it in range(1, cal.max_iterations + 1):
-            g = J.T @ r
-            H = J.T @ J
-            D = np.diag(np.maximum(np.diag(H), 1e-12 * max(np.max(np.diag(H)), 1e-300)))
-            # Gauss-Newton's predicted decrease: below 1e-3 (0.5 chi^2 units: a thousandth of the
-            # change that moves an estimate by one standard deviation) nothing left to gain
-            gn = np.linalg.lstsq(J, -r, rcond=None)[0]
-            gain = 0.5 * float(-(g @ gn))
-            if gain < 1e-3:
-                converged = True
-                history.append({"iteration": it, "cost": cost, "step": 0.0, "lambda": lam, "accepted": True})
+        for round_ in range(MAX_ROUNDS):
+            phi, ev, cost = _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, run_notes)
+            values = _to_values(phi, kinds, s)
+            ev_all = ev
+            if free_mask.all():
                 break
-            accepted = False
-            for _ in range(12):
-                try:
-                    delta = -np.linalg.solve(H + lam * D, g)
-                except np.linalg.LinAlgError:
-                    lam *= 10
-                    continue
-                trial = phi.copy()
-                trial[free_mask] = np.clip(phi[free_mask] + delta, lo[free_mask], hi[free_mask])
-                step = float(np.max(np.abs(trial - phi)))
-                try:
-                    ev_t = evaluate(cal, dirs, _to_values(trial, kinds, s), free_mask, per_step)
-                    r_t, J_t, _ = _system(cal, dirs, trial, phi, free_mask, ev_t, kinds, s)
-                    cost_t = 0.5 * float(r_t @ r_t)
-                except SimulationFailed:
-                    raise_if_pending()          # a signal is no rejected step
-                    cost_t = np.inf
-                if cost_t < cost:
-                    accepted = True
-                    drop = cost - cost_t
-                    phi, ev, r, J, cost = trial, ev_t, r_t, J_t, cost_t
-                    lam = max(lam / 3, 1e-9)
-                    break
-                lam *= 4
-            history.append({"iteration": it, "cost": cost, "step": step if accepted else 0.0, "lambda": lam,
-                            "accepted": accepted})
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix(cost=f"{cost:.5g}", step=f"{step:.2e}")
-            if not accepted and per_step:
-                per_step = False
-                try:
-                    ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask, per_step)
-                except SimulationFailed:
-                    raise_if_pending()
-                    break
-                r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
-                cost = 0.5 * float(r @ r)
-                run_notes.append(f"from iteration {it + 1} on, sensitivities linearised at every Newton "
-                                 "iterate (a line search with the ones linearised per step failed)")
-                continue
-            if not accepted:
-                # the cost of a simulated run is only as smooth as its integration: when no step
-                # lowers it and Gauss-Newton promises less than NOISE_FLOOR_GAIN, the estimates
-                # are within a third of a standard deviation of the optimum
-                if gain < NOISE_FLOOR_GAIN:
-                    converged = True
-                    run_notes.append(f"stopped at the simulation's noise floor: no step lowered the cost "
-                                     f"and Gauss-Newton predicted {gain:.3g} more (0.5 chi^2 units)")
+            # identifiability re-judged at the estimate over every direction: what the data see there
+            # is freed again (and fitted from here); what stays fixed carries its uncertainty below
+            try:
+                ev_all = evaluate(cal, dirs, values)
+            except SimulationFailed as exc:
+                raise FitNotConverged(f"the run at the estimate failed: {exc}") from None
+            r_a, J_a, _ = _system(cal, dirs, phi, phi, np.ones(len(dirs), dtype=bool), ev_all, kinds, s)
+            at_estimate = Identifiability(dirs, J_a.T @ J_a, len(ev_all.r), cal.max_relative)
+            freed = at_estimate.identifiable() & ~free_mask
+            if not freed.any() or round_ == MAX_ROUNDS - 1:
                 break
-            if step < cal.tolerance or drop < 1e-9 * max(cost, 1.0):
-                converged = True
-                break
+            run_notes.append("identifiable at the estimate, freed again and fitted from there: "
+                             + ", ".join(dirs[i].label for i in np.flatnonzero(freed))
+                             + " (judged unidentifiable at the start values)")
+            free_mask = free_mask | freed
+            ev = ev_all
     finally:
         if bar is not None:
             bar.close()
-    if not converged:
-        why = "no step lowered the cost" if not history[-1]["accepted"] else \
-            f"{cal.max_iterations} iterations without convergence"
-        raise FitNotConverged(f"calibration did not converge: {why} (cost {cost:.6g}, last step "
-                              f"{history[-1]['step']:.3g} in scaled units, predicted gain {gain:.3g})")
     values = _to_values(phi, kinds, s)
     # covariance at the estimate; identifiability re-checked there
     r_all, J_all, labels = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
@@ -413,13 +516,73 @@ def calibrate(config, progress: bool = True) -> Fit:
         BtB = np.linalg.inv(B.T @ B)
         for (tname, ch, noise), c, v in zip(labels, coef, np.diag(BtB)):
             offsets[(tname, ch)] = (float(c * noise), float(np.sqrt(v) * noise))
+    considered, carried = _considered(cal, dirs, phi, ev_all, identifiable, cov_id, kinds, s, lo, hi)
     fit = Fit(cal, dirs, np.where(identifiable, values, [d.value for d in dirs]), identifiable, cov_id,
               kinds, offsets, history, ev, cost, len(ev.r), time.perf_counter() - tic, start_info, notes,
-              run_notes)
-    if not any(c.weighted for c in cal.channels):      # weights: the noise level is not stated
-        why = lack_of_fit(cost, len(r_all), n_par + len(labels))
-        if why and not cal.accept_lack_of_fit:
-            raise LackOfFit(f"calibration converged but does not explain the data: {why}", fit)
-        if why:
-            run_notes.append(f"kept although {why.split('; check')[0]} ([fit] accept_lack_of_fit = true)")
+              run_notes, covariance_considered_scaled=considered)
+    if carried:
+        run_notes.append("intervals include the uncertainty of the parameters kept fixed (consider covariance: "
+                         + "; ".join(carried) + ")")
+    _judge(fit, cal, len(r_all), n_par + len(labels), phi, lo, hi)
     return fit
+
+
+def _considered(cal, dirs, phi, ev_all, identifiable, cov_plain, kinds, s, lo, hi):
+    """Consider covariance of the identified parameters (scaled): C_aa + S C_bb S^T, S = d estimate_a /
+    d value_b = -(J_a^T J_a)^-1 J_a^T J_b / (d value_b / d phi_b) for the parameters b kept fixed, C_bb
+    from their prior (sd) or, without one, a uniform distribution over their bounds ((high - low)^2 /
+    12, in their units).  Returns the matrix and a note per fixed parameter that widened an interval."""
+    a, b = np.flatnonzero(identifiable), np.flatnonzero(~identifiable)
+    if not len(b) or not len(a):
+        return cov_plain, []
+    _, J, _ = _system(cal, dirs, phi, phi, np.ones(len(dirs), dtype=bool), ev_all, kinds, s)
+    Ja, Jb = J[:, a], J[:, b]
+    S = -np.linalg.lstsq(Ja.T @ Ja, Ja.T @ Jb, rcond=None)[0]
+    # in the fixed parameters' own units: most effects are linear in a value (a mass, a friction force)
+    # and far from linear in its logarithm, and a fixed value may be far from the truth
+    S = S / _dvalue_dphi(_to_values(phi, kinds, s), kinds, s)[b]
+    var = []
+    for k in b:
+        f = cal.free[k]
+        var.append(f.prior_sd ** 2 if f.prior is not None else (f.high - f.low) ** 2 / 12.0)
+    extra = S @ np.diag(var) @ S.T
+    sd_plain = np.sqrt(np.abs(np.diag(cov_plain)))
+    carried = []
+    for j, k in enumerate(b):
+        widen = np.sqrt(np.abs(np.diag(np.outer(S[:, j], S[:, j])) * var[j]))
+        if np.any(widen > 0.1 * sd_plain):
+            what = "its prior" if cal.free[k].prior is not None else "its bounds"
+            carried.append(f"{dirs[k].label} from {what}")
+    return cov_plain + extra, carried
+
+
+BOUND_TOLERANCE = 1e-3      # [scaled] an estimate this close to a bound is on it
+
+
+def _judge(fit, cal, rows, parameters, phi, lo, hi):
+    """Whether the converged fit can be reported with intervals: a cost the noise cannot explain
+    (:func:`lack_of_fit`) or an estimate on a bound is not, unless kept (``[fit] keep``, or
+    ``accept_lack_of_fit`` for the first); raises :class:`LackOfFit` / :class:`NotTrusted`, else
+    records what was kept in ``fit.problems`` and the report's notes."""
+    lack = None
+    if not any(c.weighted for c in cal.channels):      # weights: the noise level is not stated
+        lack = lack_of_fit(fit.cost, rows, parameters)
+    bounds = []
+    for k in np.flatnonzero(fit.identifiable):
+        side = "lower" if phi[k] - lo[k] < BOUND_TOLERANCE else "upper" if hi[k] - phi[k] < BOUND_TOLERANCE else None
+        if side:
+            f, d = cal.free[k], fit.directions[k]
+            bounds.append(f"{d.label} is on its {side} bound {f.low if side == 'lower' else f.high:g} {d.unit}")
+    if lack and not (cal.accept_lack_of_fit or cal.keep):
+        raise LackOfFit(f"calibration converged but does not explain the data: {lack}", fit)
+    if bounds and not cal.keep:
+        raise NotTrusted("calibration converged to an estimate on a bound (bound active: a local minimum or a "
+                         "model that cannot follow the data; its interval means nothing): " + "; ".join(bounds)
+                         + "; widen the bounds or check the model, or set [fit] keep = true to keep such a fit",
+                         fit)
+    if lack:
+        fit.problems.append(lack.split("; check")[0])
+        fit.run_notes.append(f"kept although {lack.split('; check')[0]} ([fit] accept_lack_of_fit = true)")
+    for text in bounds:
+        fit.problems.append(f"bound active: {text}")
+        fit.run_notes.append(f"kept although {text} ([fit] keep = true)")

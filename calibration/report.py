@@ -108,7 +108,10 @@ def fit_json(fit) -> dict:
             params[d.name] = float(v)
             if len(d.keys) > 1:
                 ties[d.name] = list(d.keys[1:])
-    return {"parameters": params, "covariance": {"keys": keys, "matrix": C.tolist()}, "ties": ties,
+    _, C_plain = fit.covariance(plain=True)
+    return {"parameters": params, "covariance": {"keys": keys, "matrix": C.tolist()},
+            "covariance_plain": {"keys": keys, "matrix": C_plain.tolist()}, "problems": list(fit.problems),
+            "ties": ties,
             "unidentifiable": [d.name for d, ok in zip(fit.directions, fit.identifiable) if not ok],
             "cost": fit.cost, "samples": fit.samples, "iterations": len(fit.iterations) - 1}
 
@@ -121,14 +124,19 @@ def report_md(fit, figures: list[str]) -> str:
          f"{fit.samples} samples, final cost {fit.cost:.6g} (0.5 x sum of squared noise-normalised residuals; "
          f"about {fit.samples / 2:.0f} expected for a model that explains the data to the noise), "
          f"{len(fit.iterations) - 1} iterations, {fit.wall_time:.1f} s.", "",
-         "## Estimates", "", "| parameter | start | estimate | 95 % interval | unit |", "|---|---|---|---|---|"]
+         "## Estimates", "", "| parameter | start | estimate | 95 % interval | 95 % interval, fixed ones exact | "
+         "unit |", "|---|---|---|---|---|---|"]
     for row in fit.table():
         if row["identifiable"]:
             L.append(f"| {row['key']} | {row['start']:.6g} | {row['estimate']:.6g} | {row['low']:.6g} .. "
-                     f"{row['high']:.6g} | {row['unit']} |")
+                     f"{row['high']:.6g} | {row['plain_low']:.6g} .. {row['plain_high']:.6g} | {row['unit']} |")
         else:
             L.append(f"| {row['key']} | {row['start']:.6g} | **not identifiable** (kept at the start value) | - "
-                     f"| {row['unit']} |")
+                     f"| - | {row['unit']} |")
+    L += ["", "The 95 % interval carries the uncertainty of the parameters kept fixed (their prior, else "
+          "their bounds: consider covariance); the next column is the plain one, as if those were exact."]
+    if fit.problems:
+        L += ["", "## Not to be trusted", ""] + [f"- **{p}**" for p in fit.problems]
     if fit.offsets:
         L += ["", "Sensor offsets (estimated per test):", "", "| test | channel | offset | +- (1 sd) |",
               "|---|---|---|---|"]
@@ -143,9 +151,13 @@ def report_md(fit, figures: list[str]) -> str:
         for i, k in enumerate(keys):
             L.append(f"| {i + 1} {k} | " + " | ".join(f"{x:+.2f}" for x in R[i]) + " |")
     L += ["", "## Iterations", ""] + [f"- {n}" for n in fit.run_notes] + [""] * bool(fit.run_notes) + [
-        "| iteration | cost | largest step (scaled) | damping |", "|---|---|---|---|"]
+        "| iteration | shooting | cost | largest step (scaled) | damping / line-search step | largest continuity "
+        "defect (scaled) |", "|---|---|---|---|---|---|"]
     for h in fit.iterations:
-        L.append(f"| {h['iteration']} | {h['cost']:.6g} | {h['step']:.3g} | {h['lambda']:.2g} |")
+        damping = f"{h['lambda']:.2g}" if "lambda" in h else f"step x {h['alpha']:.3g}"
+        defect = f"{h['defect']:.3g}" if "defect" in h else "-"
+        L.append(f"| {h['iteration']} | {h.get('shooting', 'single')} | {h['cost']:.6g} | {h['step']:.3g} | {damping} "
+                 f"| {defect} |")
     L += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
     return "\n".join(L) + "\n"
 

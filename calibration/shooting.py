@@ -1,0 +1,488 @@
+"""Multiple shooting for long tests: each test cut into segments of about
+``segment`` seconds, each integrated by IDAS (CasADi) with sensitivities to
+the free parameters and to its own initial differential state; continuity
+between segments as equality constraints; a constrained Gauss-Newton on the
+whole (Bock's method, the KKT system solved as it stands, not condensed).
+
+Why: over a long, path-unstable manoeuvre (figure8, 25 s) a small parameter
+change moves the end of a single-shooting path by metres, and the cost has
+local minima on the bounds; a segment of a second or two starts from the
+measurements and sees only its own stretch of path, so the cost is close to
+quadratic and the continuity defects close linearly.
+
+Decision variables: the fitted parameters (scaled as in :mod:`.fit`), the
+sensor offsets (in units of the channel noise) and, for every segment but a
+test's first (which starts from the scenario's consistent initial state, its
+derivatives to the parameters by the solver layer), the differential states
+at its start, each scaled by 1000 x its absolute tolerance; the algebraic
+states follow from the layer's consistent initialisation (``prepare(...,
+initial=y)``).  Segment starts are initialised from the measurements where
+a fitted channel is a differential state (the state itself, or an output
+channel equal to one, e.g. ``V1.x`` and the state ``V1_x``; checked on the
+first segment's values) and from the end of the segment before elsewhere.
+
+A step: the KKT system of the linearised problem (Gauss-Newton Hessian of the
+data, priors and offsets; linearised continuity) with a Levenberg term of
+1e-8 on the parameters, then a backtracking line search on the L1 merit
+function cost + nu |c|_1 (nu above the largest multiplier).  Converged when
+the parameters move by less than ``tolerance`` (scaled) and every continuity
+defect is below the states' absolute tolerance.  :func:`~.fit.calibrate`
+finishes with single-shooting iterations from there (the covariance,
+residuals and report of the whole runs)."""
+from __future__ import annotations
+
+import multiprocessing
+import os
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dualsteer.runtime.interrupt import raise_if_pending
+from dualsteer.runtime.model import Model
+from dualsteer.runtime.solvers import InitialConditionError, Sensitivities, absolute_tolerances, prepare, solver
+
+from .parameters import with_values
+from .samples import channel_columns, fitted_samples
+
+SEGMENT = 2.0          # [s] default length of a shooting segment
+AUTO_SPAN = 6.0        # [s] a test whose fitted span exceeds this is fitted by multiple shooting (shooting = "auto")
+STATE_SCALE = 1e3      # a segment's start state in units of STATE_SCALE x the state's absolute tolerance
+MERIT_DECREASE = 1e-4  # Armijo constant of the line search
+WITHIN_SD = 0.1        # converged when the next step moves no parameter by more than this x its sd
+CLOSE = 1.0            # [scaled] continuity defects below this (1000 x atol) are left to single shooting
+
+
+def use_multiple_shooting(cal) -> bool:
+    """The documented rule: ``[fit] shooting`` "single" or "multiple" as given;
+    "auto" (the default): multiple shooting when some test's fitted samples span
+    more than AUTO_SPAN (6 s) and the segments would be at least two."""
+    from .samples import fitted_span
+    if cal.shooting != "auto":
+        return cal.shooting == "multiple"
+    return any(fitted_span(cal, t) > max(AUTO_SPAN, 2 * cal.segment) for t in cal.tests)
+
+
+@dataclass
+class Segment:
+    test: int
+    index: int                      # within its test (0: from the scenario's initial state)
+    times: np.ndarray               # the integration grid: start, samples, end [s]
+    rows: list                      # (channel, grid indices, measured, ChannelSpec, global row offset)
+
+
+@dataclass
+class Layout:
+    """Where each decision variable is: parameters, offsets, segment starts."""
+    n_phi: int
+    offsets: list                   # (test, channel) per offset variable
+    starts: dict                    # (test, segment index) -> first column of its start state
+    n: int
+    segments: list
+    m: int                          # data rows
+    channels: dict = field(default_factory=dict)    # name -> ChannelSpec
+
+
+def cut(cal, length: float) -> list[Segment]:
+    """The segments of every test: [0, last fitted sample] cut into pieces of about ``length`` s."""
+    out = []
+    m = 0
+    for ti, test in enumerate(cal.tests):
+        sampled = fitted_samples(cal, test)
+        end = max(t[-1] for t, _, _ in sampled.values())
+        k = max(1, int(round(end / length)))
+        edges = np.linspace(0.0, end, k + 1)
+        for j in range(k):
+            a, b = edges[j], edges[j + 1]
+            pieces = {}
+            for name, (t, y, ch) in sampled.items():
+                sel = (t >= a) & ((t < b) | (j == k - 1))
+                if sel.any():
+                    pieces[name] = (t[sel], y[sel], ch)
+            grid = np.unique(np.concatenate([[a, b]] + [p[0] for p in pieces.values()]))
+            rows = []
+            for name, (t, y, ch) in pieces.items():
+                rows.append((name, np.searchsorted(grid, t), y, ch, m))
+                m += len(t)
+            out.append(Segment(ti, j, grid, rows))
+    return out
+
+
+def _layout(cal, segments, n_phi) -> Layout:
+    offsets = [(ti, ch.name) for ti, test in enumerate(cal.tests) for ch in cal.channels
+               if ch.offset and ch.name in fitted_samples(cal, test)]
+    n = n_phi + len(offsets)
+    starts = {}
+    model = Model.load(cal.tests[0].scenario.model)
+    n_s = int((~model.algebraic).sum())
+    for seg in segments:
+        if seg.index > 0:
+            starts[seg.test, seg.index] = n
+            n += n_s
+    m = sum(len(r[1]) for seg in segments for r in seg.rows)
+    return Layout(n_phi, offsets, starts, n, segments, m, {c.name: c for c in cal.channels})
+
+
+def _measured_states(model, cal, first_solution, segment) -> dict:
+    """Differential state index -> (test-independent) channel name whose samples are that state:
+    a channel named as the state, or an output equal to it (``V1.x`` and ``V1_x``) on the
+    first segment's grid."""
+    diff = set(np.flatnonzero(~model.algebraic))
+    out = {}
+    outputs = first_solution.outputs()
+    for name, idx, *_ in segment.rows:
+        state = name if name in model.state_index else name.replace(".", "_")
+        i = model.state_index.get(state)
+        if i is None or i not in diff:
+            continue
+        value = channel_columns(model, name, outputs, first_solution.y)
+        if np.allclose(value, first_solution.y[:, i], rtol=1e-9, atol=1e-12):
+            out[i] = name
+    return out
+
+
+def _segment_problem(cal, seg, params, y_start, model):
+    test = cal.tests[seg.test]
+    if seg.index == 0:
+        return prepare(model, params, test.scenario, backend="numba", times=seg.times)
+    return prepare(model, params, test.scenario, backend="numba", initial=y_start, times=seg.times,
+                   t0=float(seg.times[0]))
+
+
+def _plain_segment(cal, seg, params, y_start, model):
+    """(ok, end state or why not, solution) of one segment without sensitivities."""
+    try:
+        problem = _segment_problem(cal, seg, params, y_start, model)
+    except InitialConditionError as exc:
+        return False, f"initial conditions at t = {seg.times[0]:g} s: {exc}", None
+    sol = solver("casadi").solve(problem)
+    if sol.failure is not None:
+        return False, f"IDAS failed in the segment from t = {seg.times[0]:g} s: {sol.failure.cause}", None
+    return True, sol.y[-1].copy(), sol
+
+
+@dataclass
+class SegmentRun:
+    ok: bool
+    why: str = ""
+    y_end: np.ndarray | None = None
+    y_all: np.ndarray | None = None
+    rows: list = field(default_factory=list)          # (global offset, residual, d/d phi, d/d start)
+    end_phi: np.ndarray | None = None                # d y_end(diff) / d phi (n_s x n_phi), scaled
+    end_start: np.ndarray | None = None              # d y_end(diff) / d start (n_s x n_s), scaled
+    solution: object = None
+    steps: int = 0
+
+
+def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model) -> SegmentRun:
+    """One segment with sensitivities to the active directions and to its start state."""
+    try:
+        problem = _segment_problem(cal, seg, params, y_start, model)
+    except InitialConditionError as exc:
+        return SegmentRun(False, f"initial conditions at t = {seg.times[0]:g} s: {exc}")
+    n_p, n_s = len(problem.p), len(diff)
+    D = np.column_stack([d.seed(n_p) for d in dirs]) if dirs else np.zeros((n_p, 0))
+    S = None
+    if seg.index > 0:
+        S = np.zeros((model.n, n_s))
+        S[diff, np.arange(n_s)] = scales
+    request = Sensitivities(parameters=D, initial_state=S,
+                            scale=np.array([abs(d.value) if d.value != 0 else 1.0 for d in dirs]))
+    sol = solver("casadi").solve(problem, sensitivities=request)
+    if sol.failure is not None:
+        return SegmentRun(False, f"IDAS failed in the segment from t = {seg.times[0]:g} s: {sol.failure.cause}")
+    k = len(dirs)
+    dS, dO = sol.sensitivities.d_states, sol.sensitivities.d_outputs
+    outputs = sol.outputs()
+    rows = []
+    for name, idx, y, ch, offset in seg.rows:
+        sim = channel_columns(model, name, outputs, sol.y)[idx]
+        block = channel_columns(model, name, dO, dS)[idx]           # len x (k + m)
+        rows.append((offset, name, (sim - y) / ch.noise, block[:, :k] * dv / ch.noise,
+                     block[:, k:] / ch.noise, sim))
+    end = dS[-1][diff]
+    return SegmentRun(True, "", sol.y[-1].copy(), sol.y, rows, end[:, :k] * dv,
+                      end[:, k:] if seg.index > 0 else None, sol, sol.statistics.steps)
+
+
+_WORK: dict = {}      # what a forked worker needs (set before the pool forks): cal, segments, model, ...
+
+
+def _segment_task(task):
+    """One segment in a worker process: (segment index, values [SI], start state) -> SegmentRun."""
+    j, values, y0 = task
+    w = _WORK
+    params = with_values(w["cal"].params, w["dirs"], values)
+    run = _run_segment(w["cal"], w["segments"][j], params, y0, w["sub"], w["dv"](values), w["scales"], w["diff"],
+                       w["model"])
+    run.solution = None
+    return run
+
+
+def workers() -> int:
+    """Worker processes for the segments: the cores this process may use (at most 2 pay on this
+    project's machines: docs/performance.md), 1 for none."""
+    return max(1, min(2, len(os.sched_getaffinity(0))))
+
+
+@dataclass
+class Linearisation:
+    cost: float
+    c: np.ndarray                   # continuity defects (scaled)
+    H: np.ndarray
+    g: np.ndarray
+    A: np.ndarray
+    runs: list
+    r_data: np.ndarray
+
+
+def _linearise(cal, lay, runs, z, diff, scales, prior_rows) -> Linearisation:
+    n = lay.n
+    H = np.zeros((n, n))
+    g = np.zeros(n)
+    cost = 0.0
+    r_data = np.zeros(lay.m)
+    off_index = {key: lay.n_phi + i for i, key in enumerate(lay.offsets)}
+    for seg, run in zip(lay.segments, runs):
+        cols_start = lay.starts.get((seg.test, seg.index))
+        for offset, name, r, Jp, Js, _ in run.rows:
+            cols = list(range(lay.n_phi))
+            blocks = [Jp]
+            oi = off_index.get((seg.test, name))
+            if oi is not None:
+                r = r + z[oi]
+                cols.append(oi)
+                blocks.append(np.ones((len(r), 1)))
+            if cols_start is not None:
+                cols += list(range(cols_start, cols_start + len(diff)))
+                blocks.append(Js)
+            J = np.hstack(blocks)
+            H[np.ix_(cols, cols)] += J.T @ J
+            g[cols] += J.T @ r
+            cost += 0.5 * float(r @ r)
+            r_data[offset:offset + len(r)] = r
+    for r, row in prior_rows:           # priors on the parameters
+        H[:lay.n_phi, :lay.n_phi] += np.outer(row, row)
+        g[:lay.n_phi] += row * r
+        cost += 0.5 * r * r
+    # continuity: end of segment j (scaled) - start of segment j + 1 = 0
+    c, A = [], []
+    for j, (seg, run) in enumerate(zip(lay.segments, runs)):
+        nxt = lay.starts.get((seg.test, seg.index + 1))
+        if nxt is None:
+            continue
+        n_s = len(diff)
+        a = np.zeros((n_s, n))
+        a[:, :lay.n_phi] = run.end_phi / scales[:, None]
+        here = lay.starts.get((seg.test, seg.index))
+        if here is not None:
+            a[:, here:here + n_s] = run.end_start / scales[:, None]
+        a[:, nxt:nxt + n_s] -= np.eye(n_s)
+        c.append(run.y_end[diff] / scales - z[nxt:nxt + n_s])
+        A.append(a)
+    c = np.concatenate(c) if c else np.zeros(0)
+    A = np.vstack(A) if A else np.zeros((0, n))
+    return Linearisation(cost, c, H, g, A, runs, r_data)
+
+
+@dataclass
+class ShootingResult:
+    values: np.ndarray              # [SI] per active direction
+    history: list
+    notes: list
+    converged: bool
+    why: str
+    segments: int
+    wall: float
+
+
+def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, progress=None) -> ShootingResult:
+    """Fit the ``active`` directions by multiple shooting from ``values`` [SI]
+    (``kinds``, ``s``: their scaling; ``lo``, ``hi``: scaled bounds; ``prior_fn(phi)``:
+    the prior rows (residual, d residual / d phi over the active directions))."""
+    from .fit import _dvalue_dphi, _to_phi, _to_values
+    tic = time.perf_counter()
+    model = Model.load(cal.tests[0].scenario.model)
+    diff = np.flatnonzero(~model.algebraic)
+    options = cal.tests[0].scenario.solver
+    scales = STATE_SCALE * np.asarray(absolute_tolerances(model, options), dtype=float)[diff]
+    act = np.flatnonzero(active)
+    sub = [dirs[i] for i in act]
+    segments = cut(cal, cal.segment)
+    lay = _layout(cal, segments, len(act))
+    phi_all = _to_phi(values, kinds, s)
+
+    def state_of(phi_act):
+        full = phi_all.copy()
+        full[act] = phi_act
+        v = _to_values(full, kinds, s)
+        return v, with_values(cal.params, dirs, v), _dvalue_dphi(v, kinds, s)[act]
+
+    def starts_of(z):
+        """Full start states of the segments from z (algebraic parts: the last guesses)."""
+        out = []
+        for seg in segments:
+            y0 = None
+            if seg.index > 0:
+                y0 = guesses[seg.test, seg.index].copy()
+                col = lay.starts[seg.test, seg.index]
+                y0[diff] = z[col:col + len(diff)] * scales
+            out.append(y0)
+        return out
+
+    def initialise(z):
+        """The segment starts by one pass of plain runs at the start values: each from the end of
+        the one before, its measured differential states from the measurements."""
+        _, params, _ = state_of(z[:lay.n_phi])
+        measured, y_prev = {}, None
+        for seg in segments:
+            raise_if_pending()
+            y0 = None
+            if seg.index > 0:
+                y0 = y_prev.copy()
+                test = cal.tests[seg.test]
+                for i, name in measured.items():
+                    ser = test.measurement.channels.get(name)
+                    if ser is not None and ser.t[0] <= seg.times[0] <= ser.t[-1]:
+                        y0[i] = np.interp(seg.times[0], ser.t, ser.values)
+                col = lay.starts[seg.test, seg.index]
+                z[col:col + len(diff)] = y0[diff] / scales
+                guesses[seg.test, seg.index] = y0
+            ok, y_prev, sol = _plain_segment(cal, seg, params, y0, model)
+            if not ok:
+                return None, y_prev
+            if seg.index == 0 and seg.test == 0:
+                measured.update(_measured_states(model, cal, sol, seg))
+        return measured, ""
+
+    def evaluate(z):
+        """Every segment at z, linearised."""
+        v, params, dv = state_of(z[:lay.n_phi])
+        starts = starts_of(z)
+        if pool is not None:
+            runs = pool.map(_segment_task, [(j, v, y0) for j, y0 in enumerate(starts)], chunksize=1)
+        else:
+            runs = []
+            for seg, y0 in zip(segments, starts):
+                raise_if_pending()
+                runs.append(_run_segment(cal, seg, params, y0, sub, dv, scales, diff, model))
+                if not runs[-1].ok:
+                    break
+        raise_if_pending()
+        bad = next((r for r in runs if not r.ok), None)
+        if bad is not None:
+            return None, bad.why
+        for seg, run in zip(segments, runs):        # algebraic guesses for the next consistency solves
+            nxt = (seg.test, seg.index + 1)
+            if nxt in lay.starts:
+                guesses[nxt] = run.y_end.copy()
+        return _linearise(cal, lay, runs, z, diff, scales, prior_fn(z[:lay.n_phi])), ""
+
+    guesses: dict = {}
+    z = np.zeros(lay.n)
+    z[:lay.n_phi] = phi_all[act]
+    pool = None
+    measured, why = initialise(z)
+    if measured is None:
+        return ShootingResult(values, [], [], False, f"the simulation at the start values failed: {why}",
+                              len(segments), time.perf_counter() - tic)
+    n_workers = workers() if len(segments) > 1 else 1
+    if n_workers > 1:
+        _WORK.update(cal=cal, segments=segments, model=model, dirs=dirs, sub=sub, scales=scales, diff=diff,
+                     dv=lambda v: _dvalue_dphi(v, kinds, s)[act])
+        pool = multiprocessing.get_context("fork").Pool(n_workers)
+    try:
+        lin, why = evaluate(z)
+        if lin is None:
+            return ShootingResult(values, [], [], False, f"the simulation at the start values failed: {why}",
+                                  len(segments), time.perf_counter() - tic)
+        return _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes_for(measured, segments, diff, cal, n_workers),
+                        progress, tic, len(segments), state_of)
+    finally:
+        if pool is not None:
+            pool.terminate()
+            _WORK.clear()
+
+
+def notes_for(measured, segments, diff, cal, n_workers):
+    return [f"multiple shooting: {len(segments)} segments of about {cal.segment:g} s, "
+            f"{len(diff)} differential states per segment start, {n_workers} worker process(es); starts "
+            f"initialised from the measured channels {', '.join(sorted(set(measured.values()))) or '(none)'} "
+            f"and the segment before"]
+
+
+def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_segments, state_of):
+    nu = 1.0
+    history = [{"iteration": 0, "cost": lin.cost, "defect": float(np.abs(lin.c).max(initial=0.0)),
+                "step": 0.0, "alpha": 1.0, "accepted": True, "shooting": "multiple"}]
+    converged, why = False, ""
+    for it in range(1, cal.max_iterations + 1):
+        n, nc = lay.n, len(lin.c)
+        reg = np.zeros(n)
+        reg[:lay.n_phi] = 1e-8 * np.maximum(np.diag(lin.H)[:lay.n_phi], 1.0)
+        K = np.zeros((n + nc, n + nc))
+        K[:n, :n] = lin.H + np.diag(reg)
+        K[:n, n:] = lin.A.T
+        K[n:, :n] = lin.A
+        rhs = np.concatenate([-lin.g, -lin.c])
+        try:
+            sol = np.linalg.solve(K, rhs)
+        except np.linalg.LinAlgError:
+            sol = np.linalg.lstsq(K, rhs, rcond=None)[0]
+        dz, mult = sol[:n], sol[n:]
+        # keep the parameters within their bounds (the step scaled back to the first bound it meets)
+        phi, dphi = z[:lay.n_phi], dz[:lay.n_phi]
+        alpha_max = 1.0
+        for j in range(lay.n_phi):
+            if dphi[j] > 0 and phi[j] + dphi[j] > hi[act[j]]:
+                alpha_max = min(alpha_max, (hi[act[j]] - phi[j]) / dphi[j])
+            elif dphi[j] < 0 and phi[j] + dphi[j] < lo[act[j]]:
+                alpha_max = min(alpha_max, (lo[act[j]] - phi[j]) / dphi[j])
+        alpha_max = max(alpha_max, 0.0)
+        nu = max(nu, 1.5 * float(np.abs(mult).max(initial=0.0)))
+        merit = lin.cost + nu * float(np.abs(lin.c).sum())
+        slope = float(lin.g @ dz) - nu * float(np.abs(lin.c).sum())
+        step = float(np.abs(dphi).max(initial=0.0))
+        defect = float(np.abs(lin.c).max(initial=0.0))
+        gain = -float(lin.g @ dz)          # Gauss-Newton's predicted decrease of the cost (linearised)
+        # the parameters' standard deviations (scaled) from the KKT system: the step in units of them
+        try:
+            sd = np.sqrt(np.abs(np.diag(np.linalg.inv(K)[:lay.n_phi, :lay.n_phi])))
+        except np.linalg.LinAlgError:
+            sd = np.full(lay.n_phi, np.inf)
+        within = float(np.max(np.abs(dphi) / np.maximum(sd, 1e-300), initial=0.0))
+        if (step < cal.tolerance or within < WITHIN_SD) and defect < CLOSE:
+            converged = True
+            notes.append(f"multiple shooting converged: the next step {within:.2g} standard deviations, "
+                         f"largest continuity defect {defect:.3g} (scaled)")
+            break
+        alpha, accepted = alpha_max, False
+        for _ in range(8):
+            trial = z + alpha * dz
+            new, _ = evaluate(trial)
+            if new is not None:
+                m_new = new.cost + nu * float(np.abs(new.c).sum())
+                if m_new <= merit + MERIT_DECREASE * alpha * min(slope, 0.0) or \
+                        (alpha == alpha_max and m_new < merit):
+                    z, lin, accepted = trial, new, True
+                    break
+            alpha *= 0.5
+        history.append({"iteration": it, "cost": lin.cost, "defect": float(np.abs(lin.c).max(initial=0.0)),
+                        "step": alpha * step if accepted else 0.0, "alpha": alpha if accepted else 0.0,
+                        "accepted": accepted, "shooting": "multiple"})
+        if progress is not None:
+            progress(history[-1])
+        if not accepted:
+            # near the optimum the merit function is only as smooth as the integration: with
+            # little left to gain and small defects, the single-shooting iterations finish
+            if gain < 1.0 and defect < CLOSE:
+                converged = True
+                notes.append(f"multiple shooting stopped at the simulation's noise floor (predicted gain "
+                             f"{gain:.3g}, largest defect {defect:.3g})")
+            else:
+                why = "no step lowered the merit function (cost + nu |continuity defects|)"
+            break
+    else:
+        why = f"{cal.max_iterations} iterations without convergence"
+    v, _, _ = state_of(z[:lay.n_phi])
+    return ShootingResult(v, history, notes, converged, why, n_segments, time.perf_counter() - tic)

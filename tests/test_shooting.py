@@ -1,0 +1,71 @@
+"""Multiple shooting (calibration/shooting.py): the documented single/multiple
+rule, agreement with single shooting where both work (the toy), and the
+issue's long case: figure8 (25 s) + headland_turn (10 s), seven parameters off
+the defaults, converged from the defaults with every true value inside its
+95 % interval and the unseen parameter flagged."""
+import dataclasses
+
+import numpy as np
+import pytest
+
+from dualsteer.calibration.config import ConfigError, load_calibration
+from dualsteer.calibration.fit import calibrate
+from dualsteer.calibration.samples import fitted_samples
+from dualsteer.calibration.shooting import cut, use_multiple_shooting
+
+
+def test_the_rule_keeps_short_tests_on_single_shooting_and_can_be_forced(toy_calibration):
+    cal = load_calibration(toy_calibration / "calib.toml")        # 2 s of data
+    assert cal.shooting == "auto" and not use_multiple_shooting(cal)
+    assert use_multiple_shooting(dataclasses.replace(cal, shooting="multiple"))
+    assert not use_multiple_shooting(dataclasses.replace(cal, shooting="single"))
+
+
+def test_segments_cover_each_test_and_every_fitted_sample_once(toy_calibration):
+    cal = load_calibration(toy_calibration / "calib.toml")
+    segments = cut(cal, 0.5)
+    assert [s.index for s in segments] == [0, 1, 2, 3]
+    for a, b in zip(segments, segments[1:]):
+        assert a.times[-1] == pytest.approx(b.times[0])             # each ends where the next starts
+    rows = sum(len(idx) for s in segments for _, idx, *_ in s.rows)
+    samples = sum(len(t) for t, _, _ in fitted_samples(cal, cal.tests[0]).values())
+    assert rows == samples
+
+
+def test_multiple_shooting_agrees_with_single_shooting_on_the_toy(toy_calibration):
+    cal = load_calibration(toy_calibration / "calib.toml")
+    single = calibrate(dataclasses.replace(cal, shooting="single"), progress=False)
+    multiple = calibrate(dataclasses.replace(cal, shooting="multiple", segment=0.5), progress=False)
+    assert any(h.get("shooting") == "multiple" for h in multiple.iterations)
+    sd = np.sqrt(multiple.covariance()[1][0, 0])
+    assert abs(multiple.estimate[0] - single.estimate[0]) < 0.1 * sd
+    assert multiple.intervals()[0] == pytest.approx(single.intervals()[0], rel=1e-2)
+    lo, hi = multiple.intervals()[0]
+    assert lo <= 100.0 <= hi
+
+
+def test_a_bad_shooting_option_is_a_one_line_error(toy_calibration, copy_of):
+    folder = copy_of(toy_calibration)
+    for fit, words in (('shooting = "double"', "fit.shooting"), ("segment = -1.0", "fit.segment"),
+                       ("segment = 1000.0", "fit.segment"), ('keep = "yes"', "fit.keep")):
+        path = folder / "bad.toml"
+        path.write_text((folder / "calib.toml").read_text() + f"\n[fit]\n{fit}\n")
+        with pytest.raises(ConfigError) as e:
+            load_calibration(path)
+        assert words in str(e.value) and "\n" not in str(e.value)
+
+
+@pytest.mark.slow
+def test_figure8_and_headland_turn_converge_from_the_defaults_by_multiple_shooting(tmp_path):
+    from bench.fit import TRUTH, UNSEEN, make_data
+    cal = load_calibration(make_data(tmp_path))
+    assert use_multiple_shooting(cal)
+    fit = calibrate(cal, progress=False)
+    assert fit.iterations[1]["shooting"] == "multiple"
+    assert fit.cost < 0.5 * fit.samples * 1.1
+    for row in fit.table():
+        key = row["key"].split(" ")[0]
+        if key == UNSEEN:
+            assert not row["identifiable"]
+        else:
+            assert row["low"] <= TRUTH[key] <= row["high"], row
