@@ -115,6 +115,29 @@ def fit_once(calib: Path, shooting: str) -> dict:
             "problems": list(fit.problems), "estimates": {r["key"]: r["estimate"] for r in fit.table()}}
 
 
+COVERAGE_FREE = ("bodies.V2.mass", "pacejka.Fy.a3", "cylinders.P3.viscous", "tyre.relaxation_length_y")
+
+
+def coverage_case(repeats: int = 50, span: float = 3.0, folder: Path | None = None) -> dict:
+    """Coverage of the 95 % intervals on the tractor: headland_turn's first ``span`` s (the issue's
+    logger), four of the seven parameters free (the other three at their true values),
+    ``repeats`` noise realisations of the truth, each fitted from the defaults."""
+    import dataclasses
+
+    from dualsteer.calibration.config import load_calibration
+    from dualsteer.calibration.coverage import coverage
+    from dualsteer.calibration.parameters import with_values
+    folder = Path(folder or ROOT / "build" / "bench-coverage")
+    cal = load_calibration(make_data(folder, ["headland_turn"], windows={"headland_turn": [[0.0, span]]}))
+    keep = [i for i, d in enumerate(cal.directions) if d.name in COVERAGE_FREE]
+    # the three others at their true values, the free ones at their defaults (the start)
+    base = with_values(truth_parameters(), [cal.directions[i] for i in keep], [cal.directions[i].value for i in keep])
+    cal = dataclasses.replace(cal, params=base, free=[cal.free[i] for i in keep],
+                              directions=[cal.directions[i] for i in keep])
+    cov = coverage(cal, repeats, truth={k: TRUTH[k] for k in COVERAGE_FREE})
+    return {"case": f"headland_turn, first {span:g} s, {len(keep)} parameters free", **cov.as_dict()}
+
+
 def run(repeats: int = 3, folder: Path | None = None) -> dict:
     """Multiple shooting (``repeats`` times, median wall time) and single shooting
     (once: the baseline) on the figure8 + headland_turn case, in this process."""
@@ -138,7 +161,8 @@ def render(f: dict) -> list[str]:
         inside = sum(x["inside"].values())
         return (f"| {label} | {x['wall']:.1f} | {x['iterations']} | {x['cost']:.6g} (noise: {x['expected_cost']:.0f}) | "
                 f"{inside} of {len(TRUTH)} true values inside their 95 % interval; flagged: "
-                f"{', '.join(x['unidentifiable']) or 'none'} |")
+                f"{', '.join(x['unidentifiable']) or 'none'}"
+                + (f"; not to be trusted: {'; '.join(x['problems'])[:200]}" if x["problems"] else "") + " |")
     m = f["multiple"]
     load = ", ".join(f"{x:.1f}" for x in f["load_average_before"])
     return (["", "## Calibration of a long test: multiple against single shooting (bench/fit.py)", "",

@@ -15,6 +15,7 @@ explain the data (nothing that looks like a result is written), 2 bad input,
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 from pathlib import Path
@@ -179,7 +180,12 @@ def _calibrate(args) -> int:
     try:
         cal, out = prepare_calibrate(args)
         fit = calibrate(cal, progress=not args.quiet)
-        fit.write(out, force=args.force)
+        extra = {}
+        if args.coverage:
+            from .coverage import coverage
+            cov = coverage(cal, args.coverage, truth=fit)
+            extra = {"coverage.md": cov.report_md(), "coverage.json": json.dumps(cov.as_dict(), indent=2) + "\n"}
+        fit.write(out, force=args.force, extra=extra)
     except InputError as exc:
         return _error(exc)
     except FitNotConverged as exc:
@@ -189,6 +195,10 @@ def _calibrate(args) -> int:
     print(f"fitted {int(fit.identifiable.sum())} parameter(s) in {len(fit.iterations) - 1} iterations "
           f"({fit.wall_time:.1f} s); " + (f"not identifiable: {', '.join(flagged)}; " if flagged else "")
           + f"{out / 'report.md'}, {out / 'fitted.toml'}, {out / 'fit.json'}")
+    if args.coverage:
+        print(f"coverage of the 95 % intervals over {cov.n} repeats ({len(cov.failed)} failed): "
+              + ", ".join(f"{k} {cov.fraction(k):.0%}" for k in cov.keys if cov.counts(k)[1])
+              + f"; {out / 'coverage.md'}")
     return 0
 
 
@@ -240,6 +250,22 @@ def _calibrate_arguments(p: argparse.ArgumentParser) -> None:
                                  "output folder of calibrate (replaced as a whole)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--force", action="store_true", help=FORCE_HELP)
+    p.add_argument("--coverage", type=_repeats, default=0, metavar="N",
+                   help="also repeat the fit on N synthetic data sets (the fit's estimate + noise of the stated "
+                        "levels) and write how often each 95 %% interval contains the truth (coverage.md)")
+
+
+def _repeats(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a whole number of repeats, got {shown(text)}") from None
+    if not 1 <= value <= MAX_REPEATS:
+        raise argparse.ArgumentTypeError(f"must be from 1 to {MAX_REPEATS}, got {shown(text)}")
+    return value
+
+
+MAX_REPEATS = 100_000
 
 
 COMMANDS = {"sensitivity": (_sensitivity_arguments, _sensitivity, prepare_sensitivity),

@@ -183,10 +183,10 @@ class Fit:
         from .report import fit_figure
         return fit_figure(self, test)
 
-    def write(self, out_dir, force: bool = False):
+    def write(self, out_dir, force: bool = False, extra: dict | None = None):
         """fitted.toml, report.md, fit.json and the figures (see :func:`report.write_fit`)."""
         from .report import write_fit
-        return write_fit(self, out_dir, force)
+        return write_fit(self, out_dir, force, extra)
 
 
 def _scales(dirs):

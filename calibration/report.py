@@ -162,9 +162,10 @@ def report_md(fit, figures: list[str]) -> str:
     return "\n".join(L) + "\n"
 
 
-def write_fit(fit, out_dir, force: bool = False) -> Path:
-    """Write fitted.toml, report.md, fit.json and the figures into ``out_dir``,
-    all or nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
+def write_fit(fit, out_dir, force: bool = False, extra: dict | None = None) -> Path:
+    """Write fitted.toml, report.md, fit.json and the figures (and ``extra``: file name ->
+    text) into ``out_dir``, all or nothing, by the rules of run folders
+    (:func:`runtime.files.run.output_folder`)."""
     out = Path(out_dir)
     with output_folder(out, force, kind="calibrate", inputs=fit.calibration.files()) as (tmp, marker):
         figures = []
@@ -178,4 +179,6 @@ def write_fit(fit, out_dir, force: bool = False) -> Path:
         (tmp / "fitted.toml").write_text(fitted_toml(fit, out / "fitted.toml"))
         (tmp / "fit.json").write_text(json.dumps({**fit_json(fit), RUN_MARKER: marker}, indent=2) + "\n")
         (tmp / "report.md").write_text(report_md(fit, figures))
+        for name, text in (extra or {}).items():
+            (tmp / name).write_text(text)
     return out
