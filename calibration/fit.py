@@ -8,6 +8,15 @@ prior, plus optional constant sensor offsets (linear nuisance parameters).
 A parameter that the data cannot identify (its expected 95 % half-width at
 the start exceeds ``max_relative``) is fixed at its start value, or kept and
 regularised by its prior when it has one, and reported as unidentifiable.
+
+Long tests are fitted by multiple shooting (:mod:`.shooting`, the rule in
+:func:`~.shooting.use_multiple_shooting`).  After the fit: identifiability
+judged again at the estimate (what the data see there is freed and fitted
+again), the integration error checked at tolerances ten times tighter, the
+lack of fit per channel (:mod:`.residuals`), the covariance with the fixed
+parameters' uncertainty (consider covariance), and one judgement
+(:func:`_judge`): a cost the noise cannot explain or an estimate on a bound is
+refused unless kept.
 """
 from __future__ import annotations
 
@@ -24,6 +33,7 @@ from dualsteer.runtime.interrupt import raise_if_pending
 from .config import Calibration, load_calibration
 from .identifiability import Z95, Identifiability
 from .parameters import Direction, with_values
+from .residuals import channel_fits, row_scale
 from .samples import fitted_samples
 from .sensitivities import SimulationFailed, simulate_sensitivities
 from .shooting import STATE_SCALE, multiple_shooting, use_multiple_shooting
@@ -36,6 +46,10 @@ NOISE_FLOOR_GAIN = 0.05
 LACK_OF_FIT_LEVEL = 1e-6
 # fits with identifiability re-judged at the estimate (a parameter freed again means one more)
 MAX_ROUNDS = 3
+# re-evaluated at tolerances ten times tighter, no estimate may move by more than this many
+# standard deviations; else the fit tightens itself (at most TIGHTENINGS times) and says so
+INTEGRATION_MOVE = 0.1
+TIGHTENINGS = 2
 
 
 class FitNotConverged(RuntimeError):
@@ -107,6 +121,7 @@ class Fit:
     run_notes: list[str] = field(default_factory=list)     # how the fit ran (solver, noise floor, weights)
     problems: list[str] = field(default_factory=list)      # why the result is not to be trusted (kept: [fit] keep)
     covariance_considered_scaled: np.ndarray | None = None # with the fixed parameters' uncertainty (consider)
+    channel_fits: list = field(default_factory=list)       # .residuals.ChannelFit per channel and test
 
     @property
     def keys(self) -> list[str]:
@@ -254,9 +269,12 @@ def _offset_columns(cal: Calibration, ev: Evaluation):
     return (np.column_stack(cols) if cols else np.zeros((m, 0))), labels
 
 
-def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s):
-    """Stacked residuals and Jacobian (data, offsets eliminated by least squares, priors)."""
+def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s, row_scale=None):
+    """Stacked residuals and Jacobian (data, offsets eliminated by least squares, priors);
+    ``row_scale``: a factor per data row (re-estimated noise levels: :func:`.residuals.row_scale`)."""
     r, J = ev.r, ev.J[:, free_mask]
+    if row_scale is not None:
+        r, J = r * row_scale, J * row_scale[:, None]
     B, labels = _offset_columns(cal, ev)
     if B.shape[1]:
         # project the offsets out (variable projection): residuals orthogonal to the offset columns
@@ -486,12 +504,42 @@ def calibrate(config, progress: bool = True) -> Fit:
                              + " (judged unidentifiable at the start values)")
             free_mask = free_mask | freed
             ev = ev_all
+        # integration error: the estimate re-evaluated at tighter tolerances must not move
+        for _ in range(TIGHTENINGS):
+            tight = _tightened(cal)
+            moved, ev_t = _moved_at(tight, dirs, phi, free_mask, kinds, s)
+            rtol = tight.tests[0].scenario.solver.rtol
+            if moved <= INTEGRATION_MOVE:
+                run_notes.append(f"integration error: re-evaluated at tolerances ten times tighter (rtol "
+                                 f"{rtol:g}), no estimate would move by more than {moved:.2g} standard deviations")
+                break
+            run_notes.append(f"integration error: at tolerances ten times tighter (rtol {rtol:g}) an estimate "
+                             f"would move by {moved:.2g} standard deviations (above {INTEGRATION_MOVE:g}): "
+                             "tightened and fitted again at those tolerances")
+            cal = tight
+            phi, ev, cost = _estimate(cal, dirs, values, ev_t, free_mask, kinds, s, lo, hi, None, history,
+                                      run_notes)
+            values = _to_values(phi, kinds, s)
+            ev_all = ev
+            if not free_mask.all():
+                try:
+                    ev_all = evaluate(cal, dirs, values)
+                except SimulationFailed as exc:
+                    raise FitNotConverged(f"the run at the estimate failed: {exc}") from None
     finally:
         if bar is not None:
             bar.close()
     values = _to_values(phi, kinds, s)
+    # lack of fit per channel and test; a channel the model does not explain gets its noise level
+    # re-estimated, so that its intervals widen instead of staying tight
+    fits = [] if any(c.weighted for c in cal.channels) else channel_fits(cal, ev, LACK_OF_FIT_LEVEL)
+    scale = row_scale(ev, fits)
+    if scale is not None:
+        run_notes.append("intervals widened: the noise level of every channel the model does not explain "
+                         "re-estimated from its residuals (" + ", ".join(
+                             f"{f.channel} in {f.test} x {f.noise_factor:.3g}" for f in fits if not f.explained) + ")")
     # covariance at the estimate; identifiability re-checked there
-    r_all, J_all, labels = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+    r_all, J_all, labels = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s, scale)
     end_info = Identifiability([d for d, m in zip(dirs, free_mask) if m], J_all.T @ J_all, len(ev.r),
                                cal.max_relative)
     ok_free = end_info.identifiable() | has_prior[free_mask]
@@ -516,10 +564,11 @@ def calibrate(config, progress: bool = True) -> Fit:
         BtB = np.linalg.inv(B.T @ B)
         for (tname, ch, noise), c, v in zip(labels, coef, np.diag(BtB)):
             offsets[(tname, ch)] = (float(c * noise), float(np.sqrt(v) * noise))
-    considered, carried = _considered(cal, dirs, phi, ev_all, identifiable, cov_id, kinds, s, lo, hi)
+    considered, carried = _considered(cal, dirs, phi, ev_all, identifiable, cov_id, kinds, s, lo, hi,
+                                      scale if ev_all is ev else None)
     fit = Fit(cal, dirs, np.where(identifiable, values, [d.value for d in dirs]), identifiable, cov_id,
               kinds, offsets, history, ev, cost, len(ev.r), time.perf_counter() - tic, start_info, notes,
-              run_notes, covariance_considered_scaled=considered)
+              run_notes, covariance_considered_scaled=considered, channel_fits=fits)
     if carried:
         run_notes.append("intervals include the uncertainty of the parameters kept fixed (consider covariance: "
                          + "; ".join(carried) + ")")
@@ -527,7 +576,34 @@ def calibrate(config, progress: bool = True) -> Fit:
     return fit
 
 
-def _considered(cal, dirs, phi, ev_all, identifiable, cov_plain, kinds, s, lo, hi):
+def _tightened(cal):
+    """The calibration with every test's solver tolerances (rtol and the atol factor) ten times tighter."""
+    import copy
+    import dataclasses
+    tests = []
+    for test in cal.tests:
+        scenario = copy.deepcopy(test.scenario)
+        scenario.solver.rtol /= 10.0
+        scenario.solver.atol /= 10.0
+        tests.append(dataclasses.replace(test, scenario=scenario))
+    return dataclasses.replace(cal, tests=tests)
+
+
+def _moved_at(cal, dirs, phi, free_mask, kinds, s):
+    """(largest Gauss-Newton step of the free parameters in units of their standard deviations,
+    the evaluation) at ``phi`` under ``cal``'s tolerances."""
+    try:
+        ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask)
+    except SimulationFailed as exc:
+        raise FitNotConverged(f"the run at the estimate with tighter tolerances failed: {exc}") from None
+    r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+    step = np.linalg.lstsq(J, -r, rcond=None)[0]
+    sd = np.sqrt(np.maximum(np.abs(np.diag(np.linalg.pinv(J.T @ J))), 1e-300))
+    seen = np.isfinite(sd) & (sd > 0)
+    return float(np.max(np.abs(step[seen]) / sd[seen], initial=0.0)), ev
+
+
+def _considered(cal, dirs, phi, ev_all, identifiable, cov_plain, kinds, s, lo, hi, scale=None):
     """Consider covariance of the identified parameters (scaled): C_aa + S C_bb S^T, S = d estimate_a /
     d value_b = -(J_a^T J_a)^-1 J_a^T J_b / (d value_b / d phi_b) for the parameters b kept fixed, C_bb
     from their prior (sd) or, without one, a uniform distribution over their bounds ((high - low)^2 /
@@ -535,7 +611,7 @@ def _considered(cal, dirs, phi, ev_all, identifiable, cov_plain, kinds, s, lo, h
     a, b = np.flatnonzero(identifiable), np.flatnonzero(~identifiable)
     if not len(b) or not len(a):
         return cov_plain, []
-    _, J, _ = _system(cal, dirs, phi, phi, np.ones(len(dirs), dtype=bool), ev_all, kinds, s)
+    _, J, _ = _system(cal, dirs, phi, phi, np.ones(len(dirs), dtype=bool), ev_all, kinds, s, scale)
     Ja, Jb = J[:, a], J[:, b]
     S = -np.linalg.lstsq(Ja.T @ Ja, Ja.T @ Jb, rcond=None)[0]
     # in the fixed parameters' own units: most effects are linear in a value (a mass, a friction force)
@@ -573,13 +649,16 @@ def _judge(fit, cal, rows, parameters, phi, lo, hi):
         if side:
             f, d = cal.free[k], fit.directions[k]
             bounds.append(f"{d.label} is on its {side} bound {f.low if side == 'lower' else f.high:g} {d.unit}")
+    unexplained = [f.words() for f in fit.channel_fits if not f.explained]
     if lack and not (cal.accept_lack_of_fit or cal.keep):
-        raise LackOfFit(f"calibration converged but does not explain the data: {lack}", fit)
+        which = f"{'; '.join(unexplained[:3])}{' (and more)' if len(unexplained) > 3 else ''}; " if unexplained else ""
+        raise LackOfFit(f"calibration converged but does not explain the data: {which}{lack}", fit)
     if bounds and not cal.keep:
         raise NotTrusted("calibration converged to an estimate on a bound (bound active: a local minimum or a "
                          "model that cannot follow the data; its interval means nothing): " + "; ".join(bounds)
                          + "; widen the bounds or check the model, or set [fit] keep = true to keep such a fit",
                          fit)
+    fit.problems.extend(unexplained)
     if lack:
         fit.problems.append(lack.split("; check")[0])
         fit.run_notes.append(f"kept although {lack.split('; check')[0]} ([fit] accept_lack_of_fit = true)")

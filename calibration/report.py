@@ -111,6 +111,7 @@ def fit_json(fit) -> dict:
     _, C_plain = fit.covariance(plain=True)
     return {"parameters": params, "covariance": {"keys": keys, "matrix": C.tolist()},
             "covariance_plain": {"keys": keys, "matrix": C_plain.tolist()}, "problems": list(fit.problems),
+            "channels": [f.as_dict() for f in fit.channel_fits],
             "ties": ties,
             "unidentifiable": [d.name for d, ok in zip(fit.directions, fit.identifiable) if not ok],
             "cost": fit.cost, "samples": fit.samples, "iterations": len(fit.iterations) - 1}
@@ -142,6 +143,19 @@ def report_md(fit, figures: list[str]) -> str:
               "|---|---|---|---|"]
         for (t, ch), (v, sd) in fit.offsets.items():
             L.append(f"| {t} | {ch} | {v:.4g} | {sd:.2g} |")
+    if fit.channel_fits:
+        L += ["", "## Lack of fit per channel and test", "",
+              "Noise-normalised residuals: chi-square per sample (about 1 when the model explains the channel), "
+              "lag-1 autocorrelation and Durbin-Watson (about 0 and 2 for white residuals), Ljung-Box p.", "",
+              "| test | channel | samples | chi-square per sample | lag-1 | Durbin-Watson | Ljung-Box p | explained |",
+              "|---|---|---|---|---|---|---|---|"]
+        for f in fit.channel_fits:
+            L.append(f"| {f.test} | {f.channel} | {f.samples} | {f.chi2_per_sample:.3g} | {f.lag1:+.2f} | "
+                     f"{f.durbin_watson:.2f} | {f.ljung_box_p:.2g} | {'yes' if f.explained else '**no**'} |")
+        bad = [f for f in fit.channel_fits if not f.explained]
+        L += [""] + ([f"- **{f.words()[0].upper() + f.words()[1:]}**; its noise level is re-estimated "
+                      f"(x {f.noise_factor:.3g}) for the intervals." for f in bad] if bad else
+                     ["The model explains every channel to its stated noise."])
     if fit.notes:
         L += ["", "## What the data cannot tell apart", ""] + [f"- {n}" for n in fit.notes]
     keys, R = fit.correlation()

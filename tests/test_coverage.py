@@ -4,7 +4,7 @@ mass's interval contains the truth in 90 % to 99 % of 200 noise realisations.
 Why 200: the count is binomial; with a true coverage of 95 % it falls outside
 180..198 (90 % .. 99 %) with probability below 1e-3, so the test does not
 fail by chance, while intervals 30 % too narrow (a coverage of about 86 %)
-fail it with probability above 0.9; the toy's fit takes about 0.1 s."""
+fail it with probability above 0.9; the toy's fit takes about 0.3 s (slow: about a minute)."""
 import json
 
 import numpy as np
@@ -17,6 +17,7 @@ from dualsteer.cli import main
 REPEATS = 200
 
 
+@pytest.mark.slow
 def test_the_toy_interval_contains_the_truth_in_90_to_99_percent_of_the_fits(toy_calibration):
     cal = load_calibration(toy_calibration / "calib.toml")
     cov = coverage(cal, REPEATS, truth={"bodies.V2.mass": 100.0}, seed=3)

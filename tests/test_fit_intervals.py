@@ -65,3 +65,21 @@ def test_an_estimate_on_a_bound_is_refused_unless_kept(toy_calibration, copy_of,
     assert main(["calibrate", str(_on_a_bound(folder, "keep = true\n")), "--out", str(out), "--quiet"]) == 0
     report = (out / "report.md").read_text()
     assert "## Not to be trusted" in report and "upper bound 90 kg" in report
+
+
+def test_a_fit_at_loose_tolerances_tightens_itself_until_the_estimate_stays(toy_calibration, copy_of):
+    folder = copy_of(toy_calibration)
+    with open(folder / "lift.toml", "a") as f:
+        f.write("[solver]\nrtol = 0.01\natol = 100.0\n")         # far too loose for these data
+    fit = calibrate(folder / "calib.toml", progress=False)
+    assert any("tightened and fitted again" in n for n in fit.run_notes)
+    assert "no estimate would move" in fit.run_notes[-1]
+    assert fit.calibration.tests[0].scenario.solver.rtol < 0.01
+    lo, hi = fit.intervals()[0]
+    assert lo <= TRUE_MASS <= hi
+
+
+def test_a_fit_at_its_scenario_tolerances_says_the_integration_error_is_small(toy_calibration):
+    fit = calibrate(toy_calibration / "calib.toml", progress=False)
+    assert not any("tightened" in n for n in fit.run_notes)
+    assert any("no estimate would move" in n for n in fit.run_notes)
