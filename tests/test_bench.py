@@ -100,7 +100,16 @@ def test_report_has_every_target_and_baseline(tmp_path):
                      "native": {"wall": 0.25, "whole": 0.3, "real_time_factor": 100.0, "steps": 3856,
                                 "residual evaluations": 4966, "iteration matrices": 280},
                      "ratio": 0.625, "largest_position_difference": 4e-4, "largest_angle_difference": 1e-4}
+    fitted = {"shooting": "multiple", "converged": True, "wall": 50.0, "iterations": 5, "cost": 6400.0,
+              "expected_cost": 6484.0, "inside": {f"k{i}": True for i in range(7)}, "unidentifiable": ["u"],
+              "problems": []}
+    sample["fit"] = {"case": "figure8 + headland_turn", "load_average_before": [1.0, 1.0, 1.0], "multiple": [fitted],
+                     "multiple_wall_median": 50.0, "ratio_single_over_multiple": 1.6,
+                     "single": {"shooting": "single", "converged": False, "wall": 80.0, "why": "30 iterations"}}
     text = run.render(json.loads(json.dumps(sample)))
+    assert "| fit of figure8 (25 s) + headland_turn (10 s) from the defaults, multiple shooting (median wall) " \
+           "| 50 s | <= 60 s | yes |" in text
+    assert "| single shooting (baseline, same run) | 80.0 | - | - | did not converge: 30 iterations |" in text
     assert "Compiled C is 8.0 x faster than the virtual machine" in text
     assert "| forward differences, 11 runs, numba + IDA | 10.000 | 10.000 | 11 x 90 |" in text
     assert "faster backend (numba): **0.30** (goal <= 0.3; per point 0.35); against CasADi + IDAS: 0.25" in text
