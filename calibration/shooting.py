@@ -23,12 +23,17 @@ first segment's values) and from the end of the segment before elsewhere.
 
 A step: the KKT system of the linearised problem (Gauss-Newton Hessian of the
 data, priors and offsets; linearised continuity) with a Levenberg term of
-1e-8 on the parameters, then a backtracking line search on the L1 merit
-function cost + nu |c|_1 (nu above the largest multiplier).  Converged when
-the parameters move by less than ``tolerance`` (scaled) and every continuity
-defect is below the states' absolute tolerance.  :func:`~.fit.calibrate`
-finishes with single-shooting iterations from there (the covariance,
-residuals and report of the whole runs)."""
+1e-8 on the parameters, scaled back to the first bound it meets, then a
+backtracking line search on the L1 merit function cost + nu |c|_1 (nu above
+the largest multiplier).  Converged when the next step moves no parameter by
+more than WITHIN_SD (0.1) of its standard deviation (from the KKT inverse) or
+by less than ``tolerance``, with every continuity defect below CLOSE (1000 x
+the state's absolute tolerance); or, when no step lowers the merit function,
+with less than 1 (0.5 chi^2) predicted and the defects below CLOSE (the
+simulation's noise floor).  :func:`~.fit.calibrate` then takes the residuals,
+covariance and report from one single-shooting run per test at the estimate
+(no further iterations: over a long, path-unstable run they would only add
+its integration noise)."""
 from __future__ import annotations
 
 import multiprocessing
@@ -80,7 +85,6 @@ class Layout:
     n: int
     segments: list
     m: int                          # data rows
-    channels: dict = field(default_factory=dict)    # name -> ChannelSpec
 
 
 def cut(cal, length: float) -> list[Segment]:
@@ -120,7 +124,7 @@ def _layout(cal, segments, n_phi) -> Layout:
             starts[seg.test, seg.index] = n
             n += n_s
     m = sum(len(r[1]) for seg in segments for r in seg.rows)
-    return Layout(n_phi, offsets, starts, n, segments, m, {c.name: c for c in cal.channels})
+    return Layout(n_phi, offsets, starts, n, segments, m)
 
 
 def _measured_states(model, cal, first_solution, segment) -> dict:
@@ -166,7 +170,6 @@ class SegmentRun:
     ok: bool
     why: str = ""
     y_end: np.ndarray | None = None
-    y_all: np.ndarray | None = None
     rows: list = field(default_factory=list)          # (global offset, residual, d/d phi, d/d start)
     end_phi: np.ndarray | None = None                # d y_end(diff) / d phi (n_s x n_phi), scaled
     end_start: np.ndarray | None = None              # d y_end(diff) / d start (n_s x n_s), scaled
@@ -201,7 +204,7 @@ def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model) -> Se
         rows.append((offset, name, (sim - y) / ch.noise, block[:, :k] * dv / ch.noise,
                      block[:, k:] / ch.noise, sim))
     end = dS[-1][diff]
-    return SegmentRun(True, "", sol.y[-1].copy(), sol.y, rows, end[:, :k] * dv,
+    return SegmentRun(True, "", sol.y[-1].copy(), rows, end[:, :k] * dv,
                       end[:, k:] if seg.index > 0 else None, sol, sol.statistics.steps)
 
 
