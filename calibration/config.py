@@ -28,6 +28,9 @@ Everything not named stays as in the parameter set.
     max_iterations = 25
     max_relative = 0.5                     # 95 % half-width above which a parameter is not identifiable
     accept_lack_of_fit = false             # true: keep a fit whose cost the noise cannot explain
+    shooting = "auto"                      # "single", "multiple"; auto: multiple for a test over 6 s
+    segment = 2.0                          # [s] multiple-shooting segment length
+    keep = false                           # true: keep a fit with an estimate on a bound
 
 Everything is checked here, before any simulation: the types of all keys;
 the windows within each test; every sample of the fitted channels and measured
@@ -40,7 +43,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import msgspec
 from dualsteer.runtime.errors import InputError, quoted, shown
@@ -111,6 +114,9 @@ class Calibration:
     max_relative: float = 0.5
     tolerance: float = 1e-4
     accept_lack_of_fit: bool = False
+    shooting: str = "auto"             # "auto", "single" or "multiple" (calibration/shooting.py)
+    segment: float = 2.0               # [s] length of a multiple-shooting segment
+    keep: bool = False                 # keep a fit with an estimate on a bound or a lack of fit
     directions: list[Direction] = field(default_factory=list)
 
     def files(self) -> list[Path]:
@@ -217,7 +223,7 @@ class ChannelTable(Table):
 
 class FitTable(Table):
     """``[fit]``: options of the fit."""
-    what = "must be a table (max_iterations, max_relative, tolerance, accept_lack_of_fit)"
+    what = "must be a table (max_iterations, max_relative, tolerance, accept_lack_of_fit, shooting, segment, keep)"
     max_iterations: Annotated[int, integer(ge=1, le=MAX_ITERATIONS, doc="iterations of the fit",
                                            allowed=f"an integer from 1 to {MAX_ITERATIONS}")] \
         = Calibration.max_iterations
@@ -227,6 +233,12 @@ class FitTable(Table):
         = Calibration.tolerance
     accept_lack_of_fit: Annotated[bool, flag("keep a fit whose cost the noise cannot explain")] \
         = Calibration.accept_lack_of_fit
+    shooting: Annotated[Literal["auto", "single", "multiple"], msgspec.Meta(
+        description="single or multiple shooting; auto: multiple for a fitted span over 6 s "
+                    "(calibration/shooting.py)")] = "auto"
+    segment: Annotated[float, number(ge=0.05, le=60.0, unit="s", doc="multiple-shooting segment length")] \
+        = Calibration.segment
+    keep: Annotated[bool, flag("keep a fit with an estimate on a bound or a lack of fit")] = Calibration.keep
 
 
 def _channel_tables() -> str:
@@ -317,7 +329,7 @@ def load_calibration(path: str | Path | dict, base: Path | None = None) -> Calib
                   f"{shown([list(w) for w in t.windows])} s")
     fit = spec.fit
     return Calibration(file, params, tests, free, channels, fit.max_iterations, fit.max_relative, fit.tolerance,
-                       fit.accept_lack_of_fit, dirs)
+                       fit.accept_lack_of_fit, fit.shooting, fit.segment, fit.keep, dirs)
 
 
 def _fail(where: str, key: str, what: str):

@@ -108,7 +108,11 @@ def fit_json(fit) -> dict:
             params[d.name] = float(v)
             if len(d.keys) > 1:
                 ties[d.name] = list(d.keys[1:])
-    return {"parameters": params, "covariance": {"keys": keys, "matrix": C.tolist()}, "ties": ties,
+    _, C_plain = fit.covariance(plain=True)
+    return {"parameters": params, "covariance": {"keys": keys, "matrix": C.tolist()},
+            "covariance_plain": {"keys": keys, "matrix": C_plain.tolist()}, "problems": list(fit.problems),
+            "channels": [f.as_dict() for f in fit.channel_fits],
+            "ties": ties,
             "unidentifiable": [d.name for d, ok in zip(fit.directions, fit.identifiable) if not ok],
             "cost": fit.cost, "samples": fit.samples, "iterations": len(fit.iterations) - 1}
 
@@ -121,19 +125,37 @@ def report_md(fit, figures: list[str]) -> str:
          f"{fit.samples} samples, final cost {fit.cost:.6g} (0.5 x sum of squared noise-normalised residuals; "
          f"about {fit.samples / 2:.0f} expected for a model that explains the data to the noise), "
          f"{len(fit.iterations) - 1} iterations, {fit.wall_time:.1f} s.", "",
-         "## Estimates", "", "| parameter | start | estimate | 95 % interval | unit |", "|---|---|---|---|---|"]
+         "## Estimates", "", "| parameter | start | estimate | 95 % interval | 95 % interval, fixed ones exact | "
+         "unit |", "|---|---|---|---|---|---|"]
     for row in fit.table():
         if row["identifiable"]:
             L.append(f"| {row['key']} | {row['start']:.6g} | {row['estimate']:.6g} | {row['low']:.6g} .. "
-                     f"{row['high']:.6g} | {row['unit']} |")
+                     f"{row['high']:.6g} | {row['plain_low']:.6g} .. {row['plain_high']:.6g} | {row['unit']} |")
         else:
             L.append(f"| {row['key']} | {row['start']:.6g} | **not identifiable** (kept at the start value) | - "
-                     f"| {row['unit']} |")
+                     f"| - | {row['unit']} |")
+    L += ["", "The 95 % interval carries the uncertainty of the parameters kept fixed (their prior, else "
+          "their bounds: consider covariance); the next column is the plain one, as if those were exact."]
+    if fit.problems:
+        L += ["", "## Not to be trusted", ""] + [f"- **{p}**" for p in fit.problems]
     if fit.offsets:
         L += ["", "Sensor offsets (estimated per test):", "", "| test | channel | offset | +- (1 sd) |",
               "|---|---|---|---|"]
         for (t, ch), (v, sd) in fit.offsets.items():
             L.append(f"| {t} | {ch} | {v:.4g} | {sd:.2g} |")
+    if fit.channel_fits:
+        L += ["", "## Lack of fit per channel and test", "",
+              "Noise-normalised residuals: chi-square per sample (about 1 when the model explains the channel), "
+              "lag-1 autocorrelation and Durbin-Watson (about 0 and 2 for white residuals), Ljung-Box p.", "",
+              "| test | channel | samples | chi-square per sample | lag-1 | Durbin-Watson | Ljung-Box p | explained |",
+              "|---|---|---|---|---|---|---|---|"]
+        for f in fit.channel_fits:
+            L.append(f"| {f.test} | {f.channel} | {f.samples} | {f.chi2_per_sample:.3g} | {f.lag1:+.2f} | "
+                     f"{f.durbin_watson:.2f} | {f.ljung_box_p:.2g} | {'yes' if f.explained else '**no**'} |")
+        bad = [f for f in fit.channel_fits if not f.explained]
+        L += [""] + ([f"- **{f.words()[0].upper() + f.words()[1:]}**; its noise level is re-estimated "
+                      f"(x {f.noise_factor:.3g}) for the intervals." for f in bad] if bad else
+                     ["The model explains every channel to its stated noise."])
     if fit.notes:
         L += ["", "## What the data cannot tell apart", ""] + [f"- {n}" for n in fit.notes]
     keys, R = fit.correlation()
@@ -143,16 +165,21 @@ def report_md(fit, figures: list[str]) -> str:
         for i, k in enumerate(keys):
             L.append(f"| {i + 1} {k} | " + " | ".join(f"{x:+.2f}" for x in R[i]) + " |")
     L += ["", "## Iterations", ""] + [f"- {n}" for n in fit.run_notes] + [""] * bool(fit.run_notes) + [
-        "| iteration | cost | largest step (scaled) | damping |", "|---|---|---|---|"]
+        "| iteration | shooting | cost | largest step (scaled) | damping / line-search step | largest continuity "
+        "defect (scaled) |", "|---|---|---|---|---|---|"]
     for h in fit.iterations:
-        L.append(f"| {h['iteration']} | {h['cost']:.6g} | {h['step']:.3g} | {h['lambda']:.2g} |")
+        damping = f"{h['lambda']:.2g}" if "lambda" in h else f"step x {h['alpha']:.3g}"
+        defect = f"{h['defect']:.3g}" if "defect" in h else "-"
+        L.append(f"| {h['iteration']} | {h.get('shooting', 'single')} | {h['cost']:.6g} | {h['step']:.3g} | {damping} "
+                 f"| {defect} |")
     L += ["", "## Figures", ""] + [f"![{f}]({f})" for f in figures]
     return "\n".join(L) + "\n"
 
 
-def write_fit(fit, out_dir, force: bool = False) -> Path:
-    """Write fitted.toml, report.md, fit.json and the figures into ``out_dir``,
-    all or nothing, by the rules of run folders (:func:`runtime.files.run.output_folder`)."""
+def write_fit(fit, out_dir, force: bool = False, extra: dict | None = None) -> Path:
+    """Write fitted.toml, report.md, fit.json and the figures (and ``extra``: file name ->
+    text) into ``out_dir``, all or nothing, by the rules of run folders
+    (:func:`runtime.files.run.output_folder`)."""
     out = Path(out_dir)
     with output_folder(out, force, kind="calibrate", inputs=fit.calibration.files()) as (tmp, marker):
         figures = []
@@ -166,4 +193,6 @@ def write_fit(fit, out_dir, force: bool = False) -> Path:
         (tmp / "fitted.toml").write_text(fitted_toml(fit, out / "fitted.toml"))
         (tmp / "fit.json").write_text(json.dumps({**fit_json(fit), RUN_MARKER: marker}, indent=2) + "\n")
         (tmp / "report.md").write_text(report_md(fit, figures))
+        for name, text in (extra or {}).items():
+            (tmp / name).write_text(text)
     return out
