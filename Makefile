@@ -36,9 +36,11 @@ fuzz: install
 derive: install
 	$(BIN)/dualsteer derive
 
-## fail when generated/ is stale, or the public API does not type-check (mypy: tools/typecheck.py)
+## fail when generated/ is stale, ruff finds a fault ([tool.ruff] in pyproject.toml) or the
+## public API does not type-check (mypy: tools/typecheck.py)
 check: install
 	$(BIN)/dualsteer derive --check
+	$(BIN)/ruff check .
 	$(BIN)/python tools/typecheck.py
 
 ## run every validation check and write docs/validation.md (+ docs/img/validation)

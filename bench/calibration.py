@@ -195,7 +195,8 @@ def render(c: dict) -> list[str]:
             f"Ratio sensitivities / forward differences on the faster backend ({s['baseline_backend']}): "
             f"**{s['ratio']:.2f}** (goal <= 0.3; per point {pp['ratio']:.2f}); against CasADi + IDAS: "
             f"{s['ratio_casadi']:.2f}.  The first call "
-            f"for a new set of parameters compiles its library (here {'compiled' if s['set_library_compiled_in_first_call'] else 'already compiled'}; "
+            "for a new set of parameters compiles its library (here "
+            f"{'compiled' if s['set_library_compiled_in_first_call'] else 'already compiled'}; "
             f"first call {s['first_call_wall']:.1f} s wall), a one-time cost per set like numba's cache.", "",
             f"Where the sensitivity run's time goes (wall, last repeat): IDAS integration "
             f"{s['sensitivity_integration_wall']:.3f} s ({s['sensitivity_steps']:,} steps, "

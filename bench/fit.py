@@ -49,8 +49,9 @@ def make_data(folder: Path, manoeuvres=MANOEUVRES, seed: int = 1, windows: dict 
               fit: dict | None = None) -> Path:
     """Simulate the manoeuvres with the true parameters (100 Hz output), measure them
     with the issue's logger, write calib.toml; returns its path."""
-    from dualsteer.cli import main
     from dualsteer.runtime.simulation import simulate
+
+    from dualsteer.cli import main
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "sensors.toml").write_text(sensors_text(seed))
@@ -159,7 +160,8 @@ def render(f: dict) -> list[str]:
         if not x["converged"]:
             return f"| {label} | {x['wall']:.1f} | - | - | did not converge: {x['why'][:160]} |"
         inside = sum(x["inside"].values())
-        return (f"| {label} | {x['wall']:.1f} | {x['iterations']} | {x['cost']:.6g} (noise: {x['expected_cost']:.0f}) | "
+        return (f"| {label} | {x['wall']:.1f} | {x['iterations']} | {x['cost']:.6g} "
+                f"(noise: {x['expected_cost']:.0f}) | "
                 f"{inside} of {len(TRUTH)} true values inside their 95 % interval; flagged: "
                 f"{', '.join(x['unidentifiable']) or 'none'}"
                 + (f"; not to be trusted: {'; '.join(x['problems'])[:200]}" if x["problems"] else "") + " |")

@@ -28,8 +28,9 @@ def _counts(messages) -> dict:
 
 
 def run(quick: bool = False) -> dict:
-    import dualsteer as ds
     from dualsteer.export.fmpy_run import run_with_fmpy
+
+    import dualsteer as ds
 
     repeats = 1 if quick else 5
     scenario = ds.load_scenario(FIGURE8)

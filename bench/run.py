@@ -156,7 +156,8 @@ def render(r: dict) -> str:
         L += [f"| {stage.strip()} | {sec:.2f} |" for stage, sec in w["timings"].items()]
     c = d["counts"]
     L += ["", "| size | value |", "|---|---|",
-          f"| residual operations after CSE | {c['residual_operations']:,} ({c['residual_assignments']:,} assignments) |",
+          f"| residual operations after CSE | {c['residual_operations']:,} "
+          f"({c['residual_assignments']:,} assignments) |",
           f"| residual operations without CSE (expression tree, baseline) | {dn['tree_operations']:,} "
           f"({dn['tree_operations'] / c['residual_operations']:.0f} x) |",
           f"| forward-mode Jacobian terms | {c['tangent_terms']:,} ({c['jacobian_nonzeros']} structural nonzeros) |",
@@ -165,7 +166,8 @@ def render(r: dict) -> str:
         L.append(f"| generated {name} | {size / 1024:.0f} KiB |")
     L += ["", f"Baseline (no CSE): formulating the same equations {dn['formulate']:.1f} s, substituting the "
           f"definitions into the residual {dn['substitute']:.1f} s and printing it as Python {dn['print']:.1f} s"
-          f"{' (extrapolated from ' + str(dn['rows_printed']) + ' of ' + str(dn['rows']) + ' rows)' if dn.get('print_extrapolated') else ''} "
+          + (f" (extrapolated from {dn['rows_printed']} of {dn['rows']} rows)" if dn.get("print_extrapolated") else "")
+          + " "
           f"({dn['printed_bytes'] / 1e6:.1f} MB of source, {dn['printed_bytes'] / d['sizes']['numba_model.py']:.0f} x "
           "the generated numba module, which also holds the Jacobian and outputs); such a file is not compilable "
           "by numba in practice.", "",
@@ -174,7 +176,8 @@ def render(r: dict) -> str:
           f"| numba cache-warm start: import numba | {r['numba_warm']['import_numba']:.2f} |",
           f"| numba cache-warm start: load the module's compiled functions | {r['numba_warm']['module']:.2f} |",
           f"| CasADi: import | {r['casadi_build']['import_casadi']:.2f} |",
-          f"| CasADi: construct residual, iteration matrix and outputs Functions | {r['casadi_build']['construct']:.2f} |"]
+          "| CasADi: construct residual, iteration matrix and outputs Functions | "
+          f"{r['casadi_build']['construct']:.2f} |"]
     if "casadi_c" in r:
         cc = r["casadi_c"]
         L.append(f"| CasADi C code generation (residual + iteration matrix, {cc['c_bytes'] / 1e6:.1f} MB of C) | "
@@ -225,7 +228,8 @@ def render(r: dict) -> str:
                  f"{s['rhs_calls']:,} right-hand sides | {s['real_time_factor']:.2f} x |")
     ratio = sim["numba"]["real_time_factor"] / sim["solve_ivp_BDF"]["real_time_factor"]
     L += ["", f"numba + IDA runs {ratio:.0f} x faster than solve_ivp BDF (per simulated second).", "",
-          f"Whole process `dualsteer simulate scenarios/figure8.toml` (warm caches): {sim['cli_with_plots']['wall']:.2f} s "
+          "Whole process `dualsteer simulate scenarios/figure8.toml` (warm caches): "
+          f"{sim['cli_with_plots']['wall']:.2f} s "
           f"with the PNG plots, {sim['cli_no_plots']['wall']:.2f} s with `--no-plots` (median of 3)."]
     if "scaling" in r:
         L += ["", "## Scaling: a chain of articulated units (derive/chain.py)", "",
@@ -233,7 +237,8 @@ def render(r: dict) -> str:
               "CasADi residual [us] |", "|---|---|---|---|---|---|---|---|"]
         for s in r["scaling"]:
             L.append(f"| {s['units']} | {s['bodies']} | {s['states']} | {s['wall']:.1f} | {s['kane_and_dae']:.1f} | "
-                     f"{s['jacobian_and_outputs']:.1f} | {s['residual_operations']:,} | {1e6 * s['casadi_residual_eval']:.0f} |")
+                     f"{s['jacobian_and_outputs']:.1f} | {s['residual_operations']:,} | "
+                     f"{1e6 * s['casadi_residual_eval']:.0f} |")
         L += ["", "![scaling](img/performance/scaling.png)"]
     if "steps" in r:
         L += steps.render(r["steps"], "img/performance/steps.png")

@@ -282,15 +282,16 @@ def render(s: dict) -> list[str]:
              "workers and of this process (client, scheduler and nannies) against the baseline's.", "",
              "| case | runs x rounds | bare simulate per run [s] | sweep, 1 worker, per run [s] | "
              "overhead (wall) | overhead (CPU: workers + client) | sweep, 2 workers, per run [s] | "
-             "throughput 2 vs 1 workers | runs per task (1 / 2 workers) | cluster start + model load, 1 / 2 workers [s] |",
+             "throughput 2 vs 1 workers | runs per task (1 / 2 workers) | "
+             "cluster start + model load, 1 / 2 workers [s] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     checks = ["", "Cross-checks, from the same rounds: the bare loops on both workers of the 2-worker cluster at once "
               "(the runs dealt out in turn) against the bare loop on one (what this machine gives two processes "
               "over one: 2 x at best), the sweep on 2 workers against those loops, the bare loop in the client's "
-              "own process with no cluster running, the workers' CPU alone, the CPU that other users' work took on this "
-              "machine while the steps ran (/proc/stat less this process and the workers; 2 cores in all; work of "
-              "other virtual machines on the same host does not show there, but slows every step it meets), and the "
-              "same figures from the fastest round of each step (other work only ever adds time).", "",
+              "own process with no cluster running, the workers' CPU alone, the CPU that other users' work took "
+              "on this machine while the steps ran (/proc/stat less this process and the workers; 2 cores in all; "
+              "work of other virtual machines on the same host does not show there, but slows every step it meets), "
+              "and the same figures from the fastest round of each step (other work only ever adds time).", "",
               "| case | two bare loops vs one | sweep on 2 workers over the two bare loops | bare loop in the "
               "client's process per run [s] | sweep, 1 worker, over that | workers' CPU over the baseline's | "
               "other users' load [cores] | fastest rounds: overhead, 2 vs 1 workers, two bare loops vs one |",
@@ -318,7 +319,8 @@ def render(s: dict) -> list[str]:
                       + (f"{100 * c['fastest']['overhead']:+.1f} %, {c['fastest']['throughput_ratio']:.2f} x, "
                          f"{c['fastest']['bare_ratio']:.2f} x |" if "fastest" in c else "- |"))
     waits = [f"{label.format(d=s[n]['duration'])}: {s[n]['quiet']['waited']:.0f} s in all, reached before "
-             f"{s[n]['quiet']['reached']} of {s[n]['repeats']} rounds" for n, label in LABELS if "quiet" in s.get(n, {})]
+             f"{s[n]['quiet']['reached']} of {s[n]['repeats']} rounds"
+             for n, label in LABELS if "quiet" in s.get(n, {})]
     if waits:
         checks += ["", f"Before each round the bench waited for other users' load to drop below {QUIET_LOAD:g} cores "
                    f"(at most {QUIET_WAIT:g} s): " + "; ".join(waits) + "."]

@@ -153,7 +153,7 @@ class TestTable(Table):
         description="only these times are fitted (default: all)", extra={
             "allowed": "a non-empty list of [start, end] pairs in s", "unit": ""})] | msgspec.UnsetType = UNSET
 
-    def check(self, context: "_Context"):
+    def check(self, context: _Context):
         if self.name is not UNSET and not plain_name(self.name):
             raise Fault("name", f"a plain name of up to 100 characters without / or \\, got {shown(self.name)}")
         scenario, measurement = context.scenarios[self.scenario], context.measurements[self.measured]
@@ -261,7 +261,7 @@ class CalibrationTable(Table):
     description: str = ""
     fit: FitTable = FitTable()
 
-    def check(self, context: "_Context"):
+    def check(self, context: _Context):
         model = context.model
         for name in self.channels:
             if name not in model.output_names and name not in model.state_index:
@@ -372,7 +372,8 @@ def _parameters(where: str, spec: CalibrationTable, base: Path, tests: list[Test
     return load_parameters(resolve_near(base, spec.params, "params"), model)
 
 
-def _free(where: str, free_t: dict[str, FreeTable], params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
+def _free(where: str, free_t: dict[str, FreeTable],
+          params: ParameterSet) -> tuple[list[FreeParameter], list[Direction]]:
     free = [FreeParameter(key, list(f.tie), f.min, f.max, None if f.prior is UNSET else f.prior,
                           None if f.prior_sd is UNSET else f.prior_sd) for key, f in free_t.items()]
     dirs = directions(params, [[f.key] + f.tie for f in free], where=f"{where}: free")

@@ -26,7 +26,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-
 from dualsteer.runtime.errors import InputError, shown
 from dualsteer.runtime.interrupt import raise_if_pending
 
@@ -60,7 +59,7 @@ class NotTrusted(FitNotConverged):
     """The fit converged, but not to a result to report with intervals (an estimate on a bound:
     :func:`_judge`); ``fit`` is the fit, for a look at it."""
 
-    def __init__(self, message: str, fit: "Fit"):
+    def __init__(self, message: str, fit: Fit):
         super().__init__(message)
         self.fit = fit
 
@@ -259,7 +258,7 @@ def _offset_columns(cal: Calibration, ev: Evaluation):
     cols, labels = [], []
     m = len(ev.r)
     for ti, test_rows in enumerate(ev.rows):
-        for name, t, y, sl, sim in test_rows:
+        for name, _t, _y, sl, _sim in test_rows:
             ch = next(c for c in cal.channels if c.name == name)
             if ch.offset:
                 c = np.zeros(m)
@@ -283,7 +282,7 @@ def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s, row_scale=None):
         J = J - Q @ (Q.T @ J)
     pr, pJ = [], []
     values = _to_values(phi, kinds, s)
-    for k, (f, d) in enumerate(zip(cal.free, dirs)):
+    for k, (f, _d) in enumerate(zip(cal.free, dirs)):
         if f.prior is None or not free_mask[k]:
             continue
         row = np.zeros(int(free_mask.sum()))

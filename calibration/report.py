@@ -21,7 +21,7 @@ def fit_figure(fit, test: int = 0):
     units = fit.evaluation.runs[test].result.units()
     fig = Figure(figsize=(10, 2.0 * len(rows) + 0.8))
     axes = fig.subplots(len(rows), 2, squeeze=False, gridspec_kw={"width_ratios": [3, 1.3]})
-    for (name, t, y, sl, sim), (a, b) in zip(rows, axes):
+    for (name, t, y, _sl, sim), (a, b) in zip(rows, axes):
         a.plot(t, y, ".", ms=2, color="0.5", label="measured")
         a.plot(t, sim, "-", lw=1.2, color="C0", label="fitted model")
         a.set_ylabel(f"{name}\n[{units.get(name, '')}]", fontsize=8)

@@ -73,7 +73,7 @@ def channel_fits(cal, ev, level: float) -> list[ChannelFit]:
     out = []
     offsets = {c.name for c in cal.channels if c.offset}
     for test, rows in zip(cal.tests, ev.rows):
-        for name, t, y, sl, sim in rows:
+        for name, _t, _y, sl, _sim in rows:
             r = np.asarray(ev.r[sl], dtype=float)
             if name in offsets:
                 r = r - r.mean()

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from dualsteer.runtime.errors import InputError, shown
 from dualsteer.runtime.files import (
     RUN_MARKER,
     ParameterSet,
@@ -34,7 +35,6 @@ from dualsteer.runtime.files import (
     load_scenario,
     output_folder,
 )
-from dualsteer.runtime.errors import InputError, shown
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters
 from dualsteer.runtime.solvers import FailureKind, InitialConditionError, Sensitivities, prepare, solver

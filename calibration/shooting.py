@@ -42,7 +42,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-
 from dualsteer.runtime.interrupt import raise_if_pending
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.solvers import InitialConditionError, Sensitivities, absolute_tolerances, prepare, solver
@@ -134,7 +133,7 @@ def _measured_states(model, cal, first_solution, segment) -> dict:
     diff = set(np.flatnonzero(~model.algebraic))
     out = {}
     outputs = first_solution.outputs()
-    for name, idx, *_ in segment.rows:
+    for name, _idx, *_ in segment.rows:
         state = name if name in model.state_index else name.replace(".", "_")
         i = model.state_index.get(state)
         if i is None or i not in diff:
@@ -270,7 +269,7 @@ def _linearise(cal, lay, runs, z, diff, scales, prior_rows) -> Linearisation:
         cost += 0.5 * r * r
     # continuity: end of segment j (scaled) - start of segment j + 1 = 0
     c, A = [], []
-    for j, (seg, run) in enumerate(zip(lay.segments, runs)):
+    for _j, (seg, run) in enumerate(zip(lay.segments, runs)):
         nxt = lay.starts.get((seg.test, seg.index + 1))
         if nxt is None:
             continue

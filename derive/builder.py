@@ -11,8 +11,8 @@ so a circuit change re-derives only the circuit (derive/circuit_part.py).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from .assembly import Assembly
 

@@ -54,7 +54,7 @@ def run(command: str, args: argparse.Namespace) -> int:
             report = generate.derive_model(model, args.out, progress, cache=cache)
         print(f"{model}: {report.counts['states']} states, {report.counts['parameters']} parameters, "
               f"{report.counts['residual_operations']} residual operations after CSE; mechanics "
-              f"{MECHANICS[report.mechanics] if report.mechanics in MECHANICS else 'derived, cache entry ' + report.mechanics}")
+              + MECHANICS.get(report.mechanics, f"derived, cache entry {report.mechanics}"))
         for stage, seconds in report.timings.items():
             print(f"  {stage:28s} {seconds:7.2f} s")
         for name, size in report.sizes.items():

@@ -29,9 +29,9 @@ drift).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable
 
 import sympy as sm
 import sympy.physics.mechanics as me

@@ -201,7 +201,9 @@ def qdot_map(kdes: list, q: list) -> dict:
             for r in remaining:
                 cols = {j for j in range(len(qdots)) if K[r, j] != 0}
                 if r not in block_rows and cols & block_cols:
-                    block_rows.add(r); block_cols |= cols; grew = True
+                    block_rows.add(r)
+                    block_cols |= cols
+                    grew = True
         rows, cols = sorted(block_rows), sorted(block_cols)
         if len(rows) != len(cols):
             raise ValueError("kinematic equations are not solvable block by block")

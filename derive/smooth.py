@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import sympy as sm
 
-
 _X, _W = sm.symbols("x w", real=True)
 
 

@@ -152,4 +152,4 @@ def digest(h, paths: list[Path], root: Path = DERIVE_DIR) -> None:
     for path in paths:
         name = path.relative_to(root).as_posix() if path.is_relative_to(root) else str(path)
         h.update(name.encode() + b"\0")
-        h.update(_cached("digest", path, root, lambda: hashlib.sha256(normalised(path, root)).digest()))
+        h.update(_cached("digest", path, root, lambda: hashlib.sha256(normalised(path, root)).digest()))  # noqa: B023

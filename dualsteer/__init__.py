@@ -84,29 +84,29 @@ _API = {
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
-    from dualsteer.runtime.simulation import simulate as simulate
-    from dualsteer.runtime.files.scenario import load_scenario as load_scenario
+    import dualsteer.runtime.viewing.plots as plots  # noqa: F401 (the public name ds.plots)
+    from dualsteer.calibration.config import load_calibration as load_calibration
+    from dualsteer.calibration.data import load_measurement as load_measurement
+    from dualsteer.calibration.fit import Fit as Fit
+    from dualsteer.calibration.fit import calibrate as calibrate
+    from dualsteer.calibration.identifiability import identifiability as identifiability
+    from dualsteer.calibration.sensitivities import sensitivity as sensitivity
+    from dualsteer.calibration.sensors import load_sensors as load_sensors
+    from dualsteer.calibration.sensors import measure as measure
+    from dualsteer.export.fmu import export_fmu as export_fmu
+    from dualsteer.runtime.errors import InputError as InputError
+    from dualsteer.runtime.files.data import data_path as data_path
     from dualsteer.runtime.files.params import load_parameters as load_parameters
     from dualsteer.runtime.files.run import load_run as load_run
+    from dualsteer.runtime.files.scenario import load_scenario as load_scenario
     from dualsteer.runtime.model import Model as Model
-    import dualsteer.runtime.viewing.plots as plots
-    from dualsteer.runtime.files.data import data_path as data_path
-    from dualsteer.runtime.errors import InputError as InputError
-    from dualsteer.studies.sweep.engine import sweep as sweep
-    from dualsteer.calibration.sensitivities import sensitivity as sensitivity
-    from dualsteer.calibration.identifiability import identifiability as identifiability
-    from dualsteer.calibration.sensors import measure as measure
-    from dualsteer.calibration.sensors import load_sensors as load_sensors
-    from dualsteer.calibration.data import load_measurement as load_measurement
-    from dualsteer.calibration.fit import calibrate as calibrate
-    from dualsteer.calibration.config import load_calibration as load_calibration
-    from dualsteer.calibration.fit import Fit as Fit
-    from dualsteer.studies.stability.locus import stability as stability
-    from dualsteer.studies.stability.steady import steady_state as steady_state
+    from dualsteer.runtime.simulation import simulate as simulate
     from dualsteer.studies.stability.linearise import linearise as linearise
+    from dualsteer.studies.stability.locus import stability as stability
     from dualsteer.studies.stability.modes import modes as modes
+    from dualsteer.studies.stability.steady import steady_state as steady_state
+    from dualsteer.studies.sweep.engine import sweep as sweep
     from dualsteer.studies.tipover import tipover as tipover
-    from dualsteer.export.fmu import export_fmu as export_fmu
 
 __all__ = sorted(_API) + ["__version__"]
 

@@ -10,11 +10,12 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from dualsteer import __version__
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import ParameterSet, load_parameters
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
+
+from dualsteer import __version__
 
 from . import build, csource
 from .model_description import model_description

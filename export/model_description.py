@@ -36,7 +36,7 @@ def model_description(v: FmuVariables, guid: str, identifier: str, description: 
         "fmiVersion": "2.0", "modelName": f"dualsteer.{v.model.name}", "guid": guid,
         "description": description, "author": "dualsteer", "version": version,
         "generationTool": f"dualsteer {version} (export-fmu)",
-        "generationDateAndTime": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "generationDateAndTime": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "variableNamingConvention": "structured", "numberOfEventIndicators": "0"})
     cs = ET.SubElement(root, "CoSimulation", {
         "modelIdentifier": identifier, "canHandleVariableCommunicationStepSize": "true",

@@ -65,7 +65,7 @@ class FmuVariables:
     boolean: list[Variable] = field(default_factory=list)
 
     @classmethod
-    def build(cls, model, params, inputs=None, outputs=None, error=ValueError) -> "FmuVariables":
+    def build(cls, model, params, inputs=None, outputs=None, error=ValueError) -> FmuVariables:
         inputs = list(model.input_names) if inputs is None else list(inputs)
         outputs = default_outputs(model) if outputs is None else list(outputs)
         for name in inputs:

@@ -85,7 +85,7 @@ class Model:
         return getattr(generated, "DEFAULT", generated.MODELS[0])
 
     @classmethod
-    def load(cls, name: str) -> "Model":
+    def load(cls, name: str) -> Model:
         """The model of that name; read once per process and again only when its
         manifest file changes (``dualsteer derive``), so that a run, a parameter set
         or a sweep's worker does not parse the manifest again each time."""

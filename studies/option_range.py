@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 from dualsteer.runtime.errors import InputError, shown
 
 # [deg] the Vega 85's articulation stroke: |gamma| of a steady turn or a tip-over point

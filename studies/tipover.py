@@ -94,7 +94,8 @@ class TipoverPoint:
     loads_level: dict[str, float] = field(default_factory=dict)   # [N] on level ground
 
     def row(self) -> dict:
-        deg = (lambda v: None if v is None else round(math.degrees(v), 3))
+        def deg(v):
+            return (None if v is None else round(math.degrees(v), 3))
         return {"gamma_deg": round(math.degrees(self.gamma), 3), "first_lift_deg": deg(self.first_lift),
                 "first_wheel": self.first_wheel, "tip_deg": deg(self.tip), "slides_deg": deg(self.slides),
                 **{f"Fz_{w}_level_N": round(v, 1) for w, v in self.loads_level.items()}}

@@ -46,14 +46,13 @@ import signal
 import struct
 import tempfile
 import tomllib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
+from dualsteer.runtime.errors import InputError
 from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 from hypothesis.database import DirectoryBasedExampleDatabase
-
-from dualsteer.runtime.errors import InputError
 
 ROOT = Path(__file__).resolve().parent.parent
 DATABASE = ROOT / ".pytest_cache" / "hypothesis"

@@ -25,7 +25,7 @@ def test_scene_has_every_body_and_shape(short_tractor_run):
     drawn = {s["body"] for s in sc["shapes"]}
     assert drawn == {"V1", "V2", "VAL", "VAR", "VFL", "VFR", "VBL", "VBR", "BD",
                      "P1A", "P1B", "P2A", "P2B", "P3A", "P3B", "P4A", "P4B"}
-    for body, pose in sc["bodies"].items():
+    for _body, pose in sc["bodies"].items():
         assert len(pose["p"]) == 3 * 41 and len(pose["q"]) == 4 * 41
         q = np.reshape(pose["q"], (-1, 4))
         assert np.allclose(np.linalg.norm(q, axis=1), 1.0, atol=1e-5)

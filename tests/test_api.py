@@ -16,7 +16,7 @@ def test_public_names_are_the_documented_ones():
         assert getattr(ds, name) is not None, name
         assert name in ds.__doc__ or name == "__version__", f"{name} is not described in the docstring"
     with pytest.raises(AttributeError):
-        ds.no_such_thing
+        ds.no_such_thing      # noqa: B018 (the attribute access is the test)
 
 
 def test_bundled_files_by_name():

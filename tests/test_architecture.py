@@ -195,8 +195,8 @@ def test_no_source_outside_the_solver_layer_names_its_modules_in_an_import():
     """The same by text (an import inside a string, exec, importlib): no line of
     package code outside runtime/solvers imports a solver module by name."""
     import re
-    pattern = re.compile(r"(import|from)\s+[\w.]*solvers[\w.]*\.(%s)\b|solvers\s+import\s+.*\b(%s)\b"
-                         % ("|".join(SOLVER_INTERNALS), "|".join(SOLVER_INTERNALS)))
+    names = "|".join(SOLVER_INTERNALS)
+    pattern = re.compile(rf"(import|from)\s+[\w.]*solvers[\w.]*\.({names})\b|solvers\s+import\s+.*\b({names})\b")
     bad = []
     for folder in PACKAGE_CODE:
         for path in sorted((ROOT / folder).rglob("*.py")):

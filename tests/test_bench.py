@@ -56,7 +56,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
     for m in ("BDF", "Radau"):
         sample["simulation"][f"solve_ivp_{m}"] = {"method": m, "horizon": 2.0, "finished": True, "reached": 2.0,
                                                   "wall": 10.0, "rhs_calls": 1000, "real_time_factor": 0.2}
-    record = {"modes": [{"frequency": 19.5, "damping": 0.03, "states": ["spin_FL_dot"]}], "steps": 3000, "error_test_failures": 10, "convergence_failures": 5, "h_median": 0.005,
+    record = {"modes": [{"frequency": 19.5, "damping": 0.03, "states": ["spin_FL_dot"]}], "steps": 3000,
+              "error_test_failures": 10, "convergence_failures": 5, "h_median": 0.005,
               "h_max": 0.02, "max_step": 0.02, "at_max_step": 900, "rtol": 1e-5, "atol": 1.0,
               "table": [{"state": "p_central_pump", "block": "x", "dominant_steps": 700, "mean_share": 0.2}]}
     sample["steps"] = {
@@ -73,7 +74,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
                    "speedup": 8.0},
         "sensitivities": {"scenario": "headland_turn, first 6 s", "directions": 10, "repeats": 5,
                           "sensitivity_wall": 3.0, "sensitivity_cpu": 3.0, "sensitivity_steps": 100,
-                          "forward_differences_wall": 10.0, "forward_differences_cpu": 10.0, "baseline_backend": "numba",
+                          "forward_differences_wall": 10.0, "forward_differences_cpu": 10.0,
+                          "baseline_backend": "numba",
                           "forward_differences": {"numba": {"cpu": 10.0, "wall": 10.0, "steps_per_run": 90},
                                                   "casadi": {"cpu": 12.0, "wall": 12.0, "steps_per_run": 80}},
                           "first_call_wall": 2.0, "set_library_compiled_in_first_call": True,
@@ -175,9 +177,9 @@ def test_ida_probe_reads_the_error_weights_ida_uses(toy, toy_params):
 def _failures_by_step(model, params, after: float) -> list[tuple[float, int, float]]:
     """(t, IDA's error-test failures so far, last step) after each step of the toy
     for 0.5 s with its valve stepped from 0 to ``after`` at t = 0.25 s."""
-    import dualsteer as ds
     from dualsteer.runtime.solvers import prepare, solver
 
+    import dualsteer as ds
     from bench.ida_probe import IdaProbe
     scen = ds.load_scenario({
         "name": "jump", "model": "toy", "params": str(ds.data_path("toy")), "duration": 0.5, "output_rate": 50.0,

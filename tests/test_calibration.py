@@ -10,10 +10,10 @@ import tomllib
 
 import numpy as np
 import pytest
+from dualsteer.calibration.parameters import directions, with_values
 from helpers import coloured_share
 
 import dualsteer as ds
-from dualsteer.calibration.parameters import directions, with_values
 from dualsteer.cli import main
 
 TRUTH = {"bodies.V2.mass": 750.0, "bodies.V1.cm[0]": 0.35, "cylinders.P1.friction": 250.0,
@@ -47,7 +47,7 @@ MANOEUVRES = {
         T_FR = 80.0
         valve_central = { kind = "table", time = [0.0, 0.3, 0.5, 2.2, 2.4, 4.0], value = [0.0, 0.0, 1.0, 1.0, -1.0, -1.0] }
         valve_front = { kind = "table", time = [0.0, 0.6, 0.8, 2.6, 2.8, 4.0], value = [0.0, 0.0, -1.0, -1.0, 1.0, 1.0] }
-    """,
+    """,  # noqa: E501 (a scenario's TOML, one input a line)
 }
 
 

@@ -133,7 +133,6 @@ def test_per_step_the_jacobian_is_kept_for_the_iterates_of_a_step():
 
 
 def test_output_channels_at_many_points_in_one_call():
-    from dualsteer.runtime.solvers import casadi_fwd
 
     model = Model.load("toy")
     form = semi_explicit_dae(model, sparse_lu=True)

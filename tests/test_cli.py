@@ -85,7 +85,8 @@ def test_bad_option_is_rejected():
 
 def test_solver_failure_exit_code_and_message(tmp_path, root):
     scen = tmp_path / "hard.toml"
-    text = (root / "scenarios" / "toy_lift.toml").read_text().replace("max_step = 0.01", "max_step = 0.01\nmax_steps = 20")
+    text = (root / "scenarios" / "toy_lift.toml").read_text()
+    text = text.replace("max_step = 0.01", "max_step = 0.01\nmax_steps = 20")
     scen.write_text(text.replace('params = "../params/toy.toml"', f'params = "{root}/params/toy.toml"'))
     out = tmp_path / "part"
     r = dualsteer("simulate", str(scen), "--out", str(out), "--quiet")

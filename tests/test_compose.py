@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-
 from dualsteer.derive import toy
 from dualsteer.derive.assembly import StateEquation
 from dualsteer.derive.builder import StagedBuilder
@@ -86,7 +85,7 @@ def _reference(dae):
     modules = [smooth_namespace(), "math"]
     base = [dae.t] + dae.y + dae.yp + dae.p + dae.inputs
     defs = []
-    for s, e in dae.definitions:
+    for _s, e in dae.definitions:
         defs.append(sm.lambdify(base + [d for d, _ in dae.definitions[:len(defs)]], e, modules))
     args = base + [d for d, _ in dae.definitions]
     res = sm.lambdify(args, list(dae.residual), modules, cse=True)

@@ -9,9 +9,9 @@ import json
 
 import numpy as np
 import pytest
-
 from dualsteer.calibration.config import load_calibration
 from dualsteer.calibration.coverage import coverage, synthetic
+
 from dualsteer.cli import main
 
 REPEATS = 200

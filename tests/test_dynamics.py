@@ -48,7 +48,7 @@ def test_accelerations_equal_independent_constrained_solve(tractor, vega85, trac
     modules = [smooth_namespace(), "math"]
     base = [dae.t] + dae.y + dae.yp + dae.p + dae.inputs
     defs = []
-    for s, e in dae.definitions:
+    for _s, e in dae.definitions:
         defs.append(sm.lambdify(base + [d for d, _ in dae.definitions[:len(defs)]], e, modules, cse=True))
     args = base + [d for d, _ in dae.definitions]
     G = dae.constraint_jacobian
@@ -57,8 +57,10 @@ def test_accelerations_equal_independent_constrained_solve(tractor, vega85, trac
     lam_M = sm.lambdify(args, list(dae.mass_matrix), modules, cse=True)
     lam_G = sm.lambdify(args, list(G), modules, cse=True)
     f_f = sm.lambdify(args, list(dae.forcing), modules, cse=True)
-    f_M = lambda *a: np.reshape(lam_M(*a), (n_u, n_u))
-    f_G = lambda *a: np.reshape(lam_G(*a), (n_c, n_u))
+    def f_M(*a):
+        return np.reshape(lam_M(*a), (n_u, n_u))
+    def f_G(*a):
+        return np.reshape(lam_G(*a), (n_c, n_u))
     index = {s.name: i for i, s in enumerate(dae.y)}
     speeds = [index[n] for n in dae.speed_order]
     # the loops involve joint coordinates only, whose rates are their speeds

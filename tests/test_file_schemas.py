@@ -103,8 +103,8 @@ def test_docs_files_md_is_what_the_schemas_say():
 
 
 def test_every_profile_kind_has_a_schema():
-    from dualsteer.runtime.files.profiles import KINDS
     from dualsteer.runtime.files import ScenarioTable
+    from dualsteer.runtime.files.profiles import KINDS
     documented = {row[1].split('"')[1] for row in schema_keys(ScenarioTable) if row[1].startswith("(kind = ")}
     assert documented == set(KINDS)
 

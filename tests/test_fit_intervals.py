@@ -5,9 +5,9 @@ reported as a result unless kept."""
 import dataclasses
 
 import pytest
-
 from dualsteer.calibration.config import load_calibration
 from dualsteer.calibration.fit import LackOfFit, NotTrusted, calibrate
+
 from dualsteer.cli import main
 
 TRUE_MASS = 100.0      # [kg] the toy's arm (its data are made with params/toy.toml)

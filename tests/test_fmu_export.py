@@ -10,9 +10,9 @@ import xml.etree.ElementTree as ET
 import zipfile
 
 import pytest
+from dualsteer.export.units import base_units
 
 import dualsteer as ds
-from dualsteer.export.units import base_units
 
 
 @pytest.fixture(scope="module")

@@ -12,9 +12,9 @@ import re
 
 import numpy as np
 import pytest
+from dualsteer.export.fmpy_run import run_with_fmpy
 
 import dualsteer as ds
-from dualsteer.export.fmpy_run import run_with_fmpy
 
 fmpy = pytest.importorskip("fmpy")
 

@@ -10,7 +10,6 @@ import subprocess
 from importlib import resources
 
 import pytest
-
 from dualsteer.export.build import compiler
 
 DRIVER = r"""

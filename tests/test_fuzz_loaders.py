@@ -140,7 +140,7 @@ def valid_run(run, folder):
     for key in run.parameters:
         run.param(key)
     assert isinstance(run.summary, dict) and isinstance(run.model_name, str)
-    run.complete
+    run.complete        # noqa: B018 (the property must not raise)
 
 
 def test_fuzz_run_folder(run_files):

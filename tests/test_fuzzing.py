@@ -4,10 +4,8 @@ import json
 import time
 
 import pytest
-
-from fuzzing import FuzzTimeout, check_input_error, fuzz_loader, to_toml
-
 from dualsteer.runtime.errors import InputError
+from fuzzing import FuzzTimeout, check_input_error, fuzz_loader, to_toml
 
 VALID = json.dumps({"a": 1.0, "b": [1, 2]}).encode()
 

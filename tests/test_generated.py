@@ -71,7 +71,7 @@ def test_kane_tree_equals_sympy_kanesmethod(toy_dae):
     asm = MODELS["toy"].build()
     sysm = asm.system
     q, u = list(sysm.q), list(sysm.u)
-    loads = list(sysm.loads) + [l for a in sysm.actuators for l in a.to_loads()]
+    loads = list(sysm.loads) + [load for a in sysm.actuators for load in a.to_loads()]
     plain = {s: sm.Symbol(s.name, real=True) for s in q + u}
     M, f = kane.kane_tree(asm.N, sysm.bodies, loads, u, kane.qdot_map(list(sysm.kdes), q), plain)
     km = me.KanesMethod(asm.N, q_ind=q, u_ind=u, kd_eqs=list(sysm.kdes), forcelist=loads,
@@ -82,7 +82,8 @@ def test_kane_tree_equals_sympy_kanesmethod(toy_dae):
     syms = sorted(M.free_symbols | f.free_symbols | M2.free_symbols | f2.free_symbols, key=str)
     for _ in range(3):
         vals = {s: rng.uniform(-1, 1) for s in syms}
-        ev = lambda m: np.array(smooth.expand_smooth(m.xreplace(vals)).evalf(), dtype=float)
+        def ev(m, vals=vals):
+            return np.array(smooth.expand_smooth(m.xreplace(vals)).evalf(), dtype=float)
         assert np.allclose(ev(M), ev(M2), atol=1e-12)
         assert np.allclose(ev(f), ev(f2), atol=1e-12)
 

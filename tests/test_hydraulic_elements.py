@@ -5,9 +5,9 @@ import math
 
 import pytest
 import sympy as sm
-
 from dualsteer.derive import smooth
-from dualsteer.derive.hydraulics import DataCircuit, components as hc
+from dualsteer.derive.hydraulics import DataCircuit
+from dualsteer.derive.hydraulics import components as hc
 from dualsteer.derive.hydraulics.elements.controller import saturation
 from dualsteer.derive.toy import build_toy
 

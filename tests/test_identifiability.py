@@ -1,10 +1,10 @@
 """Fisher information -> rank, condition, intervals, correlations and the
 parameter groups the data cannot tell apart, named in words."""
 import numpy as np
-
-import dualsteer as ds
 from dualsteer.calibration.identifiability import Identifiability
 from dualsteer.calibration.parameters import directions
+
+import dualsteer as ds
 
 
 def _dirs():

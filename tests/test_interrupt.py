@@ -86,6 +86,7 @@ def test_ignored_signals_change_nothing():
 
 def test_the_dispatcher_turns_an_interruption_into_one_line(monkeypatch, capsys):
     import dualsteer.runtime.cli as runtime_cli
+
     from dualsteer.cli import main
 
     def interrupted(command, args):

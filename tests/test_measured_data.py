@@ -3,12 +3,12 @@ logger wrote; irregular sampling and empty cells; bad files give one line
 naming the file, the line (or MDF channel) and the column."""
 import numpy as np
 import pytest
-
-import dualsteer as ds
 from dualsteer.calibration.data import DataError, Measurement, Series, load_measurement, write_mdf
 from dualsteer.calibration.sensors import SensorError, load_sensors, measure, write_measurement
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.model import Model
+
+import dualsteer as ds
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from dualsteer.derive.generate import derive_model
 from dualsteer.derive.mechanics_cache import MechanicsCache, mechanics_key
 from dualsteer.derive.toy import build_toy
@@ -66,8 +65,8 @@ def test_the_key_ignores_docstrings_and_comments(tmp_path):
     key = mechanics_key(build_toy, {"circuit": "simple"}, copy)
     kane = copy / "kane.py"
     text = kane.read_text()
-    kane.write_text(text.replace('"""Mass matrix and forcing of a tree', '"""Mass matrix and forcing (edited) of a tree')
-                    + "\n# a comment\n")
+    edited = text.replace('"""Mass matrix and forcing of a tree', '"""Mass matrix and forcing (edited) of a tree')
+    kane.write_text(edited + "\n# a comment\n")
     assert kane.read_text() != text and mechanics_key(build_toy, {"circuit": "simple"}, copy) == key
 
 

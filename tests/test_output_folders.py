@@ -222,6 +222,7 @@ def test_the_whole_out_path_is_checked_before_any_work(command, toy_calibration,
     import dualsteer.studies.stability.locus as locus
     import dualsteer.studies.sweep.engine as engine
     import dualsteer.studies.tipover as tip
+
     from dualsteer.cli import main
     for module, name in ((sim, "simulate"), (sens, "simulate_sensitivities"), (fit, "calibrate"),
                          (locus, "stability"), (tip, "tipover"), (engine, "sweep")):

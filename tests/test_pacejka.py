@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 import sympy as sm
-
 from dualsteer.derive import pacejka, smooth
+
 from validation.tyres import FX, FY, MZ, paper_fx
 from validation.tyres import paper_lateral as paper_lat
 

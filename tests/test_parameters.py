@@ -140,7 +140,7 @@ def test_moved_point_is_blamed_and_names_the_other(tmp_path, root, tractor, vega
 
 
 def test_changed_stroke_is_blamed_for_the_pin_distance(tmp_path, root, tractor):
-    msg = rejected(variant(tmp_path, root, "[cylinders.P1]\nstroke = 0.01"), tractor,
+    rejected(variant(tmp_path, root, "[cylinders.P1]\nstroke = 0.01"), tractor,
                    "key 'cylinders.P1.stroke'", "design pin distance", "cylinders.P1.closed_length (")
 
 

@@ -5,10 +5,8 @@ come after what they need, and the memoised substitution equals xreplace."""
 import numpy as np
 import pytest
 import sympy as sm
-
 from dualsteer.derive import smooth
-from dualsteer.derive.emit.program import (cse_program, depth_first, local_partials, sparse_jacobian,
-                                           tangent_program)
+from dualsteer.derive.emit.program import cse_program, depth_first, local_partials, sparse_jacobian, tangent_program
 from dualsteer.derive.substitution import Substitution
 
 x, y, z, w = sm.symbols("x y z w", real=True)

@@ -7,13 +7,13 @@ import json
 
 import numpy as np
 import pytest
-
-import dualsteer as ds
 from dualsteer.calibration.fit import LACK_OF_FIT_LEVEL, LackOfFit, calibrate
 from dualsteer.calibration.parameters import directions, with_values
 from dualsteer.calibration.residuals import _statistics
 from dualsteer.calibration.sensors import load_sensors, measure, write_measurement
 from dualsteer.runtime.simulation import simulate
+
+import dualsteer as ds
 
 
 def test_white_residuals_are_explained_and_structured_ones_are_not():

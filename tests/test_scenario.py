@@ -87,7 +87,8 @@ def test_every_evaluation_of_a_profile_is_the_same_arithmetic_as_its_kind(tmp_pa
         s = 1.0 if t < 0.2 else 1.0 + 2.0 * math.sin(0.5 * (t - 0.2) + 0.3)
         k = min(max(int(np.searchsorted([0.0, 1.0, 2.5], t, side="right")) - 1, 0), 1)
         ts, vs = [0.0, 1.0, 2.5], [0.0, 1.0, -2.0]
-        tb = vs[0] if t < ts[0] else vs[-1] if t >= ts[-1] else vs[k] + (vs[k + 1] - vs[k]) * ((t - ts[k]) / (ts[k + 1] - ts[k]))
+        tb = (vs[0] if t < ts[0] else vs[-1] if t >= ts[-1]
+              else vs[k] + (vs[k + 1] - vs[k]) * ((t - ts[k]) / (ts[k + 1] - ts[k])))
         assert [ramp.value(t), sine.value(t), table.value(t)] == [r, s, tb], t
         assert list(packed.evaluate(t, out)) == [r, s, tb], t
     a, b, amp, w, phi = ramp.coefficients([1.0])[:, 0]

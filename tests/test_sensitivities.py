@@ -7,11 +7,11 @@ import json
 
 import numpy as np
 import pytest
+from dualsteer.calibration.parameters import ParameterKeyError, directions, with_values
+from dualsteer.calibration.sensitivities import sensitivity
 from helpers import coloured_share
 
 import dualsteer as ds
-from dualsteer.calibration.parameters import ParameterKeyError, directions, with_values
-from dualsteer.calibration.sensitivities import sensitivity
 
 # eight parameters that move the toy's channels well above the solver's noise
 STRONG = ["bodies.V2.mass", "bodies.V2.cm[0]", "circuit.boom.relief_pressure", "circuit.boom.pump_flow",
@@ -180,6 +180,7 @@ def test_a_tie_of_keys_of_different_units_is_refused():
 
 def test_an_unknown_channel_to_plot_is_refused_before_the_run(capsys, monkeypatch, tmp_path):
     import dualsteer.calibration.sensitivities as S
+
     from dualsteer.cli import main
     monkeypatch.setattr(S, "simulate_sensitivities", lambda *a, **k: pytest.fail("ran before checking --channels"))
     assert main(["sensitivity", "toy_lift", "--wrt", "bodies.V2.mass", "--channels", "nosuch",

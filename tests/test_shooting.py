@@ -7,7 +7,6 @@ import dataclasses
 
 import numpy as np
 import pytest
-
 from dualsteer.calibration.config import ConfigError, load_calibration
 from dualsteer.calibration.fit import calibrate
 from dualsteer.calibration.samples import fitted_samples

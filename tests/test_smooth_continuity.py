@@ -10,7 +10,6 @@ from pathlib import Path
 import mpmath as mp
 import pytest
 import sympy as sm
-
 from dualsteer.derive import pacejka, smooth, tyres
 from dualsteer.derive.cylinders import end_stop_force
 from dualsteer.derive.hydraulics import components as hc
@@ -111,7 +110,8 @@ def laws():
         ("seal friction vs speed", hc.seal_friction(X, cyl["P1"]["friction"], cyl["P1"]["viscous"],
                                                     cyl["friction_speed"]), (0,),
          cyl["friction_speed"], cyl["P1"]["friction"] / cyl["friction_speed"]),
-        ("orbitrol metering edge vs spool-sleeve deflection", hc.metering_opening(X, o0, o1), (o0, o1), o1 - o0, 1 / (o1 - o0)),
+        ("orbitrol metering edge vs spool-sleeve deflection", hc.metering_opening(X, o0, o1), (o0, o1), o1 - o0,
+         1 / (o1 - o0)),
         ("tandem centre opening vs signal", hc.centre_opening(X, closing), (-closing, closing), closing, 1 / closing),
         ("controller signal saturation", saturation(X, ws_), (-1, -1 + ws_, 1, 1 + ws_), ws_, 1.0),
         ("Pacejka Fy vs load (lifted wheel)", pacejka.lateral(2, X, R(0.5), fy, R(1e-6)), (0,), R(1e-3), 1000),

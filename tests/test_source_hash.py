@@ -9,7 +9,6 @@ import sys
 from pathlib import Path
 
 import pytest
-
 from dualsteer.derive import generate, sources
 
 ROOT = Path(__file__).resolve().parent.parent

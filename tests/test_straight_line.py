@@ -9,7 +9,6 @@ import sys
 
 import numpy as np
 import pytest
-
 from dualsteer.derive.emit.numba_module import LOWERING
 
 BODY = '''

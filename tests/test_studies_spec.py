@@ -186,7 +186,8 @@ def test_ties_of_a_fit_move_together(tmp_path, toy):
                                 "ties": {"cylinders.P1.bore": ["cylinders.P1.rod_diameter"]}}))
     # (a silly tie, bore = rod, but it shows the mechanism: every sample is rejected by validation)
     table = _with({"vary": {"method": "covariance", "fit": "fit.json", "samples": 4}})
-    with pytest.raises(InputError, match="fit's estimates make an invalid parameter set: cylinders.P1.rod_diameter: must be smaller"):
+    with pytest.raises(InputError, match="fit's estimates make an invalid parameter set: "
+                                         "cylinders.P1.rod_diameter: must be smaller"):
         load_sweep(_write(tmp_path, _toml(table)))
 
 

@@ -57,7 +57,7 @@ def _table(name):
     return table
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def both_backends(name):
     """The bundled scenario ``name`` on numba (IDA) and on CasADi (IDAS), run once."""
     return ds.simulate(name), ds.simulate(name, backend="casadi")
@@ -174,7 +174,7 @@ def test_a_settled_start_beyond_the_limit_is_refused_in_one_line(root, tmp_path)
     r = subprocess.run([sys.executable, "-m", "dualsteer", "simulate", str(scen), "--out", str(tmp_path / "no"),
                         "--quiet", "--no-plots"], capture_output=True, text=True)
     assert r.returncode == 2, r.stderr
-    lines = [l for l in r.stderr.strip().splitlines() if not l.startswith("compiling ")]   # first use
+    lines = [line for line in r.stderr.strip().splitlines() if not line.startswith("compiling ")]   # first use
     assert len(lines) == 1 and lines[0].startswith("dualsteer: error: initial conditions: ")
     assert "terrain.slope 50.0 deg" in lines[0] and "dualsteer tipover" in lines[0]
     assert not (tmp_path / "no").exists()

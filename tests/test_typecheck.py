@@ -5,9 +5,9 @@ among the packages it checks."""
 import ast
 from pathlib import Path
 
-import dualsteer
 from test_architecture import ROOMS
 
+import dualsteer
 from tools import typecheck
 
 ROOT = Path(__file__).resolve().parent.parent

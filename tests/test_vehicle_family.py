@@ -13,7 +13,6 @@ import os
 
 import numpy as np
 import pytest
-
 from dualsteer.derive.chain import build_chain
 from dualsteer.derive.generate import derive_model
 from dualsteer.derive.models import ModelSpec

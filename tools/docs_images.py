@@ -12,6 +12,7 @@ from dualsteer.runtime.viewing import Renderer, animate, plots
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))          # `python tools/docs_images.py` (make images): the tests' browser helper
 from tests.browser import find_chromium, screenshot  # noqa: E402
+
 IMG = ROOT / "docs" / "img"
 
 

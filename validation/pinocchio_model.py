@@ -34,8 +34,10 @@ def tree_spec(params, oscillation=False, mutate=None):
     intermediate bodies (yokes) are named ``_<name>``.  ``mutate`` (for the
     sensitivity test only) names a deliberate modelling error."""
     mutate = mutate or ()
-    P = lambda key: np.asarray(params.get(f"points.{key}"), dtype=float)
-    cm = lambda body: np.asarray(params.get(f"bodies.{body}.cm"), dtype=float)
+    def P(key):
+        return np.asarray(params.get(f"points.{key}"), dtype=float)
+    def cm(body):
+        return np.asarray(params.get(f"bodies.{body}.cm"), dtype=float)
     ez = np.array([0.0, 0.0, 1.0])
     gamma_axis = ez if "gamma_axis" in mutate else -ez
     C = P("articulation")

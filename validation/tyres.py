@@ -134,7 +134,7 @@ def _figure(ctx, samples):
         ax1.plot(s, [paper_fx(x, load) for x in s], color=f"C{j}", label=f"{load:.0f} kN")
         ax2.plot(a, [paper_fy(x, load) for x in a], color=f"C{j}", label=f"{load:.0f} kN")
         ax3.plot(a, [paper_mz(x, load) for x in a], color=f"C{j}", label=f"{load:.0f} kN")
-    for w, (alpha, fz, fy, kappa, fx) in samples.items():
+    for _w, (alpha, _fz, fy, kappa, fx) in samples.items():
         ax1.plot(kappa, fx, ".", ms=2, color="k", alpha=0.3)
         ax2.plot(alpha, fy, ".", ms=2, color="k", alpha=0.3)
     ax1.set_xlabel("slip kappa [%]")

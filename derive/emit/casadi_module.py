@@ -45,7 +45,7 @@ def casadi_text(dae, header: str, residual: PrintedProgram, outputs: PrintedProg
         lines += [f"    return ca.vertcat({items})", ""]
         return lines
 
-    out = [header, '"""CasADi backend of model %r (generated)."""' % dae.name, "import casadi as ca", "",
+    out = [header, f'"""CasADi backend of model {dae.name!r} (generated)."""', "import casadi as ca", "",
            f"N_STATES = {n}", f"N_PARAMETERS = {len(dae.p)}", f"N_INPUTS = {len(dae.inputs)}",
            f"N_OUTPUTS = {len(dae.output_units)}", ""]
     for name in sorted(helpers):

@@ -25,8 +25,7 @@ import sympy as sm
 
 from ..smooth import _W, _X
 from .fast_printer import FastPrinter
-from .printed import (PrintedJacobian, PrintedProgram, jacobian_expressions, print_jacobian, print_program,
-                      reads)
+from .printed import PrintedJacobian, PrintedProgram, jacobian_expressions, print_jacobian, print_program, reads
 from .printers import NumbaPrinter, smooth_helpers_used
 from .program import Program, SparseJacobian, depth_first
 
@@ -248,7 +247,8 @@ def numba_outputs(dae, outputs: PrintedProgram, helpers: dict[str, list[str]]) -
     lines += _intrinsic("outputs", params)
     lines += _jitted("outputs", params, '    """Named output channels (see OUTPUT_NAMES), written into '
                      '``out`` (orders as in ``residual``)."""',
-                     _size_checks(dae) + [f"out.shape[0] != {len(dae.output_units)}"], [f"    _outputs_lowered({params})"])
+                     _size_checks(dae) + [f"out.shape[0] != {len(dae.output_units)}"],
+                     [f"    _outputs_lowered({params})"])
     return NumbaOutputs(lines, helpers, size)
 
 
@@ -280,12 +280,12 @@ def numba_module(dae, header: str, res: NumbaResidual, outs: NumbaOutputs) -> st
     jac_lines, parts, slots = _jacobian_functions(dae, body, order, first)
 
     out = [header,
-           '"""numba backend of model %r (generated).\n\n'
+           f'"""numba backend of model {dae.name!r} (generated).\n\n'
            "``residual``, ``iteration_matrix`` and ``outputs`` fill caller-provided arrays (orders in\n"
            "their docstrings; an output array must not overlap the inputs).  Each jitted function runs\n"
            "the plain-Python function of the same name with a leading underscore, lowered to LLVM by\n"
            "the straight-line lowering below.  Nothing is compiled at import: ``compile_functions()`` compiles\n"
-           '(or loads from numba\'s cache) what ``SIGNATURES`` lists."""' % dae.name,
+           '(or loads from numba\'s cache) what ``SIGNATURES`` lists."""',
            "import math", "", "import numba as nb", "import numpy as np", "",
            LOWERING.rstrip("\n"), "",
            "_f = nb.float64",

@@ -27,7 +27,7 @@ class _Base(PythonCodePrinter):
             return self.names[expr]
         except KeyError:
             if not expr.name.isidentifier():
-                raise ValueError(f"symbol {expr.name!r} has no code name")
+                raise ValueError(f"symbol {expr.name!r} has no code name") from None
             return expr.name
 
     def _print_Float(self, expr):

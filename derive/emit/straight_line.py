@@ -34,7 +34,7 @@ from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.callconv import NumpyErrorModel as _NumpyErrorModel
 from numba.core.typing import signature as _signature
-from numba.extending import intrinsic as _intrinsic
+from numba.extending import intrinsic as _intrinsic  # noqa: F401 (the generated modules use it: they hold this text)
 
 _DOUBLE = _ir.DoubleType()
 _I32 = _ir.IntType(32)

@@ -85,7 +85,7 @@ class DataCircuit(Circuit):
             self.elements.append(ELEMENT_TYPES[kind](name, spec, f"{where}: elements.{name}"))
 
     @classmethod
-    def load(cls, family: str, name: str) -> "DataCircuit":
+    def load(cls, family: str, name: str) -> DataCircuit:
         path = circuit_path(family, name)
         if not path.exists():
             raise ValueError(f"circuit {name!r} of the {family} models: no {path} "

@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor source-hash=752ed685d72470f191ef sympy=1.14.0
+# dualsteer-generated model=tractor source-hash=c4e942669e507035cb35 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (the seed's 17-body tractor, full Pacejka '87 tyres, simple circuit (default)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -51,7 +51,7 @@ from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.callconv import NumpyErrorModel as _NumpyErrorModel
 from numba.core.typing import signature as _signature
-from numba.extending import intrinsic as _intrinsic
+from numba.extending import intrinsic as _intrinsic  # noqa: F401 (the generated modules use it: they hold this text)
 
 _DOUBLE = _ir.DoubleType()
 _I32 = _ir.IntType(32)

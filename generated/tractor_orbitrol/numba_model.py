@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_orbitrol source-hash=7bf53c62c5d2ad6f8b0a sympy=1.14.0
+# dualsteer-generated model=tractor_orbitrol source-hash=368cdbdb1b53a828bdff sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with the realistic circuit: gear pump, priority valve, orbitrol, switch valve and articulation controller).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -51,7 +51,7 @@ from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.callconv import NumpyErrorModel as _NumpyErrorModel
 from numba.core.typing import signature as _signature
-from numba.extending import intrinsic as _intrinsic
+from numba.extending import intrinsic as _intrinsic  # noqa: F401 (the generated modules use it: they hold this text)
 
 _DOUBLE = _ir.DoubleType()
 _I32 = _ir.IntType(32)

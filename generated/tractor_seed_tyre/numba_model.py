@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_seed_tyre source-hash=70f8371f47e299204679 sympy=1.14.0
+# dualsteer-generated model=tractor_seed_tyre source-hash=67629465816119f2113f sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with the seed's tyre: Pacejka Fx and a lateral damper).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -51,7 +51,7 @@ from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.callconv import NumpyErrorModel as _NumpyErrorModel
 from numba.core.typing import signature as _signature
-from numba.extending import intrinsic as _intrinsic
+from numba.extending import intrinsic as _intrinsic  # noqa: F401 (the generated modules use it: they hold this text)
 
 _DOUBLE = _ir.DoubleType()
 _I32 = _ir.IntType(32)

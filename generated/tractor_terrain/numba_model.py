@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_terrain source-hash=9257b0024cd7d3b57f4c sympy=1.14.0
+# dualsteer-generated model=tractor_terrain source-hash=99b5125f8835501d7233 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, on a height field: a plane of any slope and heading plus smooth bumps).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -51,7 +51,7 @@ from numba.core import cgutils as _cgutils
 from numba.core import types as _types
 from numba.core.callconv import NumpyErrorModel as _NumpyErrorModel
 from numba.core.typing import signature as _signature
-from numba.extending import intrinsic as _intrinsic
+from numba.extending import intrinsic as _intrinsic  # noqa: F401 (the generated modules use it: they hold this text)
 
 _DOUBLE = _ir.DoubleType()
 _I32 = _ir.IntType(32)

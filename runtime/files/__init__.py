@@ -18,7 +18,8 @@ _API = {
     "folder_kind": ".run", "run_marker": ".run", "KINDS": ".run",
     "KeyChecks": ".checks",
     "Table": ".schema", "Fault": ".schema", "Finite": ".schema", "number": ".schema", "integer": ".schema",
-    "text": ".schema", "flag": ".schema", "validate": ".schema", "convert_table": ".schema", "check_table": ".schema", "schema_keys": ".schema",
+    "text": ".schema", "flag": ".schema", "validate": ".schema", "convert_table": ".schema", "check_table": ".schema",
+    "schema_keys": ".schema",
     "plain_name": ".schema", "PROFILE": ".profiles", "build_profile": ".profiles", "ScenarioTable": ".scenario",
     "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile", "path_kind": ".textfile",
 }

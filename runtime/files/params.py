@@ -78,7 +78,7 @@ class ParameterSet:
                 out[key] = vals[0] if entries[0]["index"] is None else vals
         return out
 
-    def for_model(self, model: Model) -> "ParameterSet":
+    def for_model(self, model: Model) -> ParameterSet:
         """The same values validated for another model of the same family."""
         if model.name == self.model.name:
             return self
@@ -89,7 +89,7 @@ class ParameterSet:
         return _validated(model, raw, {k: self.source.get(k, str(self.path)) for k in raw},
                           self.path, self.description, self.layers)
 
-    def replace(self, changes: dict) -> "ParameterSet":
+    def replace(self, changes: dict) -> ParameterSet:
         """A new, validated set with some keys changed, e.g.
         ``{"points.articulation": [-0.7, 0, 0.573], "bodies.V2.mass": 800}``."""
         raw = self.raw()

@@ -72,29 +72,29 @@ class Profile:
 
     # --- the kinds ------------------------------------------------------------------------
     @classmethod
-    def constant(cls, value: float) -> "Profile":
+    def constant(cls, value: float) -> Profile:
         return cls("constant", (), (_row(value),))
 
     @classmethod
-    def step(cls, time: float, before: float, after: float) -> "Profile":
+    def step(cls, time: float, before: float, after: float) -> Profile:
         """``before`` until ``time``, ``after`` from it on."""
         return cls("step", (float(time),), (_row(before), _row(after)))
 
     @classmethod
-    def ramp(cls, start: float, end: float, start_value: float, end_value: float) -> "Profile":
+    def ramp(cls, start: float, end: float, start_value: float, end_value: float) -> Profile:
         """``start_value`` until ``start``, linear to ``end_value`` at ``end``, held after it."""
         inside = _row(start_value, end_value - start_value, tau=start, lam=end - start)
         return cls("ramp", (float(start), float(end)), (_row(start_value), inside, _row(end_value)))
 
     @classmethod
     def sine(cls, amplitude: float, omega: float, phase: float = 0.0, offset: float = 0.0,
-             start: float = 0.0) -> "Profile":
+             start: float = 0.0) -> Profile:
         """``offset`` until ``start``, then ``offset + amplitude sin(omega (t - start) + phase)``."""
         wave = _row(offset, amplitude=amplitude, omega=omega, phase=phase, tau=start)
         return cls("sine", (float(start),), (_row(offset), wave))
 
     @classmethod
-    def table(cls, times, values, source: Path | None = None) -> "Profile":
+    def table(cls, times, values, source: Path | None = None) -> Profile:
         """Linear between the samples (``times`` strictly increasing, at least
         two), held at the first and last value outside them; ``source``: the
         file they were read from, if any."""
@@ -148,7 +148,7 @@ class PackedInputs:
     rows: np.ndarray      # float64 (rows, 7)
 
     @classmethod
-    def pack(cls, profiles: list[Profile]) -> "PackedInputs":
+    def pack(cls, profiles: list[Profile]) -> PackedInputs:
         first, count, starts, rows = [], [], [], []
         for p in profiles:
             first.append(len(rows))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import csv
 import math
 from pathlib import Path
-from typing import Annotated, Union
+from typing import Annotated
 
 import msgspec
 
@@ -145,7 +145,7 @@ class CsvProfile(ProfileTable, tag="csv"):
 
 KINDS = ("constant", "step", "ramp", "sine", "table", "csv")
 # A profile: a number (a constant) or a table with `kind`.
-PROFILE = Annotated[Union[Finite, Constant, Step, Ramp, Sine, TableProfile, CsvProfile],
+PROFILE = Annotated[Finite | Constant | Step | Ramp | Sine | TableProfile | CsvProfile,
                     msgspec.Meta(description="a number (constant) or a table with kind",
                                  extra={"allowed": f"must be a number or a table with 'kind' ({', '.join(KINDS)})"})]
 

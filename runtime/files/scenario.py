@@ -197,7 +197,7 @@ class ScenarioTable(Table):
             if input_name not in model.input_names:
                 raise Fault(f"inputs.{input_name}", f"not an input of model {model.name} "
                                                     f"(allowed: {', '.join(model.input_names)})")
-            for k, (omega, start, phase) in enumerate(_oscillations(spec)):
+            for _k, (omega, start, phase) in enumerate(_oscillations(spec)):
                 if not math.isfinite(abs(omega) * max(abs(start), abs(self.duration - start)) + abs(phase)):
                     raise Fault(f"inputs.{input_name}.omega", f"omega (t - start) + phase must stay finite "
                                 f"for t in 0..{self.duration:g} s, got omega = {omega:g} rad/s, start = "

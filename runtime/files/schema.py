@@ -36,8 +36,8 @@ import msgspec
 
 from ..errors import InputError, finite_number, quoted, shown
 
-__all__ = ["Table", "Fault", "number", "integer", "text", "flag", "validate", "convert_table", "check_table", "schema_keys", "Finite", "plain_name",
-           "field", "UNSET"]
+__all__ = ["Table", "Fault", "number", "integer", "text", "flag", "validate", "convert_table", "check_table",
+           "schema_keys", "Finite", "plain_name", "field", "UNSET"]
 
 _BIG = sys.float_info.max
 UNSET = msgspec.UNSET

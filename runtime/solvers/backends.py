@@ -2,7 +2,7 @@
 outputs of a generated model, evaluated by numba or by CasADi."""
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -88,7 +88,7 @@ class CasadiBackend:
         return np.asarray(out).reshape(-1, len(t)).T
 
 
-@lru_cache(maxsize=None)
+@cache
 def _casadi_functions(name: str) -> dict:
     """The SX functions of a model's CasADi module, built once per process."""
     return Model.load(name).casadi().build()

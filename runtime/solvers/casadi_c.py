@@ -57,7 +57,7 @@ import subprocess
 import sys
 import sysconfig
 import tempfile
-from functools import lru_cache
+from functools import cache
 from importlib import resources
 from pathlib import Path
 
@@ -99,7 +99,7 @@ def library_key(model: Model) -> str:
     return _library_key(model.name)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _library_key(name: str) -> str:
     model = Model.load(name)
     import casadi as ca
@@ -218,7 +218,7 @@ def _forward_agrees(ext, ref, selected, rng) -> bool:
     (the Jacobian path, twice at the same point: the kept Jacobian), on every
     input (the AD path too), and at a second point."""
     ok = True
-    for point in range(2):
+    for _point in range(2):
         nominal = [rng.uniform(0.2, 1.2, ref.size_in(i)) for i in range(7)]
         on_set = [np.zeros(ref.size1_in(i)) for i in range(7, 12)]
         on_set[1] = rng.normal(size=ref.size1_in(8))

@@ -5,7 +5,7 @@ called through ctypes: CasADi's ``map`` of the same functions takes longer to
 build than to evaluate at 300 points x 10 directions)."""
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -86,7 +86,7 @@ done:
 """])
 
 
-@lru_cache(maxsize=None)
+@cache
 def _points_function(path: str):
     import ctypes
 

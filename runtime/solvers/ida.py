@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .backends import readonly
 from ..interrupt import raise_if_pending
+from .backends import readonly
 from .budget import (
     STALL_WINDOW,
     absolute_tolerances,

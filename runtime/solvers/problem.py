@@ -85,7 +85,7 @@ class Problem:
             return self.profiles
         return _profiles(self.model, inputs, self.profiles)
 
-    def starting_from(self, t0: float, y, yp=None, *, inputs=None, times=None) -> "Problem":
+    def starting_from(self, t0: float, y, yp=None, *, inputs=None, times=None) -> Problem:
         """The problem from state ``y`` at ``t0`` (a shooting segment, a
         controller's next sample) with ``inputs`` changed (name -> profile or
         number).  Without ``yp`` the differential states of ``y`` are kept and
@@ -116,7 +116,7 @@ class Problem:
             problem.y0, problem.yp0 = y, np.array(yp, dtype=float)
         return problem
 
-    def restarted(self, solution, at: float | None = None, *, inputs=None, times=None) -> "Problem":
+    def restarted(self, solution, at: float | None = None, *, inputs=None, times=None) -> Problem:
         """The problem re-started from ``solution``'s point at time ``at``
         (default: its last) with ``inputs`` changed: :meth:`starting_from` that
         state (its algebraic states and y' made consistent again)."""

@@ -14,7 +14,7 @@ therefore never changes with the scenario, and its compiled C
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -124,7 +124,7 @@ def semi_explicit_dae(model: Model, sparse_lu: bool = False) -> SemiExplicit:
     return _semi_explicit_sparse_lu(model.name) if sparse_lu else _semi_explicit(model.name)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _semi_explicit(name: str) -> SemiExplicit:
     import casadi as ca
 
@@ -167,7 +167,7 @@ def _semi_explicit(name: str) -> SemiExplicit:
     rate_of = dict(zip(ode_vars, [rates[k] for k in range(len(ode_vars))]))
     ui_list = list(ui)
     ode = []
-    for k, i in enumerate(xi):
+    for i in xi:
         ode.append(rate_of[i] / scale[i] if i in rate_of else z[len(zi) + ui_list.index(i)])
     ode = ca.vertcat(*ode)
     alg = ca.substitute(F[list(alg_rows)], ypv, rates)
@@ -187,7 +187,7 @@ def _semi_explicit(name: str) -> SemiExplicit:
     return SemiExplicit(model, functions, xi, z_state, z_is_rate, scale)
 
 
-@lru_cache(maxsize=None)
+@cache
 def _semi_explicit_sparse_lu(name: str) -> SemiExplicit:
     import casadi as ca
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -72,7 +72,7 @@ def sensitivity_library_compiled(model: Model, selected) -> bool:
     return casadi_c.sensitivity_library_path(model, sorted(int(i) for i in selected), functions).exists()
 
 
-@lru_cache(maxsize=None)
+@cache
 def _residual_along_p(name: str, k: int):
     """(t, y, y', p, u, dp) -> dF/dp dp: the residual's forward derivative along
     k parameter directions, the columns of dp (CasADi SX, built once per model,

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
     from .sensitivities import SensitivityResult
 
 
-class FailureKind(str, enum.Enum):
+class FailureKind(str, enum.Enum):      # noqa: UP042 (StrEnum would change str() of a member)
     """Why a solution ends before its last output time."""
 
     BUDGET_STEPS = "budget-steps"              # steps too small (solver.min_step_ratio)
@@ -83,7 +83,7 @@ class Statistics:
             "error_test_failures")
     BUDGET = ("rtol", "atol", "max_step", "min_step_ratio", "max_wall_time")
 
-    def add(self, other: "Statistics") -> None:
+    def add(self, other: Statistics) -> None:
         """Count another integration's effort in (e.g. re-integrations that locate an event)."""
         for key in ("steps", "residual_evaluations", "jacobian_evaluations"):
             setattr(self, key, getattr(self, key) + getattr(other, key))
@@ -107,14 +107,14 @@ class Solution:
     EVENT); ``events`` every event located on the way; ``sensitivities`` when
     asked for.  The output channels are computed on first use (:meth:`outputs`)."""
 
-    problem: "Problem"
+    problem: Problem
     t: np.ndarray
     y: np.ndarray
     yp: np.ndarray
     statistics: Statistics
     failure: Failure | None = None
     events: tuple[EventHit, ...] = ()
-    sensitivities: "SensitivityResult | None" = None
+    sensitivities: SensitivityResult | None = None
     known_outputs: np.ndarray | None = field(default=None, repr=False)
 
     def __repr__(self) -> str:

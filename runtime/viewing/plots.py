@@ -6,9 +6,8 @@ lacks are skipped; a figure with nothing to show returns None."""
 from __future__ import annotations
 
 import io
-import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import numpy as np
 from matplotlib.figure import Figure  # figures without pyplot: no global state, shown inline by Jupyter
@@ -115,7 +114,7 @@ def trajectory(runs, outline_every: float = 5.0):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    return _finish(fig, ax, "Trajectory (outlines every %.3g s)" % outline_every)
+    return _finish(fig, ax, f"Trajectory (outlines every {outline_every:.3g} s)")
 
 
 def _outlines(ax, run, every: float, ls: str):

@@ -93,7 +93,7 @@ class Renderer:
                 art = Line3DCollection(local, colors=[rgba], linewidths=lw)
                 self.items.append((body, "lines", local, add(art)))
         self.tracks = []
-        for k, (name, flat) in enumerate(scene.get("tracks", {}).items()):
+        for k, (_name, flat) in enumerate(scene.get("tracks", {}).items()):
             xy = np.asarray(flat, float).reshape(-1, 2)
             line, = ax.plot([], [], [], color=TRACK_COLOURS[k % len(TRACK_COLOURS)], lw=1.0, zorder=-1e6)
             self.tracks.append((xy, line))

@@ -26,7 +26,6 @@ from dualsteer.runtime.errors import InputError, finite_number, shown
 from dualsteer.runtime.files import RUN_MARKER, ParameterSet, check_output_folder, output_folder, path_kind
 
 from ..option_range import check_articulation
-
 from .linearise import linearise
 from .modes import Mode, least_damped, modes
 from .steady import SteadyState, SteadyStateError, resolve_parameters, speeds_grid, steady_state

@@ -254,7 +254,7 @@ def _manifest(spec: SweepSpec, design: Design, columns: list[str]) -> dict:
 
 
 def sweep(spec, out=None, *, scheduler: str | None = None, workers: int | None = None,
-          resume: bool = False, progress: bool = True, plots: bool = True, security=None) -> "SweepResult":
+          resume: bool = False, progress: bool = True, plots: bool = True, security=None) -> SweepResult:
     """Run a sweep: ``spec`` is a sweep file (TOML) or a table with its keys.
     Results go to ``out`` (default ``results/<name>``) as runs finish; on a
     LocalCluster of ``workers`` processes (default: one per core), or on the

@@ -21,7 +21,6 @@ import numpy as np
 from dualsteer.runtime.errors import InputError, quoted, shown
 from dualsteer.runtime.files import Fault, Finite, Table, read_json, validate
 
-
 MAX_KEYS = 1000            # fitted parameters of one fit.json (a 1000 x 1000 covariance)
 
 

@@ -11,9 +11,9 @@ starts why a metric does not fit a model.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Callable
 
 import numpy as np
 
@@ -265,7 +265,8 @@ METRICS = {m.name: m for m in (
            "articulation has made 90 % of the change it makes before the valve closes or reverses",
            _needs_articulation, _time_to_90),
     Metric("energy_used", "J", "hydraulic energy the pumps delivered (integral of pump pressure x pump "
-           "flow, relief losses included)", _needs_nonempty(lambda m: _pumps(m) or "P_pumps" in m.output_names, "pumps"), _energy_used),
+           "flow, relief losses included)",
+           _needs_nonempty(lambda m: _pumps(m) or "P_pumps" in m.output_names, "pumps"), _energy_used),
     Metric("lateral_deviation", "m", "largest distance of the front axle centre from the reference path "
            "(the nominal run's, or a CSV file of x, y)", _needs_path, _lateral_deviation),
     Metric("wheel_lift_margin", "1", "smallest wheel load Fz over its static value (1: unchanged, 0: a "

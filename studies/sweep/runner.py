@@ -45,7 +45,7 @@ class Plan:
     reference: dict                 # scenario name -> "nominal" | (N, 2) array
 
     @classmethod
-    def of(cls, spec) -> "Plan":
+    def of(cls, spec) -> Plan:
         return cls(spec.digest, spec.backend, tuple(e.scenario for e in spec.scenarios),
                    tuple(e.params for e in spec.scenarios), spec.results.metrics,
                    dict(spec.results.channels), spec.results.keep, dict(spec.results.reference))

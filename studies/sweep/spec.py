@@ -42,7 +42,7 @@ import math
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, Literal
 
 import msgspec
 import numpy as np
@@ -277,7 +277,7 @@ class ResultsTable(Table):
         description="channel -> statistics (max, min, mean, final, ...)")] = {}
     keep: Annotated[list[str], msgspec.Meta(description="channels kept as full time series",
                                             extra={"allowed": "must be a list of names"})] = []
-    reference: Annotated[Union[str, dict[str, Any]], msgspec.Meta(
+    reference: Annotated[str | dict[str, Any], msgspec.Meta(
         description="lateral_deviation's reference: \"nominal\" or a CSV of x, y [m] (per scenario: a table)",
         extra={"allowed": "must be \"nominal\" or a CSV file with columns x, y [m]"})] \
         | msgspec.UnsetType = UNSET
@@ -295,7 +295,7 @@ class ResultsTable(Table):
 
 class ExecutionTable(Table):
     """``[execution]``: how the runs are spread over Dask workers."""
-    runs_per_task: Annotated[Union[Literal["auto"], Annotated[int, msgspec.Meta(ge=1)]], msgspec.Meta(
+    runs_per_task: Annotated[Literal["auto"] | Annotated[int, msgspec.Meta(ge=1)], msgspec.Meta(
         description="runs per Dask task (auto: from the measured run time)",
         extra={"allowed": "must be \"auto\" or an integer >= 1"})] = "auto"
     workers: Annotated[int, integer(ge=1, doc="size of the local cluster (default: the cores)")] \
@@ -310,7 +310,7 @@ class ExecutionTable(Table):
 
 class SweepTable(Table):
     """A sweep file."""
-    scenarios: Annotated[Union[str, ScenarioRef, list[Union[str, ScenarioRef]]], msgspec.Meta(
+    scenarios: Annotated[str | ScenarioRef | list[str | ScenarioRef], msgspec.Meta(
         description="a list of scenario files or bundled names (e.g. [\"headland_turn\"]) or tables "
                     "{file = ...}",
         extra={"allowed": "must be a non-empty list of scenario files, names or tables {file = ...}"})]

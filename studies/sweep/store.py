@@ -24,7 +24,6 @@ from pathlib import Path
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
-
 from dualsteer.runtime.files import OutputFolderError, check_output_path
 
 from .spec import SweepError
@@ -114,7 +113,7 @@ class SweepStore:
     # ------------------------------------------------------------ opening
     @classmethod
     def open(cls, path: Path, manifest: dict, design_table: dict, schema: pa.Schema, keep: list[str],
-             flush_seconds: float, state: str) -> "SweepStore":
+             flush_seconds: float, state: str) -> SweepStore:
         store = cls(path, schema, keep, flush_seconds)
         store.path.mkdir(parents=True, exist_ok=True)
         store._lock()

@@ -4,8 +4,8 @@ then a flow proportional to the excess (C2 opening over ``width``); never a
 flow backwards."""
 from __future__ import annotations
 
-from ..network import Network
 from .. import components as hc
+from ..network import Network
 from .base import Element
 
 

@@ -5,8 +5,8 @@ over ``width``.  Main relief, port (shock) reliefs and the orbitrol's shock
 valves are all this element."""
 from __future__ import annotations
 
-from ..network import Network
 from .. import components as hc
+from ..network import Network
 from .base import Element
 
 

@@ -72,6 +72,7 @@ class SwitchValve(Element):
         asm.add_output(f"Q_{self.name}_A", q_pa - q_at, "m^3/s")
         asm.add_output(f"Q_{self.name}_B", q_pb - q_bt, "m^3/s")
         if self.option["centre"] == "tandem":
-            g_c = net.conductance(self.p(net, "centre_area") * hc.centre_opening(signal, self.p(net, "centre_closing")), cd)
+            area = self.p(net, "centre_area")        # parameters are numbered in the order first used
+            g_c = net.conductance(area * hc.centre_opening(signal, self.p(net, "centre_closing")), cd)
             q_pt = net.orifice(P, T, g_c, self.name, resistance=r)
             asm.add_output(f"Q_{self.name}_centre", q_pt, "m^3/s")
