@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import re
 import sys
+import types
 import typing
 from typing import Annotated, Any, ClassVar, Literal, Union, get_args, get_origin
 
@@ -173,6 +174,11 @@ def _check(node, key: str, context) -> None:
             _check(v, f"{key}[{k}]", context)
 
 
+
+def _is_union(annotation) -> bool:
+    """``Union[X, Y]`` and ``X | Y`` alike (ruff's UP007 writes the second)."""
+    return get_origin(annotation) in (Union, types.UnionType)
+
 def _join(prefix: str, key: str | None) -> str:
     if not key:
         return prefix
@@ -266,7 +272,7 @@ def _plain(annotation, value):
     """``annotation`` without Annotated; for a union, the member ``value`` is for."""
     while get_origin(annotation) is Annotated:
         annotation = get_args(annotation)[0]
-    if get_origin(annotation) is Union:
+    if _is_union(annotation):
         struct = _struct_of(annotation, value)
         if struct is not None:
             return struct
@@ -293,7 +299,7 @@ def _shape(annotation) -> str:
 def _members(annotation) -> list:
     while get_origin(annotation) is Annotated:
         annotation = get_args(annotation)[0]
-    return list(get_args(annotation)) if get_origin(annotation) is Union else [annotation]
+    return list(get_args(annotation)) if _is_union(annotation) else [annotation]
 
 
 def _tags(annotation) -> list[str]:
@@ -325,7 +331,7 @@ def _names(struct) -> set[str]:
 def _meta(annotation) -> dict:
     """The ``extra`` of the msgspec.Meta of an Annotated type (its unit, what is allowed)."""
     out = {}
-    if get_origin(annotation) is Union:            # X | UnsetType (an optional key): X's
+    if _is_union(annotation):            # X | UnsetType (an optional key): X's
         given = [m for m in get_args(annotation) if m is not msgspec.UnsetType and m is not type(None)]
         if len(given) == 1:
             annotation = given[0]
@@ -341,7 +347,7 @@ def _meta(annotation) -> dict:
 
 def _doc(annotation) -> str:
     """The meaning of a declared key (its Meta's description)."""
-    if get_origin(annotation) is Union:
+    if _is_union(annotation):
         given = [m for m in get_args(annotation) if m is not msgspec.UnsetType and m is not type(None)]
         annotation = given[0] if len(given) == 1 else annotation
     if get_origin(annotation) is Annotated:
@@ -470,6 +476,6 @@ def _inner_tables(annotation) -> list[tuple[str, type]]:
         return [(".<name>" + name, t) for name, t in _inner_tables(get_args(base)[1])]
     if get_origin(base) in (list, tuple) and get_args(base):
         return [("[]" + name, t) for name, t in _inner_tables(get_args(base)[0])]
-    if get_origin(base) is Union:
+    if _is_union(base):
         return [("", m) for m in get_args(base) if isinstance(m, type) and issubclass(m, Table)]
     return []
