@@ -240,8 +240,7 @@ def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active
         test_rows = []
         for name, (t, y, ch) in sampled.items():
             j = np.searchsorted(sens.t, t)
-            sim = (sens.result.outputs[:, sens.result.model.output_names.index(name)]
-                   if name in sens.result.model.output_names else sens.result.channel(name))[j]
+            sim = sens.result.channel(name)[j]
             rs.append((sim - y) / ch.noise)
             Jt = np.zeros((len(j), len(dirs)))
             Jt[:, active] = sens.channel(name)[j] * dv[active] / ch.noise
