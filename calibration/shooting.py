@@ -42,6 +42,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from dualsteer.runtime.forking import fork_is_safe
 from dualsteer.runtime.interrupt import raise_if_pending
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.solvers import InitialConditionError, Sensitivities, absolute_tolerances, prepare, solver
@@ -223,7 +224,10 @@ def _segment_task(task):
 
 def workers() -> int:
     """Worker processes for the segments: the cores this process may use (at most 2 pay on this
-    project's machines: docs/performance.md), 1 for none."""
+    project's machines: docs/performance.md); 1 (none) where a fork is not safe (macOS, a process
+    with threads such as a Jupyter kernel: runtime/forking.py)."""
+    if not fork_is_safe():
+        return 1
     return max(1, min(2, len(os.sched_getaffinity(0))))
 
 

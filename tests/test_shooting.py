@@ -68,3 +68,21 @@ def test_figure8_and_headland_turn_converge_from_the_defaults_by_multiple_shooti
             assert not row["identifiable"]
         else:
             assert row["low"] <= TRUTH[key] <= row["high"], row
+
+
+def test_segments_are_not_forked_from_a_process_with_threads():
+    """A fork while another thread holds a lock leaves it held in the worker (a Jupyter kernel runs threads)."""
+    import os
+    import threading
+
+    from dualsteer.calibration.shooting import workers
+    if len(os.sched_getaffinity(0)) < 2:
+        pytest.skip("one core: no worker either way")
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)
+    other.start()
+    try:
+        assert workers() == 1
+    finally:
+        release.set()
+        other.join()

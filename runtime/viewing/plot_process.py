@@ -19,17 +19,7 @@ import sys
 from pathlib import Path
 
 from ..files import RunData
-
-
-def fork_is_safe() -> bool:
-    """Whether this process can fork a child to render figures: a POSIX fork
-    start method, not macOS (its frameworks are not fork-safe), and no other
-    thread (a thread holding a lock at the fork would leave it held in the child;
-    IPython kernels always run threads)."""
-    import multiprocessing
-    import threading
-    return ("fork" in multiprocessing.get_all_start_methods() and sys.platform != "darwin"
-            and threading.active_count() == 1)
+from ..forking import fork_is_safe
 
 
 def run_data(run, folder: Path) -> RunData:

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure  # figures without pyplot: no global state, shown inline by Jupyter
 
-from .plot_process import fork_is_safe as _fork_is_safe
+from ..forking import fork_is_safe as _fork_is_safe
 from .pose import body_pose
 from .scene import SceneError, drawing_for, frame_box, run_vehicle, wheel_tracks
 
