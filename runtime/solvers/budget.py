@@ -118,7 +118,8 @@ class WallClock:
     @contextmanager
     def interruptible(self):
         """Around an IDAS call: a timer signal then fails the call (a Ctrl-C
-        that failed it is raised as :class:`~dualsteer.runtime.interrupt.Interrupted`)."""
+        during it, whether it failed the call or not, is raised as
+        :class:`~dualsteer.runtime.interrupt.Interrupted`)."""
         self.check()
         self._inside = True
         try:
@@ -130,3 +131,6 @@ class WallClock:
             raise
         finally:
             self._inside = False
+        # IDAS may take the handler's exception for a recoverable residual failure, retry the
+        # step and finish the call: a signal that arrived during a call that succeeded is raised too
+        raise_if_pending()
