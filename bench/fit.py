@@ -46,9 +46,12 @@ def truth_parameters():
 
 
 def make_data(folder: Path, manoeuvres=MANOEUVRES, seed: int = 1, windows: dict | None = None,
-              fit: dict | None = None) -> Path:
+              fit: dict | None = None, data_model: str | None = None, free=None) -> Path:
     """Simulate the manoeuvres with the true parameters (100 Hz output), measure them
-    with the issue's logger, write calib.toml; returns its path."""
+    with the issue's logger, write calib.toml; returns its path.  ``data_model``: the
+    data made with another model than the scenarios' (a richer "real" tractor, such as
+    ``tractor_seed_tyre``; the fit uses the scenarios' model); ``free``: the keys of
+    BOUNDS fitted (default: all)."""
     from dualsteer.runtime.simulation import simulate
 
     from dualsteer.cli import main
@@ -61,6 +64,8 @@ def make_data(folder: Path, manoeuvres=MANOEUVRES, seed: int = 1, windows: dict 
             text = (ROOT / "scenarios" / f"{name}.toml").read_text().replace(
                 'params = "../params/vega85.toml"', f'params = "{ROOT / "params" / "vega85.toml"}"')
             text = text.replace("output_rate = 20.0", "output_rate = 100.0")
+            if data_model:
+                text = text.replace('model = "tractor"', f'model = "{data_model}"')
             (folder / f"{name}.toml").write_text(text)
             run = simulate(folder / f"{name}.toml", params=real, backend="casadi")
             assert run.complete, name
@@ -76,6 +81,8 @@ def make_data(folder: Path, manoeuvres=MANOEUVRES, seed: int = 1, windows: dict 
             lines.append(f"windows = {json.dumps(windows[name])}")
         lines.append("")
     for key, (lo, hi) in BOUNDS.items():
+        if free is not None and key not in free:
+            continue
         lines += [f'[free."{key}"]', f"min = {lo!r}", f"max = {hi!r}"]
         if key in TIES:
             lines.append("tie = [" + ", ".join(f'"{k}"' for k in TIES[key]) + "]")
@@ -174,4 +181,9 @@ def render(f: dict) -> list[str]:
             + [row(f"multiple shooting, repeat {i + 1}", x) for i, x in enumerate(m)]
             + [row("single shooting (baseline, same run)", f["single"]), "",
                f"Multiple shooting: median **{f['multiple_wall_median']:.1f} s** wall; single shooting / multiple "
-               f"shooting wall-time ratio {f['ratio_single_over_multiple']:.2f}."])
+               f"shooting wall-time ratio {f['ratio_single_over_multiple']:.2f}.  The iterations of multiple "
+               "shooting count those of single shooting after the handover (within 3 standard deviations, "
+               "docs/calibration.md); a multiple-shooting iteration integrates every segment with its 38 "
+               "start-state directions besides the parameters (about 15 s here), a single-shooting one the "
+               "two whole runs with the parameters' directions only (about 1.5 s): on these data, where single "
+               "shooting finds the optimum from the defaults, it is the faster."])

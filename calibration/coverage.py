@@ -20,8 +20,10 @@ import numpy as np
 
 from .data import Measurement, Series
 from .fit import Fit, FitNotConverged, NotTrusted, calibrate, evaluate
+from .parameters import with_values
 from .samples import fitted_samples
 from .sensitivities import SimulationFailed
+from .static import synthetic_weighings
 
 Z95 = 1.959964
 
@@ -96,7 +98,10 @@ def synthetic(cal, values, rng) -> object:
             unit = test.measurement.channels[name].unit
             channels[name] = Series(np.array(t), np.asarray(sim) + rng.normal(0.0, ch.noise, len(t)), unit)
         tests.append(dataclasses.replace(test, measurement=Measurement(None, channels)))
-    return dataclasses.replace(cal, tests=tests)
+    params = with_values(cal.params, cal.directions, np.asarray(values, dtype=float))
+    static = [dataclasses.replace(t, weighings=synthetic_weighings(params, t.weighings, t.noise, t.noise_floor, rng))
+              for t in cal.static]
+    return dataclasses.replace(cal, tests=tests, static=static)
 
 
 def coverage(cal, repeats: int, truth: Fit | dict | None = None, seed: int = 0, progress=None) -> Coverage:

@@ -20,6 +20,7 @@ refused unless kept.
 """
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from dataclasses import dataclass, field
@@ -29,13 +30,17 @@ import numpy as np
 from dualsteer.runtime.errors import InputError, shown
 from dualsteer.runtime.interrupt import raise_if_pending
 
+from .antenna import at_point
 from .config import Calibration, load_calibration
 from .identifiability import Z95, Identifiability
+from .loss import robust, threshold_of, winsorised
 from .parameters import Direction, with_values
 from .residuals import channel_fits, row_scale
 from .samples import fitted_samples
 from .sensitivities import SimulationFailed, simulate_sensitivities
 from .shooting import STATE_SCALE, multiple_shooting, use_multiple_shooting
+from .static import static_rows
+from .streams import label, rate, stream_of
 
 # [0.5 chi^2 units] a predicted decrease this small is a third of a standard deviation
 # of the estimates (0.5 k^2 with k = 0.32): below it, a failed line search is the end
@@ -97,6 +102,8 @@ class Evaluation:
     J: np.ndarray                 # d r / d phi (free parameters), rows as r
     runs: list                    # per test: Sensitivity
     rows: list                    # per test: list of (channel, times, measured, row slice)
+    rates: list = field(default_factory=list)    # per test: channel -> simulated rate at its samples (streams)
+    complete: bool = False        # J holds the sensitivities to every direction (not only the active ones)
 
 
 @dataclass
@@ -231,32 +238,48 @@ def evaluate(cal: Calibration, dirs: list[Direction], values: np.ndarray, active
     sub = [d for d, a in zip(dirs, active) if a]
     kinds, s = _scales(dirs)
     dv = _dvalue_dphi(values, kinds, s)
-    rs, Js, runs, rows = [], [], [], []
+    rs, Js, runs, rows, rates = [], [], [], [], []
+    logged = stream_of(cal)
     offset = 0
     for test in cal.tests:
         sampled = fitted_samples(cal, test)
         times = np.unique(np.concatenate([[0.0]] + [v[0] for v in sampled.values()]))
         sens = simulate_sensitivities(test.scenario, params, sub, times, per_step=per_step)
-        test_rows = []
+        test_rows, test_rates = [], {}
         for name, (t, y, ch) in sampled.items():
             j = np.searchsorted(sens.t, t)
-            sim = sens.result.channel(name)[j]
+            if ch.point is None:
+                full, block = sens.result.channel(name), sens.channel(name)
+            else:                       # logged at a point of the body (an antenna): calibration/antenna.py
+                full, block = at_point(ch, sens.result.channel, sens.channel, params, sub)
+            sim = full[j]
+            if name in logged:
+                test_rates[name] = rate(sens.t, full)[j]
             rs.append((sim - y) / ch.noise)
             Jt = np.zeros((len(j), len(dirs)))
-            Jt[:, active] = sens.channel(name)[j] * dv[active] / ch.noise
+            Jt[:, active] = block[j] * dv[active] / ch.noise
             Js.append(Jt)
             test_rows.append((name, t, y, slice(offset, offset + len(t)), sim))
             offset += len(t)
         runs.append(sens)
         rows.append(test_rows)
-    return Evaluation(np.concatenate(rs), np.vstack(Js), runs, rows)
+        rates.append(test_rates)
+    for test in cal.static:             # wheel-scale weighings: finite differences (calibration/static.py)
+        r_s, J_s = static_rows(cal.params, dirs, values, test, active)
+        rs.append(r_s)
+        Js.append(J_s * dv)
+    return Evaluation(np.concatenate(rs), np.vstack(Js), runs, rows, rates, bool(active.all()))
 
 
 def _offset_columns(cal: Calibration, ev: Evaluation):
-    """Columns of the sensor offsets (in units of the channel noise) and their labels."""
+    """Columns of the linear nuisance parameters and their labels (test, name, unit of the column's
+    coefficient): the sensor offsets (in units of the channel noise) and the streams' time offsets
+    ([s]: column -rate / noise over the stream's samples, :mod:`.streams`)."""
     cols, labels = [], []
     m = len(ev.r)
+    logged = stream_of(cal)
     for ti, test_rows in enumerate(ev.rows):
+        times = {}
         for name, _t, _y, sl, _sim in test_rows:
             ch = next(c for c in cal.channels if c.name == name)
             if ch.offset:
@@ -264,11 +287,27 @@ def _offset_columns(cal: Calibration, ev: Evaluation):
                 c[sl] = 1.0
                 cols.append(c)
                 labels.append((cal.tests[ti].name, name, ch.noise))
+            if name in logged:
+                c = times.setdefault(logged[name], np.zeros(m))
+                c[sl] = -ev.rates[ti][name] / ch.noise
+        for stream, c in times.items():
+            cols.append(c)
+            labels.append((cal.tests[ti].name, label(stream), 1.0))
     return (np.column_stack(cols) if cols else np.zeros((m, 0))), labels
 
 
+def _without_nuisance(cal: Calibration, ev: Evaluation) -> np.ndarray:
+    """The data residuals with the least-squares sensor and time offsets taken out."""
+    B, _ = _offset_columns(cal, ev)
+    if not B.shape[1]:
+        return ev.r
+    Q, _ = np.linalg.qr(B)
+    return ev.r - Q @ (Q.T @ ev.r)
+
+
 def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s, row_scale=None):
-    """Stacked residuals and Jacobian (data, offsets eliminated by least squares, priors);
+    """Stacked residuals and Jacobian (data, offsets eliminated by least squares, the loss's
+    transformation (:func:`.loss.robust`), priors);
     ``row_scale``: a factor per data row (re-estimated noise levels: :func:`.residuals.row_scale`)."""
     r, J = ev.r, ev.J[:, free_mask]
     if row_scale is not None:
@@ -279,6 +318,7 @@ def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s, row_scale=None):
         Q, _ = np.linalg.qr(B)
         r = r - Q @ (Q.T @ r)
         J = J - Q @ (Q.T @ J)
+    r, J = robust(r, J, threshold_of(cal))          # Huber's loss, when asked for (calibration/loss.py)
     pr, pJ = [], []
     values = _to_values(phi, kinds, s)
     for k, (f, _d) in enumerate(zip(cal.free, dirs)):
@@ -315,13 +355,13 @@ def _prior_rows(cal, free_mask, kinds, s, phi_all):
     return rows
 
 
-def _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar):
+def _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar, handover=True):
     def progress(h):
         if bar is not None:
             bar.update(1)
             bar.set_postfix(cost=f"{h['cost']:.5g}", defect=f"{h['defect']:.2e}")
     shot = multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi,
-                             _prior_rows(cal, free_mask, kinds, s, _to_phi(values, kinds, s)), progress)
+                             _prior_rows(cal, free_mask, kinds, s, _to_phi(values, kinds, s)), progress, handover)
     if not shot.converged:
         h = shot.history[-1] if shot.history else {"cost": np.nan, "defect": np.nan}
         raise FitNotConverged(f"calibration did not converge (multiple shooting, {shot.segments} segments): "
@@ -330,20 +370,24 @@ def _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar):
     return shot
 
 
-def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, run_notes):
+def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, run_notes, handover=True):
     """The fit of the ``free_mask`` directions from ``values`` (single or multiple shooting by
     :func:`~.shooting.use_multiple_shooting`); ``ev``: the evaluation at ``values``.  Appends to
-    ``history`` and ``run_notes``; returns (phi, evaluation, cost) or raises FitNotConverged."""
+    ``history`` and ``run_notes``; returns (phi, evaluation, cost) or raises FitNotConverged.
+    Multiple shooting hands over to single shooting within :data:`~.shooting.HANDOVER_SD`
+    (``handover``); where single shooting then does not converge, multiple shooting is resumed
+    from there to its own convergence."""
     shot = None
     phi = _to_phi(values, kinds, s)
     if use_multiple_shooting(cal):
-        shot = _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar)
+        shot = _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar, handover)
         start = len(history)
         history.extend({**h, "iteration": start + h["iteration"]} for h in shot.history)
         run_notes.extend(shot.notes)
         phi = _to_phi(shot.values, kinds, s)
-        try:          # single shooting from there: the whole runs, their residuals and covariance
-            ev = evaluate(cal, dirs, shot.values, free_mask)
+        try:          # single shooting from there: the whole runs, their residuals and covariance, with the
+            # sensitivities to every direction (identifiability re-judged at the estimate needs them: one run less)
+            ev = evaluate(cal, dirs, shot.values)
         except SimulationFailed as exc:
             raise FitNotConverged(f"the single-shooting run at the multiple-shooting estimate failed: {exc}") \
                 from None
@@ -355,9 +399,12 @@ def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, 
     history.append({"iteration": len(history), "cost": cost, "step": 0.0, "lambda": lam, "accepted": True,
                     "shooting": "single"})
     first = len(history)
-    # a multiple-shooting estimate is the estimate (its step criterion is in standard deviations):
-    # single-shooting iterations over a long, path-unstable run would only add its integration noise
-    converged, gain = shot is not None, np.inf
+    # a converged multiple-shooting estimate is the estimate (its step criterion is in standard deviations);
+    # one handed over (within HANDOVER_SD, the path closed) is finished here: a single-shooting iteration
+    # costs a run of each test with sensitivities to the parameters only, a multiple-shooting one the
+    # segments' sensitivities to their start states too (on the figure8 + headland_turn case about 1.5 s
+    # against 15 s)
+    converged, gain = shot is not None and not shot.handover, np.inf
     # the sensitivities linearised once per step: as accurate as the integration, but near
     # the optimum, where the gradient J^T r is small against J and r, their differences
     # from the exact derivatives of the discrete run can turn Gauss-Newton's step the
@@ -383,7 +430,9 @@ def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, 
                             "shooting": "single"})
             break
         accepted = False
-        for _ in range(12):
+        # a predicted decrease below the noise floor is within the integration's noise: four damped
+        # trials, not twelve (each a run of every test with sensitivities), before the noise-floor stop
+        for _ in range(12 if gain >= NOISE_FLOOR_GAIN else 4):
             try:
                 delta = -np.linalg.solve(H + lam * D, g)
             except np.linalg.LinAlgError:
@@ -435,6 +484,11 @@ def _estimate(cal, dirs, values, ev, free_mask, kinds, s, lo, hi, bar, history, 
         if step < cal.tolerance or drop < 1e-9 * max(cost, 1.0):
             converged = True
             break
+    if not converged and shot is not None and shot.handover:
+        run_notes.append("single shooting did not converge after the handover; multiple shooting resumed from "
+                         "its last estimate to its own convergence")
+        return _estimate(cal, dirs, _to_values(phi, kinds, s), ev, free_mask, kinds, s, lo, hi, bar, history,
+                         run_notes, handover=False)
     if not converged:
         why = "no step lowered the cost" if not history[-1]["accepted"] else \
             f"{cal.max_iterations} iterations without convergence"
@@ -489,7 +543,7 @@ def calibrate(config, progress: bool = True) -> Fit:
             # identifiability re-judged at the estimate over every direction: what the data see there
             # is freed again (and fitted from here); what stays fixed carries its uncertainty below
             try:
-                ev_all = evaluate(cal, dirs, values)
+                ev_all = ev if ev.complete else evaluate(cal, dirs, values)
             except SimulationFailed as exc:
                 raise FitNotConverged(f"the run at the estimate failed: {exc}") from None
             r_a, J_a, _ = _system(cal, dirs, phi, phi, np.ones(len(dirs), dtype=bool), ev_all, kinds, s)
@@ -503,9 +557,9 @@ def calibrate(config, progress: bool = True) -> Fit:
             free_mask = free_mask | freed
             ev = ev_all
         # integration error: the estimate re-evaluated at tighter tolerances must not move
-        for _ in range(TIGHTENINGS):
+        for _ in range(TIGHTENINGS if cal.tests else 0):     # static tests alone: no integration
             tight = _tightened(cal)
-            moved, ev_t = _moved_at(tight, dirs, phi, free_mask, kinds, s)
+            moved, ev_t = _moved_at(tight, dirs, phi, free_mask, kinds, s, ev)
             rtol = tight.tests[0].scenario.solver.rtol
             if moved <= INTEGRATION_MOVE:
                 run_notes.append(f"integration error: re-evaluated at tolerances ten times tighter (rtol "
@@ -513,10 +567,12 @@ def calibrate(config, progress: bool = True) -> Fit:
                 break
             run_notes.append(f"integration error: at tolerances ten times tighter (rtol {rtol:g}) an estimate "
                              f"would move by {moved:.2g} standard deviations (above {INTEGRATION_MOVE:g}): "
-                             "tightened and fitted again at those tolerances")
+                             "tightened and fitted again at those tolerances (single shooting from the estimate)")
             cal = tight
-            phi, ev, cost = _estimate(cal, dirs, values, ev_t, free_mask, kinds, s, lo, hi, None, history,
-                                      run_notes)
+            # from the estimate, single shooting: no new segment starts to initialise (from measurements that
+            # may be outliers or late), and Gauss-Newton starts next to the optimum
+            phi, ev, cost = _estimate(dataclasses.replace(cal, shooting="single"), dirs, values, ev_t, free_mask,
+                                      kinds, s, lo, hi, None, history, run_notes)
             values = _to_values(phi, kinds, s)
             ev_all = ev
             if not free_mask.all():
@@ -530,8 +586,13 @@ def calibrate(config, progress: bool = True) -> Fit:
     values = _to_values(phi, kinds, s)
     # lack of fit per channel and test; a channel the model does not explain gets its noise level
     # re-estimated, so that its intervals widen instead of staying tight
-    fits = [] if any(c.weighted for c in cal.channels) else channel_fits(cal, ev, LACK_OF_FIT_LEVEL)
+    fits = [] if any(c.weighted for c in cal.channels) else channel_fits(cal, ev, LACK_OF_FIT_LEVEL,
+                                                                         _without_nuisance(cal, ev))
     scale = row_scale(ev, fits)
+    if threshold_of(cal) is not None:
+        outliers = [f"{f.channel} in {f.test}: {f.beyond} of {f.samples}" for f in fits if f.beyond]
+        run_notes.append(f"Huber's loss, threshold {cal.huber_threshold:g} noise standard deviations; samples beyond "
+                         f"it (outliers, weighed down): {'; '.join(outliers) or 'none'}")
     if scale is not None:
         run_notes.append("intervals widened: the noise level of every channel the model does not explain "
                          "re-estimated from its residuals (" + ", ".join(
@@ -570,14 +631,23 @@ def calibrate(config, progress: bool = True) -> Fit:
     if carried:
         run_notes.append("intervals include the uncertainty of the parameters kept fixed (consider covariance: "
                          + "; ".join(carried) + ")")
-    _judge(fit, cal, len(r_all), n_par + len(labels), phi, lo, hi)
+    _judge(fit, cal, len(r_all), n_par + len(labels), phi, lo, hi,
+           _judged_cost(cal, dirs, phi, free_mask, ev, kinds, s))
     return fit
+
+
+def _judged_cost(cal, dirs, phi, free_mask, ev, kinds, s) -> float:
+    """The cost the chi-square test judges: the fit's, with every data residual beyond the Huber
+    threshold counted as the threshold (winsorised: :mod:`.loss`; least squares: the fit's cost)."""
+    r, _, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
+    m = len(ev.r)
+    data = winsorised(r[:m], threshold_of(cal))
+    return 0.5 * float(data @ data + r[m:] @ r[m:])
 
 
 def _tightened(cal):
     """The calibration with every test's solver tolerances (rtol and the atol factor) ten times tighter."""
     import copy
-    import dataclasses
     tests = []
     for test in cal.tests:
         scenario = copy.deepcopy(test.scenario)
@@ -587,15 +657,19 @@ def _tightened(cal):
     return dataclasses.replace(cal, tests=tests)
 
 
-def _moved_at(cal, dirs, phi, free_mask, kinds, s):
-    """(largest Gauss-Newton step of the free parameters in units of their standard deviations,
-    the evaluation) at ``phi`` under ``cal``'s tolerances."""
+def _moved_at(cal, dirs, phi, free_mask, kinds, s, ev_now):
+    """(largest change of the Gauss-Newton step of the free parameters, in units of their standard
+    deviations, from ``ev_now`` (the evaluation at ``phi`` under the tolerances of the fit) to
+    ``cal``'s tolerances; the evaluation there).  The change of the step, not the step: at an
+    estimate held by a bound (a fit kept with ``[fit] keep``) the step itself points out of the
+    bounds at any tolerance."""
     try:
         ev = evaluate(cal, dirs, _to_values(phi, kinds, s), free_mask)
     except SimulationFailed as exc:
         raise FitNotConverged(f"the run at the estimate with tighter tolerances failed: {exc}") from None
     r, J, _ = _system(cal, dirs, phi, phi, free_mask, ev, kinds, s)
-    step = np.linalg.lstsq(J, -r, rcond=None)[0]
+    r0, J0, _ = _system(cal, dirs, phi, phi, free_mask, ev_now, kinds, s)
+    step = np.linalg.lstsq(J, -r, rcond=None)[0] - np.linalg.lstsq(J0, -r0, rcond=None)[0]
     sd = np.sqrt(np.maximum(np.abs(np.diag(np.linalg.pinv(J.T @ J))), 1e-300))
     seen = np.isfinite(sd) & (sd > 0)
     return float(np.max(np.abs(step[seen]) / sd[seen], initial=0.0)), ev
@@ -633,14 +707,14 @@ def _considered(cal, dirs, phi, ev_all, identifiable, cov_plain, kinds, s, lo, h
 BOUND_TOLERANCE = 1e-3      # [scaled] an estimate this close to a bound is on it
 
 
-def _judge(fit, cal, rows, parameters, phi, lo, hi):
+def _judge(fit, cal, rows, parameters, phi, lo, hi, cost):
     """Whether the converged fit can be reported with intervals: a cost the noise cannot explain
-    (:func:`lack_of_fit`) or an estimate on a bound is not, unless kept (``[fit] keep``, or
-    ``accept_lack_of_fit`` for the first); raises :class:`LackOfFit` / :class:`NotTrusted`, else
-    records what was kept in ``fit.problems`` and the report's notes."""
+    (:func:`lack_of_fit` of ``cost``, :func:`_judged_cost`) or an estimate on a bound is not, unless
+    kept (``[fit] keep``, or ``accept_lack_of_fit`` for the first); raises :class:`LackOfFit` /
+    :class:`NotTrusted`, else records what was kept in ``fit.problems`` and the report's notes."""
     lack = None
     if not any(c.weighted for c in cal.channels):      # weights: the noise level is not stated
-        lack = lack_of_fit(fit.cost, rows, parameters)
+        lack = lack_of_fit(cost, rows, parameters)
     bounds = []
     for k in np.flatnonzero(fit.identifiable):
         side = "lower" if phi[k] - lo[k] < BOUND_TOLERANCE else "upper" if hi[k] - phi[k] < BOUND_TOLERANCE else None

@@ -120,8 +120,10 @@ def fit_json(fit) -> dict:
 def report_md(fit, figures: list[str]) -> str:
     cal = fit.calibration
     L = ["# Calibration report", "",
-         f"Calibration file: `{cal.path}`; parameter set `{cal.params.path}`; {len(cal.tests)} test(s): "
-         + ", ".join(f"{t.name} ({t.scenario.name}, {t.measurement.path})" for t in cal.tests) + ".", "",
+         f"Calibration file: `{cal.path}`; parameter set `{cal.params.path}`; {len(cal.tests) + len(cal.static)} "
+         "test(s): " + ", ".join([f"{t.name} ({t.scenario.name}, {t.measurement.path})" for t in cal.tests]
+                                 + [f"{t.name} (static: {len(t.weighings)} weighings, {t.path})"
+                                    for t in cal.static]) + ".", "",
          f"{fit.samples} samples, final cost {fit.cost:.6g} (0.5 x sum of squared noise-normalised residuals; "
          f"about {fit.samples / 2:.0f} expected for a model that explains the data to the noise), "
          f"{len(fit.iterations) - 1} iterations, {fit.wall_time:.1f} s.", "",
@@ -152,6 +154,10 @@ def report_md(fit, figures: list[str]) -> str:
         for f in fit.channel_fits:
             L.append(f"| {f.test} | {f.channel} | {f.samples} | {f.chi2_per_sample:.3g} | {f.lag1:+.2f} | "
                      f"{f.durbin_watson:.2f} | {f.ljung_box_p:.2g} | {'yes' if f.explained else '**no**'} |")
+        if fit.calibration.loss == "huber":
+            L += ["", f"Huber's loss (threshold {fit.calibration.huber_threshold:g} noise sd): the statistics count a "
+                      "residual beyond the threshold as the threshold; samples beyond it: " + (", ".join(
+                          f"{f.channel} in {f.test} {f.beyond}" for f in fit.channel_fits if f.beyond) or "none") + "."]
         bad = [f for f in fit.channel_fits if not f.explained]
         L += [""] + ([f"- **{f.words()[0].upper() + f.words()[1:]}**; its noise level is re-estimated "
                       f"(x {f.noise_factor:.3g}) for the intervals." for f in bad] if bad else

@@ -8,9 +8,11 @@ Durbin-Watson statistic (about 2 for white residuals, towards 0 for slowly
 varying ones) and the Ljung-Box test over the first LAGS lags.  A channel is
 *not explained* when its chi-square or its Ljung-Box statistic has a
 probability below :data:`~.fit.LACK_OF_FIT_LEVEL` under white noise of the
-stated level.  Then the noise level of that channel is re-estimated
-(sd x sqrt(chi-square per sample)) for the covariance: its intervals widen
-instead of staying tight.
+stated level (under Huber's loss: of the winsorised residuals, each channel
+counting the samples beyond the threshold).  Then the noise level of that channel is re-estimated
+for the covariance, sd x sqrt(chi-square per sample) x sqrt((1 + rho) / (1 - rho)) with rho
+the lag-1 autocorrelation (a model error is slow: its samples are not independent), and its
+intervals widen instead of staying tight.
 """
 from __future__ import annotations
 
@@ -18,7 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .loss import threshold_of, winsorised
+
 LAGS = 10          # lags of the Ljung-Box test
+MAX_LAG1 = 0.99    # the autocorrelation counted in a noise factor (at most 14 x for a slow model error)
 
 
 @dataclass
@@ -31,11 +36,18 @@ class ChannelFit:
     durbin_watson: float
     ljung_box_p: float
     explained: bool
+    beyond: int = 0              # samples beyond the Huber threshold (counted as the threshold; 0 for squares)
 
     @property
     def noise_factor(self) -> float:
-        """How much larger than stated the channel's noise would have to be (1 when explained)."""
-        return 1.0 if self.explained else float(np.sqrt(max(self.chi2_per_sample, 1.0)))
+        """How much larger than stated the channel's noise is to be taken for the intervals (1 when
+        explained): sqrt(chi-square per sample) for the level, times sqrt((1 + rho) / (1 - rho)) for
+        residuals correlated from sample to sample (rho the lag-1 autocorrelation, 0 to MAX_LAG1): n
+        samples of an AR(1) error tell as much as n (1 - rho) / (1 + rho) independent ones."""
+        if self.explained:
+            return 1.0
+        rho = min(max(self.lag1, 0.0), MAX_LAG1)
+        return float(np.sqrt(max(self.chi2_per_sample, 1.0) * (1.0 + rho) / (1.0 - rho)))
 
     def words(self) -> str:
         return (f"the model does not explain channel {self.channel} in test {self.test}: chi-square per sample "
@@ -46,7 +58,7 @@ class ChannelFit:
         return {"test": self.test, "channel": self.channel, "samples": self.samples,
                 "chi2_per_sample": self.chi2_per_sample, "lag1_autocorrelation": self.lag1,
                 "durbin_watson": self.durbin_watson, "ljung_box_p": self.ljung_box_p, "explained": self.explained,
-                "noise_factor": self.noise_factor}
+                "noise_factor": self.noise_factor, "beyond_huber_threshold": self.beyond}
 
 
 def _statistics(r: np.ndarray, level: float) -> tuple[float, float, float, float, bool]:
@@ -68,16 +80,23 @@ def _statistics(r: np.ndarray, level: float) -> tuple[float, float, float, float
     return chi / max(n, 1), lag1, dw, p_lb, explained
 
 
-def channel_fits(cal, ev, level: float) -> list[ChannelFit]:
-    """The statistics of every fitted channel of every test of the evaluation ``ev``."""
+def channel_fits(cal, ev, level: float, residuals: np.ndarray | None = None) -> list[ChannelFit]:
+    """The statistics of every fitted channel of every test of the evaluation ``ev`` (under
+    Huber's loss of the winsorised residuals, :func:`.loss.winsorised`, with the count of
+    samples beyond the threshold); ``residuals``: the data residuals with the estimated
+    nuisance parameters (sensor and time offsets) taken out (default: ``ev.r`` less each
+    offset channel's mean)."""
     out = []
-    offsets = {c.name for c in cal.channels if c.offset}
+    offsets = {c.name for c in cal.channels if c.offset} if residuals is None else set()
+    threshold = threshold_of(cal)
     for test, rows in zip(cal.tests, ev.rows):
         for name, _t, _y, sl, _sim in rows:
-            r = np.asarray(ev.r[sl], dtype=float)
+            r = np.asarray((ev.r if residuals is None else residuals)[sl], dtype=float)
             if name in offsets:
                 r = r - r.mean()
-            out.append(ChannelFit(test.name, name, len(r), *_statistics(r, level)))
+            beyond = 0 if threshold is None else int(np.sum(np.abs(r) > threshold))
+            r = winsorised(r, threshold)
+            out.append(ChannelFit(test.name, name, len(r), *_statistics(r, level), beyond=beyond))
     return out
 
 

@@ -11,7 +11,8 @@ measurements and sees only its own stretch of path, so the cost is close to
 quadratic and the continuity defects close linearly.
 
 Decision variables: the fitted parameters (scaled as in :mod:`.fit`), the
-sensor offsets (in units of the channel noise) and, for every segment but a
+sensor offsets (in units of the channel noise), the streams' time offsets [s]
+(:mod:`.streams`) and, for every segment but a
 test's first (which starts from the scenario's consistent initial state, its
 derivatives to the parameters by the solver layer), the differential states
 at its start, each scaled by 1000 x its absolute tolerance; the algebraic
@@ -38,6 +39,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import time
 from dataclasses import dataclass, field
 
@@ -47,24 +49,31 @@ from dualsteer.runtime.interrupt import raise_if_pending
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.solvers import InitialConditionError, Sensitivities, absolute_tolerances, prepare, solver
 
+from .antenna import at_point
+from .loss import robust, threshold_of
 from .parameters import with_values
 from .samples import channel_columns, fitted_samples
+from .streams import label, rate, stream_of
 
 SEGMENT = 2.0          # [s] default length of a shooting segment
 AUTO_SPAN = 6.0        # [s] a test whose fitted span exceeds this is fitted by multiple shooting (shooting = "auto")
 STATE_SCALE = 1e3      # a segment's start state in units of STATE_SCALE x the state's absolute tolerance
 MERIT_DECREASE = 1e-4  # Armijo constant of the line search
 WITHIN_SD = 0.1        # converged when the next step moves no parameter by more than this x its sd
+HANDOVER_SD = 3.0      # steps within this many sd (defects closed): single shooting finishes (None: never)
 CLOSE = 1.0            # [scaled] continuity defects below this (1000 x atol) are left to single shooting
 
 
 def use_multiple_shooting(cal) -> bool:
     """The documented rule: ``[fit] shooting`` "single" or "multiple" as given;
     "auto" (the default): multiple shooting when some test's fitted samples span
-    more than AUTO_SPAN (6 s) and the segments would be at least two."""
+    more than AUTO_SPAN (6 s) and the segments would be at least two, and there
+    is no static test (its rows are single shooting's)."""
     from .samples import fitted_span
     if cal.shooting != "auto":
         return cal.shooting == "multiple"
+    if cal.static:                  # the weighings' rows are single shooting's (calibration/static.py)
+        return False
     return any(fitted_span(cal, t) > max(AUTO_SPAN, 2 * cal.segment) for t in cal.tests)
 
 
@@ -115,6 +124,8 @@ def cut(cal, length: float) -> list[Segment]:
 def _layout(cal, segments, n_phi) -> Layout:
     offsets = [(ti, ch.name) for ti, test in enumerate(cal.tests) for ch in cal.channels
                if ch.offset and ch.name in fitted_samples(cal, test)]
+    offsets += [(ti, label(stream)) for ti, test in enumerate(cal.tests) for stream, channels in cal.streams.items()
+                if any(c in fitted_samples(cal, test) for c in channels)]     # the streams' time offsets [s]
     n = n_phi + len(offsets)
     starts = {}
     model = Model.load(cal.tests[0].scenario.model)
@@ -134,7 +145,9 @@ def _measured_states(model, cal, first_solution, segment) -> dict:
     diff = set(np.flatnonzero(~model.algebraic))
     out = {}
     outputs = first_solution.outputs()
-    for name, _idx, *_ in segment.rows:
+    for name, _idx, _y, ch, _ in segment.rows:
+        if ch.point is not None:        # logged at a point of the body, not the state
+            continue
         state = name if name in model.state_index else name.replace(".", "_")
         i = model.state_index.get(state)
         if i is None or i not in diff:
@@ -198,17 +211,46 @@ def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model) -> Se
     dS, dO = sol.sensitivities.d_states, sol.sensitivities.d_outputs
     outputs = sol.outputs()
     rows = []
+    logged = stream_of(cal)
     for name, idx, y, ch, offset in seg.rows:
-        sim = channel_columns(model, name, outputs, sol.y)[idx]
-        block = channel_columns(model, name, dO, dS)[idx]           # len x (k + m)
+        if ch.point is None:
+            full = channel_columns(model, name, outputs, sol.y)
+            block = channel_columns(model, name, dO, dS)[idx]           # len x (k + m)
+        else:                           # logged at a point of the body (an antenna): calibration/antenna.py
+            full, block = at_point(ch, lambda n: channel_columns(model, n, outputs, sol.y),
+                                   lambda n: channel_columns(model, n, dO, dS), params, dirs)
+            block = block[idx]
+        sim = full[idx]
+        clock = -rate(seg.times, full)[idx] / ch.noise if name in logged else None   # d r / d time offset
         rows.append((offset, name, (sim - y) / ch.noise, block[:, :k] * dv / ch.noise,
-                     block[:, k:] / ch.noise, sim))
+                     block[:, k:] / ch.noise, sim, clock))
     end = dS[-1][diff]
     return SegmentRun(True, "", sol.y[-1].copy(), rows, end[:, :k] * dv,
                       end[:, k:] if seg.index > 0 else None, sol, sol.statistics.steps)
 
 
 _WORK: dict = {}      # what a forked worker needs (set before the pool forks): cal, segments, model, ...
+
+
+def _worker_signals() -> None:
+    """A segment worker leaves Ctrl-C to the fit's process (which stops between segments and
+    terminates the pool): a KeyboardInterrupt raised inside a worker would end it with its task
+    unanswered, and the parent's map would wait for that answer for ever.  SIGTERM gets its default
+    back (the handler inherited by the fork would only mark it), so that ``pool.terminate()`` ends
+    the workers."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _mapped(pool, tasks: list) -> list:
+    """``pool.map`` that notices a signal of the fit's own process while the workers run."""
+    pending = pool.map_async(_segment_task, tasks, chunksize=1)
+    while True:
+        raise_if_pending()
+        try:
+            return pending.get(timeout=0.05)
+        except multiprocessing.TimeoutError:
+            continue
 
 
 def _segment_task(task):
@@ -249,9 +291,11 @@ def _linearise(cal, lay, runs, z, diff, scales, prior_rows) -> Linearisation:
     cost = 0.0
     r_data = np.zeros(lay.m)
     off_index = {key: lay.n_phi + i for i, key in enumerate(lay.offsets)}
+    threshold = threshold_of(cal)
+    logged = stream_of(cal)
     for seg, run in zip(lay.segments, runs):
         cols_start = lay.starts.get((seg.test, seg.index))
-        for offset, name, r, Jp, Js, _ in run.rows:
+        for offset, name, r, Jp, Js, _, clock in run.rows:
             cols = list(range(lay.n_phi))
             blocks = [Jp]
             oi = off_index.get((seg.test, name))
@@ -259,10 +303,16 @@ def _linearise(cal, lay, runs, z, diff, scales, prior_rows) -> Linearisation:
                 r = r + z[oi]
                 cols.append(oi)
                 blocks.append(np.ones((len(r), 1)))
+            if name in logged:          # the stream's time offset: linear to first order (calibration/streams.py)
+                oi = off_index[seg.test, label(logged[name])]
+                r = r + z[oi] * clock
+                cols.append(oi)
+                blocks.append(clock[:, None])
             if cols_start is not None:
                 cols += list(range(cols_start, cols_start + len(diff)))
                 blocks.append(Js)
             J = np.hstack(blocks)
+            r, J = robust(r, J, threshold)
             H[np.ix_(cols, cols)] += J.T @ J
             g[cols] += J.T @ r
             cost += 0.5 * float(r @ r)
@@ -300,12 +350,15 @@ class ShootingResult:
     why: str
     segments: int
     wall: float
+    handover: bool = False          # stopped within HANDOVER_SD: single shooting finishes
 
 
-def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, progress=None) -> ShootingResult:
+def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, progress=None,
+                      handover: bool = True) -> ShootingResult:
     """Fit the ``active`` directions by multiple shooting from ``values`` [SI]
     (``kinds``, ``s``: their scaling; ``lo``, ``hi``: scaled bounds; ``prior_fn(phi)``:
-    the prior rows (residual, d residual / d phi over the active directions))."""
+    the prior rows (residual, d residual / d phi over the active directions); ``handover``:
+    stop within HANDOVER_SD for single shooting to finish)."""
     from .fit import _dvalue_dphi, _to_phi, _to_values
     tic = time.perf_counter()
     model = Model.load(cal.tests[0].scenario.model)
@@ -366,7 +419,7 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
         v, params, dv = state_of(z[:lay.n_phi])
         starts = starts_of(z)
         if pool is not None:
-            runs = pool.map(_segment_task, [(j, v, y0) for j, y0 in enumerate(starts)], chunksize=1)
+            runs = _mapped(pool, [(j, v, y0) for j, y0 in enumerate(starts)])
         else:
             runs = []
             for seg, y0 in zip(segments, starts):
@@ -396,14 +449,14 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
     if n_workers > 1:
         _WORK.update(cal=cal, segments=segments, model=model, dirs=dirs, sub=sub, scales=scales, diff=diff,
                      dv=lambda v: _dvalue_dphi(v, kinds, s)[act])
-        pool = multiprocessing.get_context("fork").Pool(n_workers)
+        pool = multiprocessing.get_context("fork").Pool(n_workers, initializer=_worker_signals)
     try:
         lin, why = evaluate(z)
         if lin is None:
             return ShootingResult(values, [], [], False, f"the simulation at the start values failed: {why}",
                                   len(segments), time.perf_counter() - tic)
         return _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes_for(measured, segments, diff, cal, n_workers),
-                        progress, tic, len(segments), state_of)
+                        progress, tic, len(segments), state_of, HANDOVER_SD if handover else None)
     finally:
         if pool is not None:
             pool.terminate()
@@ -417,11 +470,11 @@ def notes_for(measured, segments, diff, cal, n_workers):
             f"and the segment before"]
 
 
-def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_segments, state_of):
+def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_segments, state_of, handover_sd):
     nu = 1.0
     history = [{"iteration": 0, "cost": lin.cost, "defect": float(np.abs(lin.c).max(initial=0.0)),
                 "step": 0.0, "alpha": 1.0, "accepted": True, "shooting": "multiple"}]
-    converged, why = False, ""
+    converged, why, handover = False, "", False
     for it in range(1, cal.max_iterations + 1):
         n, nc = lay.n, len(lin.c)
         reg = np.zeros(n)
@@ -462,6 +515,12 @@ def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_se
             notes.append(f"multiple shooting converged: the next step {within:.2g} standard deviations, "
                          f"largest continuity defect {defect:.3g} (scaled)")
             break
+        if handover_sd is not None and within < handover_sd and defect < CLOSE:
+            converged = handover = True
+            notes.append(f"multiple shooting handed over to single shooting: the next step {within:.2g} "
+                         f"standard deviations (below {handover_sd:g}), largest continuity defect {defect:.3g} "
+                         "(scaled)")
+            break
         alpha, accepted = alpha_max, False
         for _ in range(8):
             trial = z + alpha * dz
@@ -491,4 +550,4 @@ def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_se
     else:
         why = f"{cal.max_iterations} iterations without convergence"
     v, _, _ = state_of(z[:lay.n_phi])
-    return ShootingResult(v, history, notes, converged, why, n_segments, time.perf_counter() - tic)
+    return ShootingResult(v, history, notes, converged, why, n_segments, time.perf_counter() - tic, handover)

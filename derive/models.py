@@ -59,6 +59,22 @@ MODELS = {spec.name: spec for spec in (
              "bumps", terrain="height_field"),
     _tractor("tractor_orbitrol", "as tractor, with the realistic circuit: gear pump, priority valve, orbitrol, "
              "switch valve and articulation controller", circuit="orbitrol"),
+    _tractor("tractor_combined", "as tractor, with combined slip for the Pacejka '87 tyres (weighting functions)",
+             slip="combined"),
+    ModelSpec("tractor_mf61", build_tractor, {"oscillation": False, "tyre": "mf61", "circuit": "simple"}, "tractor",
+              "as tractor, with Magic Formula 6.1 tyres (a .tir file), pure slip", "vega85_mf61.toml",
+              "tractor_sensors.toml"),
+    ModelSpec("tractor_mf61_combined", build_tractor,
+              {"oscillation": False, "tyre": "mf61", "circuit": "simple", "slip": "combined"}, "tractor",
+              "as tractor_mf61, with MF 6.1's combined slip", "vega85_mf61.toml", "tractor_sensors.toml"),
+    ModelSpec("tractor_mf61_orbitrol", build_tractor,
+              {"oscillation": False, "tyre": "mf61", "circuit": "orbitrol"}, "tractor",
+              "as tractor_orbitrol, with Magic Formula 6.1 tyres (a .tir file)", "vega85_mf61.toml",
+              "tractor_sensors.toml"),
+    ModelSpec("tractor_mf61_terrain", build_tractor,
+              {"oscillation": False, "tyre": "mf61", "circuit": "simple", "terrain": "height_field"}, "tractor",
+              "as tractor_terrain, with Magic Formula 6.1 tyres (a .tir file)", "vega85_mf61.toml",
+              "tractor_sensors.toml"),
     ModelSpec("toy", build_toy, {"circuit": "simple"}, "toy", "one articulation, one cylinder, one valve "
               "(fast tests)", "toy.toml", "toy_sensors.toml"),
 )}

@@ -62,3 +62,12 @@ def aligning(alpha_deg, fz_kn, camber_deg, a):
     Sh = a["a9"] * camber_deg
     Sv = (a["a10"] * fz_kn**2 + a["a11"] * fz_kn) * camber_deg
     return _magic(alpha_deg + Sh, B, C, D, E) + Sv
+
+
+def combined(fx0, fy0, kappa, tan_alpha, bx_alpha, by_kappa):
+    """Combined slip for the '87 tyre (docs/tyres.md): each pure-slip force
+    reduced by a weighting function of the other slip, the form of MF 6.1's
+    G_xa and G_yk (4.E51, 4.E59) with unit shape factor and no shift or
+    curvature: Fx = Fx0 cos(atan(Bx_alpha tan(alpha))), Fy = Fy0 cos(atan(By_kappa
+    kappa)); 1 at zero of the other slip (pure slip exactly), even in it."""
+    return fx0 * sm.cos(sm.atan(bx_alpha * tan_alpha)), fy0 * sm.cos(sm.atan(by_kappa * kappa))

@@ -134,6 +134,11 @@ class FloorMax(sm.Function):
         return Step(x - lo) if argindex == 1 else Step(lo - x)
 
 
+def smaller(a, b):
+    """min(a, b), as FloorMax (for parameter expressions: a kink where a = b)."""
+    return -FloorMax(-a, -b)
+
+
 def expand_smooth(expr):
     """Replace the smooth functions by Piecewise / Max expressions (for tests)."""
     expr = expr.replace(lambda e: isinstance(e, SmoothFunction), lambda e: e.as_piecewise())

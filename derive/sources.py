@@ -32,6 +32,9 @@ VERBATIM = tuple(f for files in READS.values() for f in files)
 # the registry (its specs are hashed as data) and this module (a change of how the hash is
 # formed changes the hashes by itself, or not at all)
 NOT_SOURCES = ("models.py", "sources.py")
+# modules outside derive/ whose code a derivation runs (they import nothing): they count like
+# derive's; the file relative to the folder that holds derive/
+SHARED = {"dualsteer.tyres.magic_formula": ("tyres", "magic_formula.py")}
 
 
 _CACHE: dict = {}       # (what, path, root, mtime, size) -> result: each file is parsed once per process
@@ -90,6 +93,10 @@ def _imports(path: Path, root: Path) -> list[Path]:
     package = list(path.relative_to(root).parts[:-1]) if path.is_relative_to(root) else None
     out = []
     for node in ast.walk(ast.parse(path.read_bytes(), filename=str(path))):
+        if isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            shared = [root.parent.joinpath(*SHARED[m]) for m in (node.module, *(f"{node.module}.{a.name}"
+                                                                                 for a in node.names)) if m in SHARED]
+            out += [f for f in shared if f.is_file()]
         if isinstance(node, ast.ImportFrom):
             if node.level:
                 if package is None:
@@ -150,6 +157,7 @@ def function_file(fn, root: Path = DERIVE_DIR) -> Path:
 def digest(h, paths: list[Path], root: Path = DERIVE_DIR) -> None:
     """Feed ``paths`` (their names and what counts of them) into the hash ``h``."""
     for path in paths:
-        name = path.relative_to(root).as_posix() if path.is_relative_to(root) else str(path)
+        name = path.relative_to(root).as_posix() if path.is_relative_to(root) else \
+            path.relative_to(root.parent).as_posix() if path.is_relative_to(root.parent) else str(path)   # SHARED
         h.update(name.encode() + b"\0")
         h.update(_cached("digest", path, root, lambda: hashlib.sha256(normalised(path, root)).digest()))  # noqa: B023

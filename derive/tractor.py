@@ -112,8 +112,7 @@ def _frames(asm: Assembly, pts: dict, oscillation: bool):
 def _wheels(asm: Assembly, VAL, VAR, V2) -> None:
     """The four wheels with their tyres: the front ones on the hubs, the rear ones on V2."""
     tyre = tyres.tyre_parameters(asm)
-    pac = {k: tyres.pacejka_parameters(asm, k) for k in ("Fx", "Fy", "Mz")} \
-        if asm.options["tyre"] == "pacejka87" else {"Fx": tyres.pacejka_parameters(asm, "Fx")}
+    pac = tyres.slip_parameters(asm)
     tyres.wheel(asm, "FL", "VFL", VAL, "the front left wheel", tyre, pac, side=1, axle="front")
     tyres.wheel(asm, "FR", "VFR", VAR, "the front right wheel", tyre, pac, side=-1, axle="front")
     tyres.wheel(asm, "BL", "VBL", V2, "the rear left wheel", tyre, pac, side=1, axle="rear")

@@ -40,12 +40,15 @@ from __future__ import annotations
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from . import pacejka, smooth, terrain
+from . import mf61, pacejka, smooth, terrain
 from .assembly import Assembly, StateEquation
 from .bodies import Body, rigid_body
 from .joints import pin
 
-TYRE_MODELS = ("pacejka87", "seed")
+TYRE_MODELS = ("pacejka87", "seed", "mf61")
+SLIP_MODELS = ("pure", "combined")   # options["slip"]: combined slip for pacejka87 and mf61 (docs/tyres.md)
+COMBINED_87 = {"Bx_alpha": "reduction of Fx by the slip angle: Gx = cos(atan(Bx_alpha tan(alpha)))",
+               "By_kappa": "reduction of Fy by the longitudinal slip: Gy = cos(atan(By_kappa kappa))"}
 SIDES = (1, -1)             # +1 left (+y), -1 right
 DEFLECTION_ATOL = 1e-5      # [m] absolute tolerance of the patch deflections (about 1 N of slip force per
                             # 0.1 mm of carcass; docs/model.md, "Tolerances")
@@ -57,15 +60,18 @@ def tyre_parameters(asm: Assembly) -> dict[str, sm.Symbol]:
         "radius": P.scalar("tyre.radius", "m", "unloaded tyre radius"),
         "k": P.scalar("tyre.vertical_stiffness", "N/m", "vertical stiffness of the contact"),
         "c": P.scalar("tyre.vertical_damping", "N s/m", "vertical damping of the contact"),
-        "w": P.scalar("tyre.contact_width", "m",
-                      "smoothing width of the vertical contact (exact beyond it)"),
+        "contact_width": P.scalar("tyre.contact_width", "m",
+                                  "largest smoothing width of the vertical contact onset (exact beyond it)"),
+        "contact_force": P.scalar("tyre.contact_force_width", "N",
+                                  "largest spring force of the smoothed contact onset (exact above it)"),
         "c_x": P.scalar("tyre.carcass_damping_x", "N s/m",
                         "longitudinal damping of the carcass between rim and contact patch"),
         "sigma_x": P.scalar("tyre.relaxation_length_x", "m", "longitudinal relaxation length"),
         "v_eps": P.scalar("tyre.speed_floor", "m/s",
                           "speed below which |V_cx| is rounded off in the relaxation equations"),
     }
-    if asm.options["tyre"] == "pacejka87":
+    s["w"] = contact_smoothing_width(s["contact_width"], s["contact_force"], s["k"])
+    if asm.options["tyre"] in ("pacejka87", "mf61"):
         s["sigma_y"] = P.scalar("tyre.relaxation_length_y", "m", "lateral relaxation length")
         s["c_y"] = P.scalar("tyre.carcass_damping_y", "N s/m",
                             "lateral damping of the carcass between rim and contact patch")
@@ -73,6 +79,38 @@ def tyre_parameters(asm: Assembly) -> dict[str, sm.Symbol]:
         s["c_lat"] = P.scalar("tyre.lateral_damping", "N s/m",
                               "lateral damper of the seed's contact model (section 7.6)")
     return s
+
+
+def slip(asm: Assembly) -> str:
+    """The model's slip combination: ``"pure"`` (the thesis) or ``"combined"``."""
+    value = asm.options.get("slip", "pure")
+    if value not in SLIP_MODELS or (value == "combined" and asm.options["tyre"] == "seed"):
+        raise ValueError(f"slip {value!r}: allowed {SLIP_MODELS} (combined for pacejka87 and mf61)")
+    return value
+
+
+def slip_parameters(asm: Assembly) -> dict:
+    """The coefficients of the model's slip forces: Pacejka '87 ("Fx", "Fy", "Mz",
+    and "combined" for combined slip), the seed's Fx only, or MF 6.1 ("mf61": by
+    .tir key, UNLOADED_RADIUS being tyre.radius)."""
+    kind = asm.options["tyre"]
+    if kind == "seed":
+        return {"Fx": pacejka_parameters(asm, "Fx")}
+    if kind == "mf61":
+        return {"mf61": mf61_parameters(asm)}
+    pac = {k: pacejka_parameters(asm, k) for k in ("Fx", "Fy", "Mz")}
+    if slip(asm) == "combined":
+        pac["combined"] = {k: asm.params.scalar(f"pacejka.combined.{k}", "1", doc) for k, doc in COMBINED_87.items()}
+    return pac
+
+
+_MF61_UNITS = {"FNOMIN": "N", "NOMPRES": "Pa", "INFLPRES": "Pa"}
+
+
+def mf61_parameters(asm: Assembly) -> dict[str, sm.Symbol]:
+    """``mf61.<KEY>`` for each MF 6.1 coefficient the model uses (a .tir file's keys)."""
+    return {k: asm.params.scalar(f"mf61.{k}", _MF61_UNITS.get(k, "1"), f"MF 6.1 coefficient {k} (.tir file)")
+            for k in mf61.KEYS[slip(asm)] if k != "UNLOADED_RADIUS"}
 
 
 def pacejka_parameters(asm: Assembly, which: str) -> dict[str, sm.Symbol]:
@@ -83,6 +121,18 @@ def pacejka_parameters(asm: Assembly, which: str) -> dict[str, sm.Symbol]:
 
 def _pacejka_unit(which, c):
     return "1" if c == "C" else "paper units"
+
+
+def contact_smoothing_width(width, force_width, stiffness):
+    """Penetration [m] over which the contact onset is smoothed: ``width``, but
+    never more than the penetration at which the spring carries ``force_width``
+    (``force_width / stiffness``).  Beyond it the contact law is exactly
+    ``k pen + c pen_rate``; a stiff tyre (3e7 N/m: 0.1 to 0.3 mm static
+    deflection) would otherwise stand inside a fixed 1 mm smoothing zone, and its
+    cubic onset would shift the static wheel loads by percent (issue 24).  As a
+    force, the smoothed zone stays a small fraction of any wheel's static load
+    for every stiffness (docs/tyres.md, "Vertical contact")."""
+    return smooth.smaller(width, force_width / stiffness)
 
 
 def vertical_force(penetration, penetration_rate, stiffness, damping, width):
@@ -141,9 +191,9 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
                                 f"longitudinal deflection of the contact patch of wheel {name}", 1e-3,
                                 atol=DEFLECTION_ATOL))
     contact = d(f"{name}_contact", smooth.fade(pen, tyre["w"]))     # 0 in the air, 1 in contact (C2)
-    fx = d(f"{name}_Fx", pacejka.longitudinal(100 * ux / tyre["sigma_x"], fz / 1000, pac["Fx"])
-           + carcass_damper_force(ux_rate, tyre["c_x"], contact))
-    fy, mz, deflections = _lateral(asm, name, v_sy, speed, pen, fz, contact, a_z, tyre, pac)
+    kappa = ux / tyre["sigma_x"]
+    fx_slip, fy, mz, deflections = _lateral(asm, name, v_sy, speed, pen, fz, kappa, contact, a_z, tyre, pac)
+    fx = d(f"{name}_Fx", fx_slip + carcass_damper_force(ux_rate, tyre["c_x"], contact))
     force = fx * heading + fy * lateral + fz * n
     asm.add_load((c, force), (w.frame, r_cp.cross(force) + mz * n))
     asm.potential_energy.append(smooth.unilateral_energy(pen, tyre["k"], tyre["w"]))
@@ -154,7 +204,7 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
     asm.wheels[name] = {"body": w, "joint": spin, "carrier": carrier, "side": side, "axle": axle,
                         "driven": driven, "torque": torque, "deflections": [ux, *deflections],
                         "tyre": {"radius": tyre["radius"], "vertical_stiffness": tyre["k"],
-                                 "contact_width": tyre["w"]}}
+                                 "contact_width": tyre["contact_width"]}}
     return w
 
 
@@ -179,12 +229,13 @@ def _contact(asm: Assembly, name: str, c, axle, carrier: Body, radius):
     return n, ground.e_r, ground.loaded_radius, ground.penetration, ground.penetration_rate, a_z, heading
 
 
-def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, contact, a_z, tyre: dict, pac: dict):
-    """Lateral force, aligning moment and the lateral deflection state (if any) of the
-    tyre model of ``asm.options["tyre"]``: Pacejka '87 with relaxation, or the seed's damper."""
-    if asm.options["tyre"] != "pacejka87":
+def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, kappa, contact, a_z, tyre: dict, pac: dict):
+    """The longitudinal slip force, lateral force, aligning moment and the lateral
+    deflection state (if any) of the tyre model of ``asm.options["tyre"]``:
+    Pacejka '87 or MF 6.1 with relaxation, or the seed's Fx and damper."""
+    if asm.options["tyre"] == "seed":
         fy = asm.define(f"{name}_Fy", seed_lateral_force(v_sy, pen, tyre["c_lat"], tyre["w"]))
-        return fy, sm.S.Zero, []
+        return pacejka.longitudinal(100 * kappa, fz / 1000, pac["Fx"]), fy, sm.S.Zero, []
     t = me.dynamicsymbols._t
     d = asm.define
     uy = me.dynamicsymbols(f"tyre_{name}_uy")
@@ -192,12 +243,34 @@ def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, contact, a_z, tyre:
     asm.add_state(StateEquation(uy, uy.diff(t) - uy_rate, "m",
                                 f"lateral deflection of the contact patch of wheel {name}", 1e-3,
                                 atol=DEFLECTION_ATOL))
-    alpha_deg = d(f"{name}_alpha_deg", sm.atan(uy / tyre["sigma_y"]) * 180 / sm.pi)
+    tan_alpha = uy / tyre["sigma_y"]
+    asm.add_output(f"{name}.alpha", sm.atan(tan_alpha), "rad")
+    fx, fy, mz = _slip_forces(asm, name, kappa, tan_alpha, a_z, fz, tyre, pac)
+    fy = d(f"{name}_Fy", fy + carcass_damper_force(uy_rate, tyre["c_y"], contact))
+    return fx, fy, d(f"{name}_Mz", mz), [uy]
+
+
+def _slip_forces(asm: Assembly, name: str, kappa, tan_alpha, a_z, fz, tyre: dict, pac: dict):
+    """(Fx, Fy, Mz) of the slip for longitudinal slip ``kappa``, slip angle
+    ``atan(tan_alpha)`` (positive when the patch slides to the right: the force
+    points left), the axle's component ``a_z`` along the ground normal (the
+    camber) and load ``fz`` [N]: Pacejka '87 (pure slip, or combined with the
+    weighting functions of COMBINED_87) or MF 6.1 (:mod:`mf61`; TNO's slip
+    angle and camber are minus ours)."""
+    d = asm.define
+    if asm.options["tyre"] == "mf61":
+        p = {**pac["mf61"], "UNLOADED_RADIUS": tyre["radius"]}
+        cos_alpha = 1 / sm.sqrt(1 + tan_alpha**2)
+        gamma = d(f"{name}_camber", sm.asin(a_z))      # TNO: positive with the top leaning to -y
+        return mf61.forces(p, kappa, -tan_alpha, gamma, fz, cos_alpha, slip(asm))
+    alpha_deg = d(f"{name}_alpha_deg", sm.atan(tan_alpha) * 180 / sm.pi)
     # Camber thrust acts towards the side the wheel top leans to; a_z > 0
     # leans the top to the right (-y), hence the minus sign.
     camber_deg = d(f"{name}_camber_deg", -sm.asin(a_z) * 180 / sm.pi)
-    fy = d(f"{name}_Fy", pacejka.lateral(alpha_deg, fz / 1000, camber_deg, pac["Fy"])
-           + carcass_damper_force(uy_rate, tyre["c_y"], contact))
-    mz = d(f"{name}_Mz", pacejka.aligning(alpha_deg, fz / 1000, camber_deg, pac["Mz"]))
-    asm.add_output(f"{name}.alpha", alpha_deg * sm.pi / 180, "rad")
-    return fy, mz, [uy]
+    fx = pacejka.longitudinal(100 * kappa, fz / 1000, pac["Fx"])
+    fy = pacejka.lateral(alpha_deg, fz / 1000, camber_deg, pac["Fy"])
+    mz = pacejka.aligning(alpha_deg, fz / 1000, camber_deg, pac["Mz"])
+    if slip(asm) == "combined":
+        b = pac["combined"]
+        fx, fy = pacejka.combined(fx, fy, kappa, tan_alpha, b["Bx_alpha"], b["By_kappa"])
+    return fx, fy, mz

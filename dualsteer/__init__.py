@@ -37,12 +37,19 @@ Public API (everything else is an implementation detail of a stage):
   :class:`~dualsteer.studies.tipover.TipoverResult`; see docs/terrain.md.
 * :func:`export_fmu` - a model and parameter set as an FMI 2.0 co-simulation FMU (C inside,
   no Python) -> :class:`~dualsteer.export.fmu.ExportedFmu`; see docs/fmu.md.
+* :func:`load_tir` - an MF 6.1 ``.tir`` property file, converted to SI ->
+  :class:`~dualsteer.runtime.files.tir.TyreProperties` (``.values``, ``.parameters()``).
+* :func:`load_rig` - force-slip rig data (CSV) -> :class:`~dualsteer.tyres.rig.RigData`;
+  :func:`fit_tyre` - MF 6.1 coefficients fitted to it with 95 % intervals ->
+  :class:`~dualsteer.tyres.fit.TyreFit` (``.values``, ``.table()``); :func:`write_tir` - a ``.tir``
+  file of such values; see docs/tyres.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
 integrates, writes; never imports SymPy), :mod:`dualsteer.calibration`
 (measured data, sensitivities, identifiability, fits), :mod:`dualsteer.studies`
-(sweeps on Dask, stability, tip-over) and :mod:`dualsteer.export` (FMUs), all building
+(sweeps on Dask, stability, tip-over), :mod:`dualsteer.export` (FMUs) and
+:mod:`dualsteer.tyres` (tyre fits, ``.tir`` files), all building
 on the runtime.  Attributes are imported on first use,
 so ``import dualsteer`` itself is cheap.
 """
@@ -81,6 +88,10 @@ _API = {
     "modes": ("dualsteer.studies.stability.modes", "modes"),
     "tipover": ("dualsteer.studies.tipover", "tipover"),
     "export_fmu": ("dualsteer.export.fmu", "export_fmu"),
+    "load_tir": ("dualsteer.runtime.files.tir", "load_tir"),
+    "load_rig": ("dualsteer.tyres.rig", "load_rig"),
+    "fit_tyre": ("dualsteer.tyres.fit", "fit_tyre"),
+    "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
@@ -99,6 +110,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.runtime.files.params import load_parameters as load_parameters
     from dualsteer.runtime.files.run import load_run as load_run
     from dualsteer.runtime.files.scenario import load_scenario as load_scenario
+    from dualsteer.runtime.files.tir import load_tir as load_tir
     from dualsteer.runtime.model import Model as Model
     from dualsteer.runtime.simulation import simulate as simulate
     from dualsteer.studies.stability.linearise import linearise as linearise
@@ -107,6 +119,9 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.studies.stability.steady import steady_state as steady_state
     from dualsteer.studies.sweep.engine import sweep as sweep
     from dualsteer.studies.tipover import tipover as tipover
+    from dualsteer.tyres.fit import fit_tyre as fit_tyre
+    from dualsteer.tyres.rig import load_rig as load_rig
+    from dualsteer.tyres.tir_writer import write_tir as write_tir
 
 __all__ = sorted(_API) + ["__version__"]
 

@@ -85,15 +85,8 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
                     instanceName="dualsteer")
     callbacks = _callbacks(logger)
     fmu.instantiate(loggingOn=logging, callbacks=callbacks)
-    values = {k: v for k, v in scenario_start_values(scenario).items() if k in by_name}
-    values.update(start_values or {})
     inputs = [(name, prof) for name, prof in scenario.inputs.items() if name in by_name]
-    for name, prof in inputs:
-        if by_name[name].causality == "parameter":         # an input held constant in this FMU
-            values[name] = prof.value(0.0)
-    for alias, name in ((f"inputs.{n}", n) for n, _ in list(scenario.inputs.items())):
-        if alias in by_name:
-            values.setdefault(alias, scenario.inputs[name].value(0.0))
+    values = _start_values(scenario, by_name, inputs, start_values)
     driven = [(by_name[n].valueReference, p) for n, p in inputs if by_name[n].causality == "input"]
     vrs = [vr for vr, _ in driven]
     grid = communication_grid(scenario, step)
@@ -113,13 +106,8 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
         fmu.freeInstance()
         return FmuRun(np.array([]), {n: np.array([]) for n in outputs}, False, messages, 0.0, int(exc.status))
     out_vrs = [by_name[n].valueReference for n in outputs]
-    # the inputs of every communication step, and preallocated arguments of FMPy's FMI calls
-    h_all = np.diff(grid)
-    shape = (len(driven), len(h_all))
-    now = np.array([[p.value(a) for a in grid[:-1]] for _, p in driven], dtype=float).reshape(shape)
-    ahead = np.array([[p.value(b - 1e-9 * h) for b, h in zip(grid[1:], h_all)] for _, p in driven],
-                     dtype=float).reshape(shape)
-    slopes = (ahead - now) / (h_all * (1 - 1e-9))
+    h_all, now, slopes = _input_steps(driven, grid)
+    # preallocated arguments of FMPy's FMI calls
     m, k = len(vrs), len(out_vrs)
     c_vrs, c_values, c_slopes = (fmi2ValueReference * m)(*vrs), (fmi2Real * m)(), (fmi2Real * m)()
     c_orders = (fmi2Integer * m)(*([1] * m))
@@ -153,6 +141,32 @@ def run_with_fmpy(fmu_path, scenario, step: float = 0.01, start_values: dict | N
     fmu.freeInstance()
     times, data = grid[:reached + 1], rows[:reached + 1]
     return FmuRun(times, {n: data[:, j] for j, n in enumerate(outputs)}, complete, messages, wall, int(status))
+
+
+def _start_values(scenario, by_name: dict, inputs: list, start_values: dict | None) -> dict:
+    """The FMU's start values by variable name: the scenario's (those the FMU has),
+    ``start_values``, the inputs this FMU holds constant (parameters) at their value
+    at t = 0, and the ``inputs.<name>`` aliases not given otherwise."""
+    values = {k: v for k, v in scenario_start_values(scenario).items() if k in by_name}
+    values.update(start_values or {})
+    for name, prof in inputs:
+        if by_name[name].causality == "parameter":         # an input held constant in this FMU
+            values[name] = prof.value(0.0)
+    for alias, name in ((f"inputs.{n}", n) for n, _ in list(scenario.inputs.items())):
+        if alias in by_name:
+            values.setdefault(alias, scenario.inputs[name].value(0.0))
+    return values
+
+
+def _input_steps(driven: list, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The communication steps, and the driven inputs at the start of each and their
+    slope over it (one row per input: the value just before the step's end)."""
+    h_all = np.diff(grid)
+    shape = (len(driven), len(h_all))
+    now = np.array([[p.value(a) for a in grid[:-1]] for _, p in driven], dtype=float).reshape(shape)
+    ahead = np.array([[p.value(b - 1e-9 * h) for b, h in zip(grid[1:], h_all)] for _, p in driven],
+                     dtype=float).reshape(shape)
+    return h_all, now, (ahead - now) / (h_all * (1 - 1e-9))
 
 
 def _callbacks(logger):

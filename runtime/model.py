@@ -25,6 +25,7 @@ import numpy as np
 from dualsteer import generated
 
 from .errors import InputError
+from .numba_cache import is_cached, load_or_compile
 from .vehicle import Vehicle, vehicle_of
 
 MODEL_PATH = "DUALSTEER_MODELS"     # folders of models generated outside the package
@@ -197,8 +198,9 @@ class Model:
         return np.flatnonzero(np.isin(self.blocks, blocks))
 
     def numba_is_compiled(self) -> bool:
-        """Whether numba's cache holds this model's compiled functions."""
-        return self._numba_module().cached()
+        """Whether numba's cache holds this model's compiled functions for the
+        current generated source (read from numba's index files; loads nothing)."""
+        return numba_cached(self._numba_module())
 
     def numba(self):
         """The generated numba module with its functions compiled: loaded from numba's
@@ -218,31 +220,40 @@ class Model:
 
 def compile_numba(module) -> None:
     """Compile the jitted functions of a generated numba module, or load them from
-    numba's cache.  With an empty cache and more than one core, the groups of
-    ``module.COMPILE_GROUPS`` after the first are compiled in child processes
-    (``python -m dualsteer.runtime.numba_compile``) that write numba's cache while
-    this process compiles the first group; the rest then loads from the cache.  A
-    child that fails only costs time: whatever is not in the cache is compiled here."""
+    numba's cache (:func:`~dualsteer.runtime.numba_cache.load_or_compile`: without
+    numba's registry refresh where all are cached).  With an empty cache and more
+    than one core, the groups of ``module.COMPILE_GROUPS`` after the first are
+    compiled in child processes (``python -m dualsteer.runtime.numba_compile``)
+    that write numba's cache while this process compiles the first group; the
+    rest then loads from the cache.  A child that fails only costs time:
+    whatever is not in the cache is compiled here."""
+    pairs = [(getattr(module, name), signature) for name, signature in module.SIGNATURES.items()]
     groups = getattr(module, "COMPILE_GROUPS", ())
-    if all(getattr(module, name).signatures for name in module.SIGNATURES):
-        return
-    children = []
-    if len(groups) > 1 and (os.cpu_count() or 1) > 1 and not module.cached():
+
+    def in_parallel(rest: list[int]) -> None:
+        if len(rest) < len(pairs) or len(groups) < 2 or (os.cpu_count() or 1) < 2:
+            return                          # compiled in turn by load_or_compile
         children = [subprocess.Popen([sys.executable, "-m", "dualsteer.runtime.numba_compile",
                                       module.__name__, *group],
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                     for group in groups[1:]]
-    try:
-        if children:
+        try:
             module.compile_functions(groups[0])
             for child in children:
                 child.wait()
-        module.compile_functions()
-    finally:
-        for child in children:
-            if child.poll() is None:
-                child.kill()
-                child.wait()
+        finally:
+            for child in children:
+                if child.poll() is None:
+                    child.kill()
+                    child.wait()
+
+    load_or_compile(pairs, in_parallel)
+
+
+def numba_cached(module) -> bool:
+    """Whether every jitted function of a generated numba module is compiled or in
+    numba's cache for the module's current source (reads the index files only)."""
+    return all(is_cached(getattr(module, name), signature) for name, signature in module.SIGNATURES.items())
 
 
 def _write_bytecode(module: str) -> None:

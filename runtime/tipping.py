@@ -50,16 +50,20 @@ def level_loads(params) -> dict[str, float]:
     wheels = _wheels(model)
     mass = np.array([params.get(f"bodies.{b}.mass") for b in bodies])
     cm = np.array([params.get(f"bodies.{b}.cm") for b in bodies])
-    weight = params.get("gravity") * mass.sum()
     centre = (mass[:, None] * cm).sum(axis=0) / mass.sum()
     xy = np.array([params.get(f"bodies.{body}.cm")[:2] for body in wheels.values()])
-    # loads F_i = a + b x_i + c y_i with sum F = W and the moments of F about x and y
-    # equal to those of the weight
-    A = np.column_stack([np.ones(len(wheels)), xy])
-    M = A.T @ A
-    rhs = weight * np.array([1.0, centre[0], centre[1]])
-    coef = np.linalg.solve(M, rhs)
-    return dict(zip(wheels, (A @ coef).tolist()))
+    return dict(zip(wheels, plane_loads(params.get("gravity") * mass.sum(), centre[:2], xy).tolist()))
+
+
+def plane_loads(weight: float, centre_xy, contacts_xy) -> np.ndarray:
+    """Vertical loads [N] of a rigid body of ``weight`` [N] with its mass centre
+    above ``centre_xy`` on equal springs at ``contacts_xy`` (k x 2): loads
+    F_i = a + b x_i + c y_i with sum F = W and the moments of F about x and y
+    equal to those of the weight."""
+    xy = np.asarray(contacts_xy, dtype=float)
+    A = np.column_stack([np.ones(len(xy)), xy])
+    coef = np.linalg.solve(A.T @ A, weight * np.array([1.0, *np.asarray(centre_xy, dtype=float)]))
+    return A @ coef
 
 
 class TipWatch:

@@ -23,7 +23,8 @@ the previous slope).
 
 The tyres may slide before the tractor tips: the wheel loads are computed
 with the tyres' peak force raised (``grip``: the Pacejka D coefficients a1,
-a2 of Fx and Fy scaled, the cornering stiffness unchanged), i.e. for a
+a2 of Fx and Fy scaled, or MF 6.1's LMUX, LMUY; the cornering stiffness
+unchanged), i.e. for a
 tractor that does not slide, and ``slides`` is the slope at which the actual
 tyres' peak lateral forces at those loads (Pacejka's D, all four at their
 peak: the best case) just hold the tractor, sum D(Fz_i) = W sin(slope).
@@ -59,14 +60,19 @@ class TipoverError(InputError):
     pass
 
 
-def slope_model(family: str) -> Model | None:
+def tyre_of(model: Model) -> str | None:
+    """The model's tyre option (pacejka87, seed, mf61)."""
+    return model.manifest.get("options", {}).get("tyre")
+
+
+def slope_model(family: str, tyre: str | None = None) -> Model | None:
     """The first model of ``family`` (in the registry's order) whose vehicle has
     wheels and stands on a sloped plane (parameters ``terrain.slope``,
-    ``terrain.slope_heading``); None if there is none."""
+    ``terrain.slope_heading``), with ``tyre`` tyres if given; None if there is none."""
     for name in Model.available():
         model = Model.load(name)
         if (model.family == family and model.vehicle.base is not None and len(model.vehicle.wheels) >= 3
-                and all(k in model.parameter_keys for k in SLOPE_KEYS)):
+                and all(k in model.parameter_keys for k in SLOPE_KEYS) and tyre in (None, tyre_of(model))):
             return model
     return None
 
@@ -92,13 +98,26 @@ class TipoverPoint:
     tip: float | None                 # [rad] slope at which the second uphill wheel lifts
     slides: float | None              # [rad] slope beyond which the tyres (actual grip) cannot hold
     loads_level: dict[str, float] = field(default_factory=dict)   # [N] on level ground
+    reasons: dict[str, str] = field(default_factory=dict)   # why a value is None: "first_lift", "tip", "slides"
+    computed_to: float = 0.0          # [rad] the steepest slope with a static equilibrium found
+    failed: bool = False              # the continuation stopped before it reached a limit (not physics)
 
     def row(self) -> dict:
         def deg(v):
             return (None if v is None else round(math.degrees(v), 3))
         return {"gamma_deg": round(math.degrees(self.gamma), 3), "first_lift_deg": deg(self.first_lift),
                 "first_wheel": self.first_wheel, "tip_deg": deg(self.tip), "slides_deg": deg(self.slides),
-                **{f"Fz_{w}_level_N": round(v, 1) for w, v in self.loads_level.items()}}
+                "computed_to_deg": deg(self.computed_to),
+                **{f"Fz_{w}_level_N": round(v, 1) for w, v in self.loads_level.items()},
+                **{f"{k}_reason": self.reasons.get(k) for k in ("first_lift", "tip", "slides")}}
+
+    def notes(self) -> list[str]:
+        """One line for each value that is None: why."""
+        return [f"gamma {math.degrees(self.gamma):.1f} deg, {_COLUMNS[k]}: {self.reasons[k]}"
+                for k in ("first_lift", "tip", "slides") if k in self.reasons]
+
+
+_COLUMNS = {"first_lift": "first lift", "tip": "uphill wheels unloaded", "slides": "slides at"}
 
 
 @dataclass
@@ -110,14 +129,22 @@ class TipoverResult:
     def table(self) -> list[dict]:
         return [p.row() for p in self.points]
 
+    @property
+    def complete(self) -> bool:
+        """False when the continuation stopped at some angle before it reached a limit."""
+        return not any(p.failed for p in self.points)
+
     def text(self) -> str:
+        """The table, a footnote mark (*) on each missing value, and the footnotes: why."""
         lines = ["gamma [deg]  first lift [deg] (wheel)  uphill wheels unloaded [deg]  slides at [deg]"]
         for p in self.points:
-            fl = f"{math.degrees(p.first_lift):8.2f} ({p.first_wheel})" if p.first_lift is not None else "      --"
-            tip = f"{math.degrees(p.tip):8.2f}" if p.tip is not None else "      --"
-            sl = f"{math.degrees(p.slides):8.2f}" if p.slides is not None else "   above"
+            fl = f"{math.degrees(p.first_lift):8.2f} ({p.first_wheel})" if p.first_lift is not None else "      --*"
+            tip = f"{math.degrees(p.tip):8.2f}" if p.tip is not None else "      --*"
+            sl = f"{math.degrees(p.slides):8.2f}" if p.slides is not None else \
+                f"> {math.degrees(p.computed_to):.2f}*"
             lines.append(f"{math.degrees(p.gamma):11.1f}  {fl:>24s}  {tip:>28s}  {sl:>15s}")
-        return "\n".join(lines)
+        notes = [n for p in self.points for n in p.notes()]
+        return "\n".join(lines + [f"* {n}" for n in notes])
 
     def figure(self):
         import matplotlib
@@ -154,7 +181,7 @@ class TipoverResult:
                 for r in rows:
                     fh.write(",".join("" if r[k] is None else str(r[k]) for k in keys) + "\n")
             (tmp / "summary.json").write_text(json.dumps(
-                {RUN_MARKER: marker, "study": "tipover",
+                {RUN_MARKER: marker, "study": "tipover", "complete": self.complete,
                  "model": self.params.model.name, "parameters": str(self.params.path) if self.params.path else None,
                  "uphill": "left of V1 (+y)", "grip_for_tip": self.grip, "points": rows}, indent=1) + "\n")
             import matplotlib.pyplot as plt
@@ -311,46 +338,125 @@ def _approach(statics: _Statics, states: list[StaticState], wheel: str, limit: f
     return states
 
 
-def _scan(statics: _Statics):
-    """Walk up the slope: (level state, [(slope, wheel) of each uphill wheel lift], states passed)."""
+@dataclass
+class Scan:
+    """What :func:`_scan` found: the level state, each uphill wheel lift (slope,
+    wheel) in order, the states passed, and why it stopped before every uphill
+    wheel had lifted (None when they all did, or when they kept load to MAX_SLOPE)."""
+
+    level: StaticState
+    lifts: list[tuple[float, str]]
+    states: list[StaticState]
+    stopped: str | None = None
+
+
+def _deg(v: float) -> str:
+    return f"{math.degrees(v):.2f} deg"
+
+
+def _no_equilibrium(statics: _Statics, state: StaticState, target: float) -> str:
+    """Why the step from ``state`` towards ``target`` failed: the Gauss-Newton
+    message of the smallest step tried."""
+    try:
+        statics.solve(state.slope + MIN_STEP, state.y, state.slope)
+        return f"the static solution did not converge between {_deg(state.slope)} and {_deg(target)}"
+    except NotConverged as exc:
+        return f"no static equilibrium found beyond {_deg(state.slope)} ({exc})"
+    except np.linalg.LinAlgError as exc:
+        return f"no static equilibrium found beyond {_deg(state.slope)} (singular Jacobian: {exc})"
+
+
+def _scan(statics: _Statics) -> Scan:
+    """Walk up the slope from level ground until every uphill wheel has lifted
+    (each lift a root of its load, extrapolated from nearby states), the slope
+    reaches MAX_SLOPE, or the continuation stops (``Scan.stopped`` says where and why)."""
     level = statics.solve(0.0, statics.level)
-    states = [level]
-    lifts = []
+    scan = Scan(level, [], [level])
     lifted: set[str] = set()
     slope = 0.0
     up = uphill(statics.model)
-    while slope < MAX_SLOPE and len(lifts) < len(up):
+    while slope < MAX_SLOPE and len(scan.lifts) < len(up):
         target = min(slope + SLOPE_STEP, MAX_SLOPE)
-        nxt = _step(statics, states[-1], target)
+        nxt = _step(statics, scan.states[-1], target)
         loaded = [w for w in up if w not in lifted]
         if nxt is not None and all(nxt.loads[w] > 0.0 for w in loaded):
-            states.append(nxt)
+            scan.states.append(nxt)
             slope = target
             continue
         # a wheel lifts before target (or the equilibrium ends): the one whose load runs out first
-        branch = [s for s in states if all(s.loads[w] > 0.0 for w in loaded)]
+        branch = [s for s in scan.states if all(s.loads[w] > 0.0 for w in loaded)]
         if len(branch) < 2:
+            scan.stopped = (_no_equilibrium(statics, scan.states[-1], target) if nxt is None else
+                            f"a wheel lifted within one step of {_deg(scan.states[-1].slope)}; "
+                            f"too few states with load to extrapolate from")
             break
         wheel = min(loaded, key=lambda w: _lift_slope(branch, w))
         branch = _approach(statics, branch, wheel, target)
         root = _lift_slope(branch, wheel)
-        lifts.append((root, wheel))
+        if nxt is None and root > target + MIN_STEP:       # no wheel lifts here: the equilibrium ends
+            scan.states = branch
+            scan.stopped = (_no_equilibrium(statics, branch[-1], target)
+                            + f" with every uphill wheel loaded (wheel {wheel} would lift at {_deg(root)})")
+            break
+        scan.lifts.append((root, wheel))
         lifted.add(wheel)
-        states = branch
-        if len(lifts) == len(up):
+        scan.states = branch
+        if len(scan.lifts) == len(up):
             break
-        beyond = _step(statics, states[-1], root + 0.1 * SLOPE_STEP)   # onto the next regime
-        if beyond is None or beyond.loads[wheel] > 0.0:
+        after = root + 0.1 * SLOPE_STEP
+        beyond = _step(statics, scan.states[-1], after)   # onto the next regime
+        if beyond is None:
+            scan.stopped = (f"after wheel {wheel} lifted at {_deg(root)}: "
+                            + _no_equilibrium(statics, scan.states[-1], after))
             break
-        states.append(beyond)
+        if beyond.loads[wheel] > 0.0:
+            scan.stopped = (f"wheel {wheel}'s load extrapolated to zero at {_deg(root)} but it still carries "
+                            f"{beyond.loads[wheel]:.0f} N at {_deg(after)}")
+            break
+        scan.states.append(beyond)
         slope = beyond.slope
-    return level, lifts, states
+    return scan
+
+
+def _point(gamma: float, scan: Scan, slides: float | None, n_uphill: int) -> TipoverPoint:
+    """The table row of one articulation angle, with a reason for each value the scan did not find."""
+    top = max(s.slope for s in scan.states)
+    first = scan.lifts[0] if scan.lifts else (None, None)
+    tip = scan.lifts[1][0] if len(scan.lifts) > 1 else None
+    reasons = {}
+    missing = "the continuation stopped: " + scan.stopped if scan.stopped else \
+        f"the uphill wheels keep load up to {_deg(MAX_SLOPE)}, the steepest slope computed"
+    if first[0] is None:
+        reasons["first_lift"] = missing
+    if tip is None and n_uphill > 1:
+        reasons["tip"] = missing
+    if slides is None:
+        reasons["slides"] = f"the tyres' peak lateral forces hold the tractor up to {_deg(top)}, the steepest " \
+                            "slope with a static equilibrium computed"
+    return TipoverPoint(float(gamma), first[0], first[1], tip, slides, scan.level.loads, reasons, top,
+                        scan.stopped is not None)
 
 
 def peak_lateral_force(params: ParameterSet, fz: float) -> float:
-    """Peak lateral force [N] of a tyre at load ``fz`` [N]: Pacejka '87's D = (a1 Fz + a2) Fz (Fz in kN)."""
+    """Peak lateral force [N] of a tyre at load ``fz`` [N]: Pacejka '87's D = (a1 Fz + a2) Fz (Fz in kN),
+    or MF 6.1's D_y = mu_y Fz at zero camber (4.E22, 4.E23)."""
+    if tyre_of(params.model) == "mf61":
+        g = {k: params.get(f"mf61.{k}") for k in ("FNOMIN", "LFZO", "PDY1", "PDY2", "PPY3", "PPY4", "LMUY",
+                                                  "INFLPRES", "NOMPRES")}
+        dfz = max(fz, 0.0) / (g["LFZO"] * g["FNOMIN"]) - 1.0
+        dpi = (g["INFLPRES"] - g["NOMPRES"]) / g["NOMPRES"]
+        mu = (g["PDY1"] + g["PDY2"] * dfz) * (1 + g["PPY3"] * dpi + g["PPY4"] * dpi**2) * g["LMUY"]
+        return max(mu * max(fz, 0.0), 0.0)
     f = max(fz, 0.0) / 1000.0
     return max((params.get("pacejka.Fy.a1") * f + params.get("pacejka.Fy.a2")) * f, 0.0)
+
+
+def _with_grip(params: ParameterSet, grip: float) -> ParameterSet:
+    """The tyres' peak force scaled by ``grip``, the cornering and slip stiffness unchanged:
+    Pacejka '87's a1, a2 of Fx and Fy, or MF 6.1's LMUX, LMUY."""
+    keys = ("mf61.LMUX", "mf61.LMUY") if tyre_of(params.model) == "mf61" else \
+        tuple(f"pacejka.{f}.{a}" for f in ("Fx", "Fy") for a in ("a1", "a2"))
+    return params.replace({k: params.get(k) * grip for k in keys})
 
 
 def _slide_slope(params: ParameterSet, states: list[StaticState]) -> float | None:
@@ -383,17 +489,13 @@ def tipover(params="vega85", gammas=(0.0,), *, grip: float = GRIP_FOR_TIP, prelo
         raise TipoverError(f"tipover: preload must be a finite pressure > 0 [Pa], got {shown(preload)}")
     if backend not in ("numba", "casadi"):
         raise TipoverError(f"tipover: backend must be numba or casadi, got {shown(backend)}")
-    gripped = params.replace({f"pacejka.{f}.{a}": params.get(f"pacejka.{f}.{a}") * grip
-                              for f in ("Fx", "Fy") for a in ("a1", "a2")})
+    gripped = _with_grip(params, grip)
     be = make_backend(params.model, backend)
     points = []
     for g in gammas:
         statics = _Statics(gripped, g, float(preload), be)
-        level, lifts, states = _scan(statics)
-        first = lifts[0] if lifts else (None, None)
-        tip = lifts[1][0] if len(lifts) > 1 else None
-        points.append(TipoverPoint(float(g), first[0], first[1], tip, _slide_slope(params, states),
-                                   level.loads))
+        scan = _scan(statics)
+        points.append(_point(g, scan, _slide_slope(params, scan.states), len(uphill(statics.model))))
     return TipoverResult(points, params, grip)
 
 
@@ -401,7 +503,10 @@ def _checked_parameters(params) -> ParameterSet:
     """The parameter set a tip-over study takes, for its family's model of a wheeled
     vehicle on a sloped plane (tractor_terrain for the tractor)."""
     params, _ = resolve_parameters(params, None)
-    model = slope_model(params.model.family)
+    model = slope_model(params.model.family, tyre_of(params.model))
+    if model is None and slope_model(params.model.family) is not None:
+        raise TipoverError(f"{params.path}: this parameter set is for {tyre_of(params.model)!r} tyres (model "
+                           f"{params.model.name}), and no model of its family has them on a sloped plane")
     if model is None:
         raise TipoverError(f"{params.path}: tip-over needs a tractor parameter set (of a family with a model "
                            f"of a wheeled vehicle on a sloped plane, terrain.slope), got model family "
@@ -465,4 +570,8 @@ def run(command: str, args: argparse.Namespace) -> int:
         print(f"dualsteer: error: {exc}", file=sys.stderr)
         return 2
     print(f"results in {out.resolve()}")
+    if not result.complete:
+        print("dualsteer: error: tipover: the continuation stopped before a limit at some angle "
+              "(the lines marked * above; results kept, summary.json complete = false)", file=sys.stderr)
+        return 1
     return 0

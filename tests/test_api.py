@@ -10,7 +10,8 @@ def test_public_names_are_the_documented_ones():
                                "plots", "data_path", "InputError", "sweep", "__version__",
                                "sensitivity", "identifiability", "measure", "load_sensors", "load_measurement",
                                "calibrate", "load_calibration", "Fit", "tipover",
-                               "stability", "steady_state", "linearise", "modes", "export_fmu"}
+                               "stability", "steady_state", "linearise", "modes", "export_fmu",
+                               "load_tir", "load_rig", "fit_tyre", "write_tir"}
     assert set(dir(ds)) == set(ds.__all__)
     for name in ds.__all__:
         assert getattr(ds, name) is not None, name

@@ -9,7 +9,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_OF = {"derive": "dualsteer.derive", "runtime": "dualsteer.runtime",
               "generated": "dualsteer.generated", "studies": "dualsteer.studies",
-              "calibration": "dualsteer.calibration", "export": "dualsteer.export", "dualsteer": "dualsteer"}
+              "calibration": "dualsteer.calibration", "export": "dualsteer.export", "tyres": "dualsteer.tyres",
+              "dualsteer": "dualsteer"}
 STAGES = ("derive", "runtime", "generated", "studies", "calibration", "export")
 
 
@@ -48,6 +49,21 @@ def _imports(folder, typing: bool = True):
 
 def _under(module: str, prefix: str) -> bool:
     return module == prefix or module.startswith(prefix + ".")
+
+
+def test_tyres_build_on_the_runtime_one_way():
+    """tyres/ (the tyre fitter) imports the runtime, never derive or SymPy; the runtime
+    never imports it; derive imports only its formulas (magic_formula, which imports
+    nothing: the same Magic Formula for SymPy and CasADi)."""
+    back = [(p.name, m) for p, m in _imports("runtime") if _under(m, "dualsteer.tyres")]
+    assert back == []
+    bad = [(p.name, m) for p, m in _imports("tyres") if _under(m, "sympy") or _under(m, "dualsteer.derive")]
+    assert bad == []
+    from_derive = {m for _, m in _imports("derive") if _under(m, "dualsteer.tyres")}
+    assert from_derive <= {"dualsteer.tyres", "dualsteer.tyres.magic_formula"}
+    formula = ast.parse((ROOT / "tyres" / "magic_formula.py").read_text())
+    assert {n.module for n in ast.walk(formula) if isinstance(n, ast.ImportFrom)} <= {"__future__", "types"}
+    assert not any(isinstance(n, ast.Import) for n in ast.walk(formula))
 
 
 def test_derive_never_imports_runtime():

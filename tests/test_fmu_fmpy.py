@@ -185,3 +185,14 @@ def test_fmpy_builds_the_fmu_from_its_own_sources(tmp_path):
     ours, theirs = run_with_fmpy(built, scenario, step=0.02), run_with_fmpy(bare, scenario, step=0.02)
     assert ours.complete and theirs.complete
     assert np.allclose(ours.channel("theta"), theirs.channel("theta"), rtol=1e-9, atol=1e-12)
+
+
+def test_a_smaller_tyre_through_fmpy_starts_on_the_ground_like_the_native_run(tractor_fmu):
+    """A tyre radius 23 mm under the design wheel-centre height: the FMU's initial guess
+    lowers the body by the difference (as runtime/solvers/initial.py does), so the static
+    settling finds the tractor standing on its tyres and the run matches the native one."""
+    scenario = ds.load_scenario("figure8")
+    small = ds.load_parameters("vega85").replace({"tyre.radius": 0.40})
+    native = ds.simulate(scenario, params=small)
+    run = run_with_fmpy(tractor_fmu, scenario, step=0.01, start_values={"tyre.radius": 0.40})
+    _within_tolerance(_largest_differences(native, run))

@@ -19,7 +19,8 @@ MDF_LOCATOR = re.compile(LOCATOR.pattern + r"|MDF channel|not a readable MDF fil
 @pytest.fixture(scope="module")
 def files(toy_calibration):
     t = toy_calibration
-    calib = (t / "calib.toml").read_bytes().replace(b'"data/measured.csv"', b'"measured.csv"')
+    calib = (t / "calib.toml").read_bytes().replace(b'"data/measured.csv"', b'"measured.csv"') + \
+        b'[streams.analogue]\nchannels = ["theta"]\n[fit]\nloss = "huber"\nhuber_threshold = 3.0\n'   # fuzzed too
     return {"calib.toml": calib, "lift.toml": (t / "lift.toml").read_bytes(),
             "measured.csv": (t / "data" / "measured.csv").read_bytes(),
             "measured.mf4": (t / "data" / "measured.mf4").read_bytes(),
@@ -87,3 +88,50 @@ def test_fuzz_sensor_set(files, toy, short_run):
         for s in m.channels.values():
             assert len(s.t) <= MAX_SAMPLES and np.all(np.isfinite(s.values))
     fuzz_loader(load, files, "sensors.toml", check=valid, name="sensors")
+
+
+STATIC_CALIB = b'''params = "vega85"
+[[tests]]
+kind = "static"
+weighings = "weighings.toml"
+noise = 0.005
+noise_floor = 20.0
+[free."bodies.V1.mass"]
+min = 800.0
+max = 1600.0
+[free."bodies.V1.cm[2]"]
+min = 0.3
+max = 1.0
+'''
+WEIGHINGS = b'''[[weighings]]
+articulation = 0.35
+raised = "none"
+height = 0.0
+FL = 8000.0
+FR = 8400.0
+BL = 3300.0
+BR = 2300.0
+[[weighings]]
+raised = "front"
+height = 0.3
+FL = 7600.0
+FR = 7600.0
+BL = 3700.0
+BR = 3700.0
+'''
+
+
+def valid_static(cal, folder):
+    assert cal.static and not cal.tests and cal.free
+    for t in cal.static:
+        assert t.weighings and 0 < t.noise <= 0.5 and t.noise_floor > 0
+        for w in t.weighings:
+            assert -0.7 <= w.articulation <= 0.7 and 0 <= w.height <= 0.5 and (w.raised == "none") == (w.height == 0)
+            assert all(0 <= v <= 1e6 for v in w.loads.values())
+
+
+def test_fuzz_static_calibration(files):
+    """calib.toml with a static test and its weighings file (calibration/static.py)."""
+    fuzz_loader(lambda folder: load_calibration(folder / "calib.toml"),
+                {"calib.toml": STATIC_CALIB, "weighings.toml": WEIGHINGS}, ["calib.toml", "weighings.toml"],
+                check=valid_static, name="static")

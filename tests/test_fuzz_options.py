@@ -20,7 +20,8 @@ def f(toy_calibration, root):
     return {"calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"), "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
-            "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml")}
+            "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml"),
+            "rig": str(root / "tyres" / "examples" / "vega85_87_rig.csv"), "tir": str(root / "params" / "vega85.tir")}
 
 
 def _lines(name, f):
@@ -53,6 +54,10 @@ def _lines(name, f):
                        "--preload": NUMBERS + ["5e6"], "--out": OUT, "--force": None}),
         "tipover": ([["vega85", f["vega85"], f["toy"]]], {"--gamma": ["0", "-30:30:10", "40", "0:1:1e-320"],
                                                           "--grip": NUMBERS + ["4"], "--out": OUT, "--force": None}),
+        "tyre-fit": ([[f["rig"], f["csv"], f["tir"]]], {"--out": ["{tmp}/t.tir", "{tmp}", "{tmp}/afile/t.tir",
+                                                                  f["rig"]],
+                                                         "--base": [f["tir"], f["vega85"], f["rig"]],
+                                                         "--radius": NUMBERS, "--free": ["PKY1", "PKY1,NOPE", ""]}),
         "plot": ([[f["run"], f["data"]], [f["run"]]], {"--channels": ["theta", "nosuch"], "--out": OUT}),
         "animate": ([[f["run"], f["data"]]], {"-o": ["{tmp}/a.html", "{tmp}/a.gif"], "--fps": NUMBERS,
                                               "--start": NUMBERS, "--end": NUMBERS, "--width": ["800", "-1"],
@@ -71,6 +76,6 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "plot", "animate"])
+                                  "stability", "tipover", "tyre-fit", "plot", "animate"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))

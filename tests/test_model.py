@@ -12,7 +12,7 @@ import pytest
 def test_numba_functions_take_their_declared_types_only(toy):
     mod = toy.numba()
     assert all(getattr(mod, name).signatures for name in mod.SIGNATURES)
-    assert mod.cached()
+    assert toy.numba_is_compiled()
     y = np.zeros(toy.n)
     out = np.empty(toy.n)
     p = np.ones(len(toy.parameter_names))

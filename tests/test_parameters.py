@@ -149,3 +149,47 @@ def test_replace_blames_the_changed_key(vega85):
         vega85.replace({"cylinders.P1.bore": 0.02})
     msg = str(info.value)
     assert "(changed by replace): key 'cylinders.P1.bore'" in msg and "cylinders.P1.rod_diameter" in msg
+
+
+# -- the schema (runtime/files/param_schema.py) ----------------------------------------------
+
+def test_the_schema_declares_the_family_keys_and_requires_the_models(tractor, toy):
+    import msgspec
+    from dualsteer.runtime.files.param_schema import parameter_schema
+    from dualsteer.runtime.model import family_keys
+
+    for model in (tractor, toy):
+        schema = parameter_schema(model)
+        assert parameter_schema(model) is schema                 # built once per manifest
+        fields = msgspec.structs.fields(schema)
+        assert [f.encode_name for f in fields] == list(family_keys(model.family))
+        required = {f.encode_name for f in fields if f.required}
+        assert required == set(model.parameter_keys)
+
+
+def test_a_path_key_is_relative_to_the_file_that_sets_it(tmp_path, root, tractor, monkeypatch):
+    """A file-path key (param_schema.PATH_KEYS, here a made-up terrain map): resolved
+    against the folder of the file of the chain that sets it, kept by replace()."""
+    from dualsteer.runtime.files import param_schema
+
+    monkeypatch.setattr(param_schema, "PATH_KEYS", {"*": {"terrain.map": "a height map file"}})
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    mid = variant(sub, root, '[terrain]\nmap = "front.csv"')
+    top = write(tmp_path, f'extends = "sub/{mid.name}"\n[bodies.V2]\nmass = 800.0\n', "top.toml")
+    p = load_parameters(top, tractor)
+    assert p.paths == {"terrain.map": (sub / "front.csv").resolve()}
+    assert len(p.vector()) == len(tractor.parameter_names)
+    assert p.replace({"bodies.V2.mass": 700.0}).paths == p.paths
+    moved = p.replace({"terrain.map": str(tmp_path / "rear.csv")})
+    assert moved.paths == {"terrain.map": tmp_path / "rear.csv"}
+    msg = rejected(variant(sub, root, "[terrain]\nmap = 3"), tractor, "key 'terrain.map'",
+                   "must be a file name (string)")
+    assert msg.startswith(str((sub / "p.toml").resolve()))
+
+
+def test_a_missing_key_is_named_before_a_bad_value(tmp_path, root, tractor):
+    text = (root / "params" / "vega85.toml").read_text()
+    text = re.sub(r"^gravity = .*$", "", text, flags=re.M)
+    text = re.sub(r"^mass = .*$", "mass = -1.0", text, count=1, flags=re.M)
+    rejected(write(tmp_path, text), tractor, "'gravity'", "missing")

@@ -56,6 +56,12 @@ def test_a_bad_shooting_option_is_a_one_line_error(toy_calibration, copy_of):
 
 @pytest.mark.slow
 def test_figure8_and_headland_turn_converge_from_the_defaults_by_multiple_shooting(tmp_path):
+    """One noise realisation: each truth within 3.29 standard deviations of its estimate (its 99.9 %
+    interval), so that the 6 identified parameters together fail by chance in under 1 % of
+    realisations; asking all 6 inside their 95 % intervals would fail about 1 in 4 correct fits
+    (1 - 0.95**6).  Whether the 95 % intervals cover 95 % is the coverage tests' question
+    (tests/test_coverage.py; docs/calibration.md).  The numbers of this realisation are printed
+    by ``python -m bench.run --only fit``."""
     from bench.fit import TRUTH, UNSEEN, make_data
     cal = load_calibration(make_data(tmp_path))
     assert use_multiple_shooting(cal)
@@ -67,7 +73,8 @@ def test_figure8_and_headland_turn_converge_from_the_defaults_by_multiple_shooti
         if key == UNSEEN:
             assert not row["identifiable"]
         else:
-            assert row["low"] <= TRUTH[key] <= row["high"], row
+            sd = (row["high"] - row["low"]) / (2 * 1.959964)
+            assert abs(row["estimate"] - TRUTH[key]) <= 3.29 * sd, row
 
 
 def test_segments_are_not_forked_from_a_process_with_threads():

@@ -16,9 +16,13 @@ ROOT = Path(__file__).resolve().parent.parent
 
 @pytest.fixture
 def copy(tmp_path) -> Path:
-    """A copy of derive/ to edit (the hash of a copy equals the original's)."""
+    """A copy of derive/ to edit (the hash of a copy equals the original's), with the
+    modules outside it that a derivation runs (sources.SHARED) beside it."""
     folder = tmp_path / "derive"
     shutil.copytree(ROOT / "derive", folder, ignore=shutil.ignore_patterns("__pycache__"))
+    for parts in sources.SHARED.values():
+        (tmp_path.joinpath(*parts)).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT.joinpath(*parts), tmp_path.joinpath(*parts))
     return folder
 
 
@@ -51,6 +55,13 @@ def test_code_edits_count_where_the_derivation_uses_them(copy):
     assert all(generate.source_hash(m, copy) != after[m] for m in before)
 
 
+def test_the_shared_magic_formula_counts(copy):
+    """tyres/magic_formula.py (the MF 6.1 formulas derive/mf61.py runs) counts like a derive module."""
+    before = generate.source_hash("tractor_mf61", copy)
+    _edit(copy.parent / "tyres" / "magic_formula.py", "AMU = 10", "AMU = 11")
+    assert generate.source_hash("tractor_mf61", copy) != before
+
+
 def test_the_straight_line_lowering_counts_byte_for_byte(copy):
     """Its text is copied into every generated numba module: even a comment counts."""
     before = generate.source_hash("toy", copy)
@@ -60,9 +71,10 @@ def test_the_straight_line_lowering_counts_byte_for_byte(copy):
 
 
 def test_modules_the_derivation_does_not_use_do_not_count(copy):
-    used = {p.relative_to(copy).as_posix() for p in
+    used = {p.relative_to(copy.parent).as_posix().removeprefix("derive/") for p in
             sources.used([copy / "generate.py", copy / "tractor.py"], copy)}
-    assert {"formulation.py", "tyres.py", "emit/straight_line.py", "hydraulics/network.py"} <= used
+    assert {"formulation.py", "tyres.py", "emit/straight_line.py", "hydraulics/network.py",
+            "tyres/magic_formula.py"} <= used
     assert not {"cli.py", "chain.py", "models.py", "hydraulics/diagram.py", "toy.py"} & used
     before = {m: generate.source_hash(m, copy) for m in ("tractor", "toy")}
     for name in ("cli.py", "chain.py", "hydraulics/diagram.py"):

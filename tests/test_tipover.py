@@ -6,12 +6,11 @@ import math
 import subprocess
 import sys
 
+import four_springs
 import numpy as np
 import pytest
 
 import dualsteer as ds
-
-REAR = {"V2", "VBL", "VBR", "P1B", "P2B"}        # bodies that turn with the rear frame V2
 
 
 def rigid_tip_slope(params, gamma):
@@ -22,18 +21,8 @@ def rigid_tip_slope(params, gamma):
     (direction e in the plane); the weight's moment about that line vanishes at
     tan(theta) = d / (h e_x), d the in-plane distance of the mass centre from the
     line and h its height above the plane (design configuration, tyres undeflected)."""
-    bodies = sorted({k.split(".")[1] for k in params.model.parameter_keys
-                     if k.startswith("bodies.") and k.endswith(".mass")})
-    pivot = np.array(params.get("points.articulation"))
-    c, s = math.cos(gamma), math.sin(gamma)
-    turn = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
-
-    def place(b):
-        p = np.array(params.get(f"bodies.{b}.cm"), dtype=float)
-        return pivot + turn @ (p - pivot) if b in REAR else p
-
-    mass = np.array([params.get(f"bodies.{b}.mass") for b in bodies])
-    centre = sum(m * place(b) for m, b in zip(mass, bodies)) / mass.sum()
+    place = four_springs.placer(params, gamma)
+    _, centre = four_springs.mass_centre(params, gamma)
     a, b = place("VFR"), place("VBR")
     e = (b - a)[:2] / np.linalg.norm((b - a)[:2])
     r = centre - a
@@ -61,6 +50,49 @@ def test_tip_slope_matches_the_rigid_body_closed_form():
     # and its left wheel in) narrows the support on the right less than gamma > 0 does
     tips = [p.tip for p in result.points]
     assert tips[1] > tips[0] > tips[2]
+
+
+STIFF_ALONE = {"tyre.vertical_stiffness": 3e7}     # issue 24: the contact smoothing left at its default
+
+
+@pytest.mark.slow
+def test_stiff_tyres_alone_give_every_cell_and_the_four_spring_slopes():
+    """Only the radial stiffness raised to 3e7 N/m (contact smoothing as bundled):
+    the first uphill wheel (BL) lifts within 0.1 deg of the four-spring closed form
+    at gamma -30, 0 and 30 deg (before issue 24's fix 42.6 deg instead of 27 at
+    gamma 0: the onset smoothing was wider than the static deflection), and the
+    uphill wheels unload within 0.2 deg of the rigid closed form, at gamma -30 too
+    (where the cell was empty)."""
+    stiff = ds.load_parameters("vega85").replace(STIFF_ALONE)
+    gammas = [math.radians(-30.0), 0.0, math.radians(30.0)]
+    result = ds.tipover(stiff, gammas)
+    assert result.complete
+    for point, gamma in zip(result.points, gammas):
+        assert point.first_wheel == "BL" and point.reasons.keys() <= {"slides"}, point
+        assert abs(math.degrees(point.first_lift) - four_springs.lift_slope(stiff, gamma, "BL")) < 0.1, point
+        assert abs(math.degrees(point.tip) - rigid_tip_slope(stiff, gamma)) < 0.2, point
+
+
+@pytest.mark.slow
+def test_a_value_that_could_not_be_computed_says_why(tmp_path):
+    """With the actual grip (1) the tyres cannot hold the tractor up to where the
+    uphill wheels unload: the static continuation stops, and the cell says where
+    and why (table footnote, summary.json's reason, complete false) instead of
+    staying empty; the command exits 1 and keeps the table."""
+    stiff = ds.load_parameters("vega85").replace(STIFF_ALONE)
+    result = ds.tipover(stiff, [0.0], grip=1.0)
+    point, = result.points
+    assert point.first_lift is not None and point.tip is None and not result.complete
+    assert "continuation stopped" in point.reasons["tip"] and "deg" in point.reasons["tip"]
+    assert point.reasons["tip"] in result.text() and "--*" in result.text()
+    assert point.row()["tip_reason"] == point.reasons["tip"]
+    params = tmp_path / "stiff.toml"
+    params.write_text('extends = "vega85.toml"\n[tyre]\nvertical_stiffness = 3.0e7\n')
+    out = tmp_path / "tip"
+    r = dualsteer("tipover", str(params), "--gamma", "0", "--grip", "1", "--out", str(out))
+    assert r.returncode == 1 and "continuation stopped" in r.stdout, (r.stdout, r.stderr)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["complete"] is False and summary["points"][0]["tip_reason"]
 
 
 def dualsteer(*args, cwd=None):

@@ -25,7 +25,9 @@ void ds_initial_guess(ds_instance *c, double *y) {
     {   /* start slightly pressed into the ground so that every tyre carries load */
         double mass = 0.0;
         for (int k = 0; k < DS_NMASS; k++) mass += p[ds_mass_p[k]];
-        y[DS_IX_Z] = -mass * p[DS_P_GRAVITY] / (4.0 * p[DS_P_KZ]) - p[DS_P_CONTACT_WIDTH];
+        double drop = 0.0;   /* a tyre radius other than the design wheel-centre height */
+        for (int k = 0; k < DS_NWHEEL_CM; k++) drop += (p[ds_wheel_cm_z[k]] - p[DS_P_RADIUS]) / DS_NWHEEL_CM;
+        y[DS_IX_Z] = -drop - mass * p[DS_P_GRAVITY] / (4.0 * p[DS_P_KZ]) - p[DS_P_CONTACT_WIDTH];
     }
 #if DS_TERRAIN
     {   /* on the sloped plane: V1's z axis along its normal, its reference point at its height */

@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=ec6f3850110347413359 sympy=1.14.0
+# dualsteer-generated model=toy source-hash=044f50f43c5ef6891730 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

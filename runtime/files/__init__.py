@@ -8,7 +8,7 @@ _API = {
     "load_scenario": ".scenario", "scenario_from_table": ".scenario", "Scenario": ".scenario",
     "SolverOptions": ".scenario", "Initial": ".scenario", "ScenarioError": ".scenario",
     "load_parameters": ".params", "ParameterSet": ".params", "ParameterError": ".params",
-    "POSITIVE": ".params", "NON_NEGATIVE": ".params",
+    "POSITIVE": ".param_schema", "NON_NEGATIVE": ".param_schema", "parameter_schema": ".param_schema",
     "Profile": ".piecewise", "PackedInputs": ".piecewise", "ProfileError": ".profiles",
     "parse_profile": ".profiles",
     "data_path": ".data", "bundled": ".data", "resolve": ".data", "resolve_near": ".data",
@@ -22,6 +22,7 @@ _API = {
     "schema_keys": ".schema",
     "plain_name": ".schema", "PROFILE": ".profiles", "build_profile": ".profiles", "ScenarioTable": ".scenario",
     "read_text": ".textfile", "read_toml": ".textfile", "read_json": ".textfile", "path_kind": ".textfile",
+    "read_csv": ".textfile",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)

@@ -14,25 +14,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import InputError, finite_number, quoted, shown
+from ..errors import InputError, quoted, shown
 from ..model import Model, family_keys
-from .data import resolve, resolve_near
+from .data import bundled, resolve, resolve_near
+from .param_schema import Fault, convert_parameters, path_keys, resolved_path
 from .textfile import path_kind, read_toml
 
 META_KEYS = ("extends", "description")
 
-# Parameters that must be > 0 or >= 0, by the last part of their key.
-POSITIVE = {"mass", "bore", "rod_diameter", "stroke", "closed_length", "bulk_modulus", "density",
-            "radius", "relaxation_length_x", "relaxation_length_y", "speed_floor", "contact_width",
-            "stop_width", "friction_speed", "pressure_floor", "relief_width", "valve_width",
-            "pump_volume", "line_volume", "dead_volume", "vertical_stiffness", "valve_discharge",
-            "oscillation_limit", "oscillation_stop_width"}
-NON_NEGATIVE = {"vertical_damping", "lateral_damping", "friction", "viscous", "stop_stiffness",
-                "stop_damping", "pump_flow", "relief_pressure", "relief_gain", "valve_area",
-                "pipe_resistance", "makeup_cracking", "makeup_gain", "oscillation_stop_stiffness",
-                "oscillation_stop_damping", "carcass_damping_x", "carcass_damping_y", "leakage"}
 REPLACED = " (changed by replace)"     # the label of a layer set by ParameterSet.replace
-MAX_SLOPE = 1.3962634015954636   # [rad] 80 deg: terrain.slope (steeper than any tractor stands on)
 MIN_DISTANCE = 1e-3      # [m] points closer than this make a joint degenerate
 MAX_HEIGHT_DIFFERENCE = 1e-6  # [m] for planar cylinder mountings
 
@@ -53,6 +43,8 @@ class ParameterSet:
     # the files (and replace() labels) that set values, from the base to the last variant:
     # a cross-key check blames the key whose source comes last here
     layers: tuple[str, ...] = ()
+    # the file-path keys set (param_schema.PATH_KEYS), resolved against the file that set each
+    paths: dict[str, Path] = field(default_factory=dict)
 
     def vector(self) -> np.ndarray:
         return np.array([self.values[n] for n in self.model.parameter_names], dtype=float)
@@ -76,6 +68,7 @@ class ParameterSet:
             if all(e["name"] in self.values for e in entries):
                 vals = [self.values[e["name"]] for e in entries]
                 out[key] = vals[0] if entries[0]["index"] is None else vals
+        out.update({key: str(p) for key, p in self.paths.items() if key in path_keys(self.model.family)})
         return out
 
     def for_model(self, model: Model) -> ParameterSet:
@@ -96,7 +89,7 @@ class ParameterSet:
         label = f"{self.path or '<parameters>'}{REPLACED}"
         source = {k: self.source.get(k, str(self.path)) for k in raw}
         for key, value in changes.items():
-            if key not in self.model.parameter_keys:
+            if key not in self.model.parameter_keys and key not in path_keys(self.model.family):
                 raise ParameterError(f"{label}: key {quoted(key)}: not a parameter of model "
                                      f"{self.model.name}")
             raw[key] = value
@@ -141,10 +134,32 @@ def _read(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict, str, tu
     description = table.pop("description", description)
     if not isinstance(description, str):
         raise ParameterError(f"{path}: key 'description': must be a string, got {shown(description)}")
-    for key, value in _flatten(table).items():
+    flat = _flatten(table)
+    for key, value in flat.items():
         values[key] = value
         source[key] = str(path)
+    if "tyre.tir" in flat:                     # an MF-Tyre property file (docs/tyres.md)
+        tir_path, tir_values = _tir_values(path, values.pop("tyre.tir"))
+        for key, value in tir_values.items():
+            values[key] = value
+            source[key] = str(tir_path)
     return values, source, description, layers + (str(path),)
+
+
+def _tir_values(path: Path, name) -> tuple[Path, dict]:
+    """The parameters a parameter file's ``[tyre] tir`` sets (a .tir file relative to it)."""
+    from .tir import load_tir
+    if not isinstance(name, str) or not name.strip() or "\0" in name:
+        raise ParameterError(f"{path}: key 'tyre.tir': must be the name of an MF 6.1 property file (.tir), "
+                             f"got {shown(name)}")
+    tir_path = path.parent / name
+    if path_kind(tir_path) == "missing" and Path(name).parent == Path("."):     # a bundled .tir (params/)
+        bundled_tir = next(iter(bundled("params").values())).parent / name
+        tir_path = bundled_tir if bundled_tir.is_file() else tir_path
+    try:
+        return tir_path, load_tir(tir_path).parameters()
+    except InputError as exc:
+        raise ParameterError(f"{path}: key 'tyre.tir': {exc}") from None
 
 
 def load_parameters(path: str | Path, model: Model | str | None = None) -> ParameterSet:
@@ -173,11 +188,20 @@ def _model_for(raw: dict, path: Path) -> Model:
     for name in Model.available():
         first_of.setdefault(Model.load(name).family, name)
     best = max(first_of, key=lambda family: len(set(raw) & set(family_keys(family))))
-    return Model.load(first_of[best])
+    fitting = _models_with_tyres(best, raw["tyre.model"]) if "tyre.model" in raw else []
+    return Model.load(fitting[0] if fitting else first_of[best])   # with tyres asked for: the first (pure slip)
+
+
+def _models_with_tyres(family: str, tyre) -> list[str]:
+    """The models of ``family`` whose ``tyre`` option is ``tyre``, in the registry's order."""
+    return [n for n in Model.available() if Model.load(n).family == family
+            and Model.load(n).manifest.get("options", {}).get("tyre") == tyre]
 
 
 def _validated(model: Model, raw: dict, source: dict, path, description,
                layers: tuple[str, ...] = ()) -> ParameterSet:
+    """``raw`` checked against the model's parameter-file schema
+    (:mod:`.param_schema`), then the checks between keys."""
     allowed = family_keys(model.family)
     needed = model.parameter_keys
     order = {name: k for k, name in enumerate(layers)}
@@ -190,52 +214,32 @@ def _validated(model: Model, raw: dict, source: dict, path, description,
         on a tie the first one given."""
         return max(keys, key=lambda k: order.get(source.get(k), -1))
 
-    for key in raw:
-        if key not in allowed:
-            close = [k for k in allowed if k.split(".")[-1] == key.split(".")[-1]][:3]
-            hint = f" (did you mean {', '.join(close)}?)" if close else ""
-            fail(key, f"unknown parameter for models of family {model.family!r}{hint}")
-    for key in needed:
-        if key not in raw:
-            raise ParameterError(f"{path}: key {key!r}: missing (required by model {model.name}: "
-                                 f"{needed[key][0]['doc']} [{needed[key][0]['unit']}])")
-    values = {}
-    for key, entries in allowed.items():
-        if key not in raw:
-            continue
-        value = raw[key]
-        unit = entries[0]["unit"]
-        if entries[0]["index"] is None:
-            if not finite_number(value):
-                fail(key, f"must be a finite number [{unit}], got {shown(value)}")
-            items = [float(value)]
-        else:
-            if (not isinstance(value, list) or len(value) != len(entries)
-                    or not all(finite_number(v) for v in value)):
-                fail(key, f"must be a list of {len(entries)} finite numbers [{unit}], "
-                          f"got {shown(value)}")
-            items = [float(v) for v in value]
-        last = key.split(".")[-1]
-        if last in POSITIVE and min(items) <= 0:
-            fail(key, f"must be > 0 [{unit}], got {shown(value)}")
-        if last in NON_NEGATIVE and min(items) < 0:
-            fail(key, f"must be >= 0 [{unit}], got {shown(value)}")
-        if key == "terrain.slope" and not abs(items[0]) < MAX_SLOPE:
-            fail(key, f"must lie within +-{MAX_SLOPE:.4g} rad (80 deg) [{unit}], got {shown(value)}")
-        if last == "inertia":
-            a, b, c = items
-            if min(items) <= 0:
-                fail(key, f"principal moments of inertia must be > 0 [{unit}], got {shown(value)}")
-            if a > b + c or b > a + c or c > a + b:
-                fail(key, f"principal moments of inertia break the triangle inequality "
-                          f"(each must be <= the sum of the other two), got {shown(value)}")
-        for e, v in zip(entries, items):
-            values[e["name"]] = v
-
+    _check_tyre_model(model, raw, source, path)
+    try:
+        values, given = convert_parameters(raw, model)
+    except Fault as fault:
+        if fault.top:
+            raise ParameterError(f"{path}: key {fault.key!r}: {fault.what}") from None
+        fail(fault.key, fault.what)
+    paths = {key: resolved_path(value, source.get(key, str(path))) for key, value in given.items()}
     with np.errstate(over="ignore", invalid="ignore"):     # distances of points near 1e308
         _check_geometry(model, raw, values, source, path, needed, allowed, fail, last_set)
     return ParameterSet(model, values, dict(source), Path(path) if path else None, description,
-                        tuple(layers))
+                        tuple(layers), paths)
+
+
+def _check_tyre_model(model: Model, raw: dict, source: dict, path) -> None:
+    """``[tyre] model``: the tyre model the parameter set is for (``"mf61"``,
+    ``"pacejka87"``, ``"seed"``) must be the model's (its ``tyre`` option)."""
+    if "tyre.model" not in raw:
+        return
+    wanted, have = raw.pop("tyre.model"), model.manifest.get("options", {}).get("tyre")
+    if wanted != have:
+        fitting = _models_with_tyres(model.family, wanted)
+        hint = f"; models with {wanted!r} tyres: {', '.join(fitting)}" if fitting else \
+            " (allowed: the tyre option of a model of the family: pacejka87, seed, mf61)"
+        raise ParameterError(f"{source.get('tyre.model', path)}: key 'tyre.model': {shown(wanted)}, but model "
+                             f"{model.name} has {have!r} tyres{hint}")
 
 
 def _check_geometry(model, raw, values, source, path, needed, allowed, fail, last_set) -> None:

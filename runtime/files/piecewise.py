@@ -159,7 +159,7 @@ class PackedInputs:
                    np.array(starts + [0.0]), np.array(rows + [_row()]).reshape(-1, ROW))
 
     def evaluate(self, t: float, out: np.ndarray) -> np.ndarray:
-        (_JITTED[0] if _JITTED else _kernel())(t, self.first, self.count, self.starts, self.rows, out)
+        (_JITTED[0] if _JITTED else _kernel())(float(t), self.first, self.count, self.starts, self.rows, out)
         return out
 
 
@@ -185,10 +185,20 @@ def _evaluate(t, first, count, starts, rows, out):
 _JITTED = []
 
 
+# (t, first, count, starts, rows, out) of _evaluate: one signature, loaded from numba's cache
+# like the model's functions (any layout: a caller's ``out`` may be a view)
+KERNEL_SIGNATURE = "void(float64, int64[:], int64[:], float64[:], float64[:, :], float64[:])"
+
+
 def _kernel():
-    """:func:`_evaluate` compiled by numba (on first use: loading a scenario does not import numba)."""
+    """:func:`_evaluate` compiled by numba for KERNEL_SIGNATURE (on first use: loading a
+    scenario does not import numba; from numba's cache without its registry refresh)."""
     if not _JITTED:
         import numba
 
-        _JITTED.append(numba.njit(cache=True)(_evaluate))
+        from ..numba_cache import load_or_compile
+
+        kernel = numba.njit(cache=True)(_evaluate)
+        load_or_compile([(kernel, KERNEL_SIGNATURE)])
+        _JITTED.append(kernel)
     return _JITTED[0]

@@ -3,6 +3,7 @@ line naming the file: missing, a folder, unreadable, not UTF-8, not valid
 syntax, nested too deeply."""
 from __future__ import annotations
 
+import csv
 import json
 import tomllib
 from pathlib import Path
@@ -62,3 +63,12 @@ def read_json(path: Path, error: type[InputError] = InputError):
         raise error(f"{path}: not valid JSON ({exc})") from None
     except RecursionError:
         raise error(f"{path}: not valid JSON (nested too deeply)") from None
+
+
+def read_csv(path: Path, error: type[InputError] = InputError, what: str = "file") -> list[list[str]]:
+    """A CSV file's rows (cells as text), or ``error`` with one line naming the file."""
+    text = read_text(path, error, what)
+    try:
+        return list(csv.reader(text.splitlines()))
+    except csv.Error as exc:
+        raise error(f"{path}: not valid CSV ({exc})") from None

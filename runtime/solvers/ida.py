@@ -27,6 +27,7 @@ from .budget import (
     wall_clock_cause,
 )
 from .solution import Failure, FailureKind, Statistics
+from .sundae import ida_class
 
 SOLVER = "SUNDIALS IDA (scikit-sundae)"
 
@@ -43,8 +44,7 @@ class Step:
 
 
 def _solver(problem, opts):
-    from sksundae.ida import IDA
-
+    IDA = ida_class()
     model = problem.model
     module = model.numba()
     p_ro = readonly(problem.p)

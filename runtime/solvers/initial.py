@@ -109,7 +109,11 @@ def initial_guess(model: Model, params, initial) -> np.ndarray:
             # start slightly pressed into the ground so that every tyre carries load
             stiffness = sum(params.get(w.tyre["vertical_stiffness"]) for w in wheels)
             weight = sum(params.values[n] for n in _mass_keys(model)) * params.get("gravity")
-            y[idx[base.z]] = -weight / stiffness - max(params.get(w.tyre["contact_width"]) for w in wheels)
+            # a tyre radius other than the design wheel-centre height lowers (raises) the body by the difference
+            drop = float(np.mean([params.get(f"bodies.{w.body}.cm")[2] - params.get(w.tyre["radius"])
+                                  for w in wheels])) if all(f"bodies.{w.body}.cm" in model.parameter_keys
+                                                            for w in wheels) else 0.0
+            y[idx[base.z]] = -drop - weight / stiffness - max(params.get(w.tyre["contact_width"]) for w in wheels)
         if "terrain.slope" in model.parameter_keys:
             _on_the_plane(y, idx, base, params, initial)
     tank = params.get("circuit.tank_pressure") if "circuit.tank_pressure" in model.parameter_keys else 0.0

@@ -59,14 +59,36 @@ def _label(run, what: str, many: bool) -> str:
     return f"{what} - {run.label}" if many else what
 
 
+# the fixed layout of every figure, in inches: margins around the grid of axes (room for
+# the title, the tick labels and the axis labels) and the gaps between axes (a matplotlib
+# tight_layout measures every text of the figure for this: about a third of its rendering time)
+MARGIN_LEFT, MARGIN_RIGHT, MARGIN_TOP, MARGIN_BOTTOM = 0.9, 0.2, 0.55, 0.55
+GAP_ROWS, GAP_TITLED_ROWS, GAP_COLUMNS, TITLE = 0.15, 0.45, 0.85, 0.15
+
+
 def _finish(fig, axes, title: str):
-    for ax in np.atleast_1d(axes).ravel():
+    axes = np.atleast_1d(axes).ravel()
+    for ax in axes:
         ax.grid(True, alpha=0.3)
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8, ncol=2)
     fig.suptitle(title)
-    fig.tight_layout()
+    _fixed_layout(fig, axes)
     return fig
+
+
+def _fixed_layout(fig, axes) -> None:
+    """Place the grid of ``axes`` with the margins and gaps above (inches)."""
+    rows, cols = axes[0].get_subplotspec().get_gridspec().get_geometry()
+    width, height = fig.get_size_inches()
+    gap = GAP_TITLED_ROWS if any(ax.get_title() for ax in axes) else GAP_ROWS
+    top = MARGIN_TOP + (TITLE if gap == GAP_TITLED_ROWS else 0.0)
+    free_h = height - top - MARGIN_BOTTOM
+    free_w = width - MARGIN_LEFT - MARGIN_RIGHT
+    fig.subplots_adjust(left=MARGIN_LEFT / width, right=1 - MARGIN_RIGHT / width,
+                        top=1 - top / height, bottom=MARGIN_BOTTOM / height,
+                        hspace=gap * rows / (free_h - (rows - 1) * gap),
+                        wspace=GAP_COLUMNS * cols / (free_w - (cols - 1) * GAP_COLUMNS))
 
 
 def _present(runs, names) -> list[str]:

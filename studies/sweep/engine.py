@@ -107,20 +107,7 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
     # the plan as a task's result: sent once, fetched once by each worker, and made
     # again by the scheduler if every worker holding it dies
     plan_future = client.submit(runner.identity, plan, pure=False, key=f"dualsteer-plan-{plan.key}")
-    workers = list(client.scheduler_info()["workers"])
-    progress.note(f"{len(todo)} runs to do on {len(workers)} workers; loading the model on each")
-    first_use = plan.backend == "numba" and any(
-        not Model.load(sc.model).numba_is_compiled() for sc in plan.scenarios)
-    if first_use:
-        progress.note("compiling the numba code on first use (15-30 s per model; cached afterwards)")
-    warm = []
-    for i, w in enumerate(workers):
-        warm.append(client.submit(runner.warm, plan_future, workers=[w], allow_other_workers=True,
-                                  pure=False, key=f"dualsteer-warm-{plan.key}-{i}"))
-        if first_use and i == 0:           # one worker compiles, the others then load the cache
-            warm[0].result()
-    for f in warm:
-        stats["warm"].append(f.result())
+    stats["warm"] = _warm(client, plan, plan_future, len(todo), progress)
     stats["warm_seconds"] = time.perf_counter() - tic
     cpu0 = _cpu(client)
     tic = time.perf_counter()
@@ -168,32 +155,12 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
             try:
                 outcomes = fut.result()
             except Exception as exc:        # noqa: BLE001 - a worker died, or Dask could not run the task
-                if len(batch) > 1:
-                    single.extend(batch)    # one run per task: find the run that fails
+                outcomes = _after_failure(exc, batch, single, deaths)
+                if outcomes is None:        # to be run again
                     submit()
                     continue
-                r = batch[0]
-                deaths[r] += 1
-                killed = type(exc).__name__ == "KilledWorker"
-                if killed and deaths[r] < 2:
-                    # Dask blames every task a dying worker held; give this one a second chance alone
-                    single.append(r)
-                    submit()
-                    continue
-                text = " ".join(str(exc).split())[:300]
-                why = (f"the worker process died running it ({type(exc).__name__}: {text})" if killed
-                       else f"Dask could not run it ({type(exc).__name__}: {text})")
-                outcomes = [_failed(r, why)]
-            failed = 0
-            with deferred():
-                for o in outcomes:
-                    store.add(_run_info(design, o["run"]), o)
-                    failed += o["row"]["status"] != "complete"
-                    if math.isfinite(o["row"].get("wall_time", float("nan"))):
-                        done_seconds += o["row"]["wall_time"]
-                        done_runs += 1
-                if store.due():
-                    store.flush()
+            failed, seconds, timed = _store(store, design, outcomes)
+            done_seconds, done_runs = done_seconds + seconds, done_runs + timed
             progress.update(len(outcomes), failed)
             if runs_per_task is None and done_runs:
                 k = max(1, min(MAX_RUNS_PER_TASK, round(TASK_SECONDS / max(done_seconds / done_runs, 1e-3))))
@@ -210,6 +177,59 @@ def execute(client, plan: runner.Plan, design: Design, store: SweepStore, todo: 
                             "workers": sum(cpu1["workers"][w] - c for w, c in cpu0["workers"].items()
                                            if w in cpu1["workers"])}
     return stats
+
+
+def _warm(client, plan: runner.Plan, plan_future, n_runs: int, progress: Progress) -> list:
+    """Load the plan's models on every worker (one compiles first when numba's cache
+    is empty, the others then load it); what each worker's warm-up returned."""
+    workers = list(client.scheduler_info()["workers"])
+    progress.note(f"{n_runs} runs to do on {len(workers)} workers; loading the model on each")
+    first_use = plan.backend == "numba" and any(
+        not Model.load(sc.model).numba_is_compiled() for sc in plan.scenarios)
+    if first_use:
+        progress.note("compiling the numba code on first use (15-30 s per model; cached afterwards)")
+    warm = []
+    for i, w in enumerate(workers):
+        warm.append(client.submit(runner.warm, plan_future, workers=[w], allow_other_workers=True,
+                                  pure=False, key=f"dualsteer-warm-{plan.key}-{i}"))
+        if first_use and i == 0:           # one worker compiles, the others then load the cache
+            warm[0].result()
+    return [f.result() for f in warm]
+
+
+def _after_failure(exc: Exception, batch: list[int], single: deque, deaths: Counter) -> list[dict] | None:
+    """The outcome of a task that raised: None when its runs are to be run again (one
+    per task, in ``single``), else the failed run's row."""
+    if len(batch) > 1:
+        single.extend(batch)    # one run per task: find the run that fails
+        return None
+    r = batch[0]
+    deaths[r] += 1
+    killed = type(exc).__name__ == "KilledWorker"
+    if killed and deaths[r] < 2:
+        # Dask blames every task a dying worker held; give this one a second chance alone
+        single.append(r)
+        return None
+    text = " ".join(str(exc).split())[:300]
+    why = (f"the worker process died running it ({type(exc).__name__}: {text})" if killed
+           else f"Dask could not run it ({type(exc).__name__}: {text})")
+    return [_failed(r, why)]
+
+
+def _store(store: SweepStore, design: Design, outcomes: list[dict]) -> tuple[int, float, int]:
+    """Add the outcomes' rows to the store (flushed when due); the number that did not
+    complete, and the wall time and number of those that report one."""
+    failed, seconds, timed = 0, 0.0, 0
+    with deferred():
+        for o in outcomes:
+            store.add(_run_info(design, o["run"]), o)
+            failed += o["row"]["status"] != "complete"
+            if math.isfinite(o["row"].get("wall_time", float("nan"))):
+                seconds += o["row"]["wall_time"]
+                timed += 1
+        if store.due():
+            store.flush()
+    return failed, seconds, timed
 
 
 def _cpu(client) -> dict:
