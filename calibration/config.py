@@ -340,9 +340,9 @@ class CalibrationTable(Table):
         model = context.model
         if not self.channels and any(t.kind == "dynamic" for t in self.tests):
             raise Fault("channels", _channel_tables())
-        if self.fit.shooting == "multiple" and any(t.kind == "static" for t in self.tests):
-            raise Fault("fit.shooting", "\"single\" or \"auto\" with a static test (multiple shooting fits "
-                                        "runs only)")
+        if self.fit.shooting == "multiple" and all(t.kind == "static" for t in self.tests):
+            raise Fault("fit.shooting", "\"single\" or \"auto\" with static tests only (multiple shooting "
+                                        "cuts a dynamic test's run into segments)")
         for name in self.channels:
             if name not in model.output_names and name not in model.state_index:
                 raise Fault(f"channels.{name}", f"not a channel of model {model.name} (outputs and states, "

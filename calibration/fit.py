@@ -355,13 +355,38 @@ def _prior_rows(cal, free_mask, kinds, s, phi_all):
     return rows
 
 
+def _static_test_rows(cal, dirs, free_mask, kinds, s, phi_all):
+    """The static tests' rows over the free directions, for multiple shooting beside the priors:
+    phi_free -> [(residual, d residual / d phi_free)] (the loss's transformation applied, as single
+    shooting's :func:`_system` does).  They depend on the parameters only, not on any segment's
+    state (calibration/static.py: finite differences of the settled wheel loads)."""
+    act = np.flatnonzero(free_mask)
+    threshold = threshold_of(cal)
+
+    def rows(phi_free):
+        full = phi_all.copy()
+        full[act] = phi_free
+        values = _to_values(full, kinds, s)
+        dv = _dvalue_dphi(values, kinds, s)
+        out = []
+        for test in cal.static:
+            r, J = static_rows(cal.params, dirs, values, test, free_mask)
+            r, J = robust(r, (J * dv)[:, act], threshold)
+            out += list(zip(r.tolist(), J))
+        return out
+    return rows
+
+
 def _multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi, bar, handover=True):
     def progress(h):
         if bar is not None:
             bar.update(1)
             bar.set_postfix(cost=f"{h['cost']:.5g}", defect=f"{h['defect']:.2e}")
+    phi = _to_phi(values, kinds, s)
+    priors = _prior_rows(cal, free_mask, kinds, s, phi)
+    statics = _static_test_rows(cal, dirs, free_mask, kinds, s, phi)
     shot = multiple_shooting(cal, dirs, values, free_mask, kinds, s, lo, hi,
-                             _prior_rows(cal, free_mask, kinds, s, _to_phi(values, kinds, s)), progress, handover)
+                             lambda phi_free: priors(phi_free) + statics(phi_free), progress, handover)
     if not shot.converged:
         h = shot.history[-1] if shot.history else {"cost": np.nan, "defect": np.nan}
         raise FitNotConverged(f"calibration did not converge (multiple shooting, {shot.segments} segments): "

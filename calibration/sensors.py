@@ -10,6 +10,8 @@ A sensor set::
     noise = 0.01                   # [channel unit] standard deviation, white Gaussian
     bias = 0.0                     # [channel unit] constant offset added to every sample
     rate = 10.0                    # [Hz] sampling rate (samples at k / rate)
+    point = [0.2, 0.0, 2.1]        # [m] optional: the channels <body>.x/.y/.z of a point fixed on the
+                                   # body (a GNSS antenna), by its design-configuration world coordinates
 
 A channel is measured by one sensor; a sensor gives at most :data:`MAX_SAMPLES`
 samples of a run (rate x duration, checked before anything is allocated).
@@ -30,8 +32,19 @@ from typing import Annotated
 import msgspec
 import numpy as np
 from dualsteer.runtime.errors import InputError, quoted, shown
-from dualsteer.runtime.files import RUN_MARKER, Fault, Table, integer, number, output_folder, read_toml, validate
+from dualsteer.runtime.files import (
+    RUN_MARKER,
+    Fault,
+    Finite,
+    Table,
+    integer,
+    number,
+    output_folder,
+    read_toml,
+    validate,
+)
 from dualsteer.runtime.model import Model
+from dualsteer.runtime.viewing import body_point
 
 from .data import Measurement, Series, as_model, channel_names, channel_unit, write_mdf
 
@@ -53,6 +66,7 @@ class Sensor:
     bias: float
     rate: float
     seed: int | None
+    point: tuple[float, float, float] | None = None     # [m] position channels at this point of their body
 
     def count(self, start: float, end: float) -> float:
         """How many samples :meth:`times` gives from ``start`` to ``end`` (a float:
@@ -101,7 +115,7 @@ _SEED = "must be a non-negative integer"
 
 class SensorTable(Table):
     """``[sensors.<name>]``: one sensor."""
-    what = "must be a table (channels, noise, bias, rate, seed)"
+    what = "must be a table (channels, noise, bias, rate, seed, point)"
     channels: Annotated[list[str], msgspec.Meta(
         min_length=1, description="the channels it measures (trajectory.csv names, or model inputs)",
         extra={"allowed": "a list of channel names is required"})]
@@ -110,6 +124,11 @@ class SensorTable(Table):
     bias: Annotated[float, number(doc="constant offset added to every sample [channel unit]")] = 0.0
     seed: Annotated[int, integer(ge=0, allowed=_SEED, doc="random seed of this sensor")] \
         | msgspec.UnsetType = msgspec.UNSET
+    point: Annotated[tuple[Finite, Finite, Finite], msgspec.Meta(
+        description="its channels <body>.x/y/z are the position of this point fixed on the body (a GNSS "
+                    "antenna), not of its mass centre: design-configuration world coordinates, as calib.toml's "
+                    "[channels] point (calibration/antenna.py)",
+        extra={"allowed": "[x, y, z] in m", "unit": "m"})] | msgspec.UnsetType = msgspec.UNSET
 
 
 class SensorSetTable(Table):
@@ -131,6 +150,22 @@ class SensorSetTable(Table):
                     other = "twice" if measured_by[c] == name else f"also by sensor {shown(measured_by[c])}"
                     raise Fault(key, f"{shown(c)} is measured {other}: one sensor per channel")
                 measured_by[c] = name
+            if sensor.point is not msgspec.UNSET:
+                _check_point(model, f"sensors.{name}", sensor.channels)
+
+
+def _check_point(model: Model, key: str, channels) -> None:
+    """A point is for position channels <body>.x/.y/.z of a body with a pose (yaw, pitch, roll)."""
+    outputs = set(model.output_names)
+    for c in channels:
+        body, _, axis = c.rpartition(".")
+        if axis not in ("x", "y", "z") or any(f"{body}.{a}" not in outputs for a in POSE):
+            bodies = sorted({n.rsplit(".", 1)[0] for n in outputs if n.endswith(".yaw")})
+            raise Fault(f"{key}.point", f"a point is for a body's position channels <body>.x, .y or .z "
+                                        f"(bodies: {', '.join(bodies)}), not {shown(c)}")
+
+
+POSE = ("x", "y", "z", "yaw", "pitch", "roll")
 
 
 def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
@@ -141,7 +176,8 @@ def load_sensors(path: str | Path | None, model: Model) -> SensorSet:
     model = as_model(model, "load_sensors")
     path = bundled_sensors(model) if path is None else Path(path)
     table = validate(read_toml(path, SensorError), SensorSetTable, str(path), SensorError, model)
-    sensors = [Sensor(name, tuple(s.channels), s.noise, s.bias, s.rate, None if s.seed is msgspec.UNSET else s.seed)
+    sensors = [Sensor(name, tuple(s.channels), s.noise, s.bias, s.rate, None if s.seed is msgspec.UNSET else s.seed,
+                      None if s.point is msgspec.UNSET else tuple(float(x) for x in s.point))
                for name, s in table.sensors.items()]
     return SensorSet(path, sensors, table.seed)
 
@@ -163,7 +199,10 @@ def measure(run, sensors: SensorSet, inputs=None) -> Measurement:
         rng = np.random.default_rng([sensors.seed if s.seed is None else s.seed, k])
         times = s.times(float(t[0]), float(t[-1]))
         for c in s.channels:
-            if run.has(c):
+            if s.point is not None:
+                clean = np.interp(times, t, _point_channel(run, c, s.point))
+                unit = units.get(c, "m")
+            elif run.has(c):
                 clean = np.interp(times, t, np.asarray(run.channel(c), dtype=float))
                 unit = units.get(c, "")
             elif inputs is not None and c in getattr(inputs, "inputs", {}):
@@ -180,6 +219,17 @@ def measure(run, sensors: SensorSet, inputs=None) -> Measurement:
                                   f"the range of numbers (about 1e308)")
             m.channels[c] = Series(times, values, unit)
     return m
+
+
+def _point_channel(run, channel: str, point) -> np.ndarray:
+    """The position channel ``<body>.x/.y/.z`` of ``point`` [m] (design-configuration world
+    coordinates) fixed on the body, over the run (runtime/viewing/pose.py: body_point)."""
+    body, _, axis = channel.rpartition(".")
+    missing = [f"{body}.{a}" for a in POSE if not run.has(f"{body}.{a}")]
+    if missing:
+        raise SensorError(f"measure: a point on body {shown(body)} needs its pose channels, and the run has no "
+                          f"{', '.join(missing)}")
+    return body_point(run, body, point)[:, "xyz".index(axis)]
 
 
 def _model_of(run) -> Model | None:
@@ -204,7 +254,8 @@ def write_measurement(m: Measurement, sensors: SensorSet, out_dir: str | Path, s
         write_mdf(m, tmp / "measured.mf4", tmp / "mapping.toml")
         info = {"source": source, "seed": sensors.seed,
                 "sensors": [{"name": s.name, "channels": list(s.channels), "noise": s.noise, "bias": s.bias,
-                             "rate": s.rate, "seed": s.seed} for s in sensors.sensors],
+                             "rate": s.rate, "seed": s.seed, "point": None if s.point is None else list(s.point)}
+                            for s in sensors.sensors],
                 RUN_MARKER: marker}
         (tmp / "sensors.json").write_text(json.dumps(info, indent=2) + "\n")
     return out

@@ -67,13 +67,12 @@ CLOSE = 1.0            # [scaled] continuity defects below this (1000 x atol) ar
 def use_multiple_shooting(cal) -> bool:
     """The documented rule: ``[fit] shooting`` "single" or "multiple" as given;
     "auto" (the default): multiple shooting when some test's fitted samples span
-    more than AUTO_SPAN (6 s) and the segments would be at least two, and there
-    is no static test (its rows are single shooting's)."""
+    more than AUTO_SPAN (6 s) and the segments would be at least two.  A static
+    test's rows (calibration/static.py) join either: they depend on the parameters
+    only (``prior_fn`` of :func:`multiple_shooting` carries them)."""
     from .samples import fitted_span
     if cal.shooting != "auto":
         return cal.shooting == "multiple"
-    if cal.static:                  # the weighings' rows are single shooting's (calibration/static.py)
-        return False
     return any(fitted_span(cal, t) > max(AUTO_SPAN, 2 * cal.segment) for t in cal.tests)
 
 
@@ -357,7 +356,8 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
                       handover: bool = True) -> ShootingResult:
     """Fit the ``active`` directions by multiple shooting from ``values`` [SI]
     (``kinds``, ``s``: their scaling; ``lo``, ``hi``: scaled bounds; ``prior_fn(phi)``:
-    the prior rows (residual, d residual / d phi over the active directions); ``handover``:
+    the rows that depend on the parameters only, the priors' and the static tests'
+    (residual, d residual / d phi over the active directions); ``handover``:
     stop within HANDOVER_SD for single shooting to finish)."""
     from .fit import _dvalue_dphi, _to_phi, _to_values
     tic = time.perf_counter()

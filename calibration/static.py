@@ -33,18 +33,19 @@ Parameter sensitivities: central finite differences of :func:`model_loads`
 """
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Annotated, Literal
 
+import msgspec
 import numpy as np
-from dualsteer.runtime.errors import InputError, quoted, shown
-from dualsteer.runtime.files import read_toml
+from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.files import Fault, Table, number, read_toml, validate
 from dualsteer.runtime.tipping import plane_loads
 
 from .identifiability import Z95, Identifiability, scales
 from .parameters import directions, with_values
-
-RAISED = ("none", "front", "rear")
 
 
 class WeighingError(InputError):
@@ -59,49 +60,60 @@ class Weighing:
     loads: dict                    # wheel -> [N] scale reading
 
 
+_READING = "a scale reading from 0 to 1e6"
+
+
+class WeighingTable(Table):
+    """``[[weighings]]``: one set-up and its readings (the wheels' fields are the model's:
+    :func:`weighings_schema`)."""
+    what = "must be a table (articulation, raised, height, one scale reading per wheel)"
+    required = f"required: {_READING}"
+    articulation: Annotated[float, number(ge=-0.7, le=0.7, unit="rad", doc="held articulation angle",
+                                          allowed="an angle from -0.7 to 0.7")] = 0.0
+    raised: str = "none"             # the model's axle names: :func:`weighings_schema`
+    height: Annotated[float, number(ge=0.0, le=0.5, unit="m", doc="how far the raised axle's contact points "
+                                                                  "are lifted (0 when none is)",
+                                    allowed="a height from 0 to 0.5")] = 0.0
+
+    def check(self, context):
+        if (self.raised == "none") != (self.height == 0.0):
+            raise Fault("height", f"a height above 0 exactly when an axle is raised (raised = {shown(self.raised)}), "
+                                  f"got {self.height:g}")
+
+
+@functools.lru_cache(maxsize=8)
+def weighings_schema(wheels: tuple[str, ...], axles: tuple[str, ...]) -> type[Table]:
+    """The schema of a weighings file for a vehicle with these ``wheels`` and ``axles`` (names):
+    ``[[weighings]]`` tables with ``raised`` one of "none" or an axle, one reading [N] per wheel."""
+    raised = ("none", *axles)
+    row = msgspec.defstruct(
+        "WeighingTable", [
+            ("raised", Annotated[Literal[raised], msgspec.Meta(
+                description='"none", or the axle lifted', extra={"allowed": f"one of {', '.join(raised)}"})],
+             "none"),
+            *[(w, Annotated[float, number(ge=0.0, le=1e6, unit="N", doc=f"scale reading under wheel {w}",
+                                          allowed=_READING)]) for w in wheels]],
+        bases=(WeighingTable,), kw_only=True, forbid_unknown_fields=True, frozen=True)
+    listed = f"a non-empty array of tables [[weighings]] (articulation, raised, height, {', '.join(wheels)})"
+    return msgspec.defstruct(
+        "WeighingsFile", [("weighings", Annotated[list[row], msgspec.Meta(
+            min_length=1, description="the set-ups, one table each", extra={"allowed": listed})])],
+        bases=(_WeighingsFileTable,), kw_only=True, forbid_unknown_fields=True, frozen=True)
+
+
+class _WeighingsFileTable(Table):
+    """A weighings file (TOML)."""
+    required = "required: a non-empty array of tables [[weighings]]"
+
+
 def load_weighings(path: str | Path, model) -> list[Weighing]:
     """The weighings of a TOML file (see the module's docstring) for ``model``."""
     path = Path(path)
-    table = read_toml(path, WeighingError)
-    wheels = [w.name for w in model.vehicle.wheels]
-    axles = ["none"] + sorted(model.vehicle.axles)
-    rows = table.get("weighings")
-    if not isinstance(rows, list) or not rows or not all(isinstance(r, dict) for r in rows):
-        raise WeighingError(f"{path}: key {quoted('weighings')}: required: a non-empty array of tables "
-                            f"[[weighings]] (articulation, raised, height, {', '.join(wheels)})")
-    for key in table:
-        if key != "weighings":
-            raise WeighingError(f"{path}: key {quoted(key)}: unknown (allowed: weighings)")
-    out = []
-    for k, row in enumerate(rows):
-        where = f"weighings[{k}]"
-        for key in row:
-            if key not in ("articulation", "raised", "height", *wheels):
-                raise WeighingError(f"{path}: key {quoted(f'{where}.{key}')}: unknown (allowed: articulation, "
-                                    f"raised, height, {', '.join(wheels)})")
-        number = _numbers(path, where, row)
-        gamma = number("articulation", 0.0, -0.7, 0.7, "an angle in rad from -0.7 to 0.7")
-        raised = row.get("raised", "none")
-        if raised not in axles:
-            raise WeighingError(f"{path}: key {quoted(f'{where}.raised')}: one of {', '.join(axles)}, "
-                                f"got {shown(raised)}")
-        height = number("height", 0.0, 0.0, 0.5, "a height in m from 0 to 0.5")
-        if (raised == "none") != (height == 0.0):
-            raise WeighingError(f"{path}: key {quoted(f'{where}.height')}: a height above 0 exactly when an "
-                                f"axle is raised (raised = {shown(raised)}), got {height:g}")
-        loads = {w: number(w, None, 0.0, 1e6, "required: a scale reading in N from 0 to 1e6") for w in wheels}
-        out.append(Weighing(gamma, raised, height, loads))
-    return out
-
-
-def _numbers(path, where: str, row: dict):
-    """number(key, default, low, high, what) -> the row's finite number at key within [low, high]."""
-    def number(key, default, low, high, what):
-        v = row.get(key, default)
-        if v is None or isinstance(v, bool) or not isinstance(v, (int, float)) or not low <= v <= high:
-            raise WeighingError(f"{path}: key {quoted(f'{where}.{key}')}: {what}, got {shown(row.get(key, 'nothing'))}")
-        return float(v)
-    return number
+    wheels = tuple(w.name for w in model.vehicle.wheels)
+    schema = weighings_schema(wheels, tuple(sorted(model.vehicle.axles)))
+    table = validate(read_toml(path, WeighingError), schema, str(path), WeighingError)
+    return [Weighing(float(row.articulation), row.raised, float(row.height),
+                     {w: float(getattr(row, w)) for w in wheels}) for row in table.weighings]
 
 
 def tilted(points, pivot_x: float, angle: float) -> np.ndarray:

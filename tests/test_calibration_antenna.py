@@ -1,43 +1,51 @@
 """A position logged at a point fixed on a body (calibration/antenna.py): a
 "GNSS antenna" 0.6 m out along the toy's arm and 0.3 m above it, its x and z
-logged at 10 Hz (5 mm); fitted as the antenna's point the arm's mass brackets
-its truth (single and multiple shooting) and the channels are explained;
-fitted as if the mass centre were logged, they are not."""
+sampled at that point by `dualsteer measure` (a sensor with ``point``) at 10 Hz
+(5 mm); fitted as the antenna's point the arm's mass brackets its truth (single
+and multiple shooting) and the channels are explained; fitted as if the mass
+centre were logged, they are not."""
 import dataclasses
+import json
 
 import numpy as np
 import pytest
 from dualsteer.calibration.config import ConfigError, load_calibration
 from dualsteer.calibration.fit import LackOfFit, calibrate
+from dualsteer.calibration.sensors import SensorError, load_sensors, measure
 
 TRUE_MASS = 100.0      # [kg]
 NOISE = 0.005          # [m]
+ARM = (0.6, 0.0, 0.3)  # [m] the antenna from the arm's mass centre, design configuration
+
+
+def _antenna_point(run) -> list[float]:
+    return (np.asarray(run.param("bodies.V2.cm"), dtype=float) + ARM).tolist()
+
+
+def _sensor_set(point) -> str:
+    p = ", ".join(repr(float(x)) for x in point)
+    return ('seed = 3\n[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nrate = 50.0\n'
+            '[sensors.pressure]\nchannels = ["p_boom_A", "p_boom_B"]\nnoise = 5.0e4\nrate = 50.0\n'
+            f'[sensors.gnss]\nchannels = ["V2.x", "V2.z"]\nnoise = {NOISE}\nrate = 10.0\npoint = [{p}]   # [m]\n')
 
 
 @pytest.fixture(scope="module")
 def antenna(tmp_path_factory, toy_calibration):
-    """The toy calibration with V2.x, V2.z of the antenna point added to its measured file."""
+    """The toy calibration with its data measured again by `dualsteer measure` with an antenna
+    sensor (V2.x, V2.z at the antenna point) added to the toy logger."""
     import shutil
 
-    from dualsteer.runtime.simulation import simulate
-    from dualsteer.runtime.viewing.pose import body_point
+    from dualsteer.runtime.files import load_run
+
+    from dualsteer.cli import main
     folder = tmp_path_factory.mktemp("antenna") / "toy"
     shutil.copytree(toy_calibration, folder)
-    run = simulate(folder / "lift.toml", backend="casadi")
-    point = np.asarray(run.param("bodies.V2.cm"), dtype=float) + [0.6, 0.0, 0.3]
-    where = body_point(run, "V2", point)
-    rng = np.random.default_rng(11)
-    path = folder / "data" / "measured.csv"
-    lines = path.read_text().splitlines()
-    out = [lines[0] + ",V2.x,V2.z"]
-    for line in lines[1:]:
-        t = float(line.split(",")[0])
-        k = int(np.argmin(np.abs(run.t - t)))
-        extra = ",,"
-        if abs(round(t * 10) - t * 10) < 1e-9:            # 10 Hz
-            extra = f",{float(where[k, 0] + rng.normal(0, NOISE))!r},{float(where[k, 2] + rng.normal(0, NOISE))!r}"
-        out.append(line + extra)
-    path.write_text("\n".join(out) + "\n")
+    point = _antenna_point(load_run(folder / "run"))
+    (folder / "sensors.toml").write_text(_sensor_set(point))
+    assert main(["measure", str(folder / "run"), "--sensors", str(folder / "sensors.toml"),
+                 "--out", str(folder / "data"), "--force"]) == 0
+    written = json.loads((folder / "data" / "sensors.json").read_text())
+    assert [s["point"] for s in written["sensors"]] == [None, None, point]
     base = (folder / "calib.toml").read_text()
     channels = "".join(f'[channels."V2.{a}"]\nnoise = {NOISE}\n' for a in "xz")
     (folder / "centre.toml").write_text(base + channels)
@@ -45,6 +53,42 @@ def antenna(tmp_path_factory, toy_calibration):
     at_point = channels.replace(f"noise = {NOISE}\n", f"noise = {NOISE}\npoint = [{p}]\n")
     (folder / "antenna.toml").write_text(base + at_point)
     return folder
+
+
+def test_measure_samples_the_point_on_its_body(toy_calibration, toy):
+    """Without noise, the sensor's samples are the point's world coordinates (runtime/viewing/pose.py:
+    body_point) at the sample times, which a 0.6 m x 0.3 m lever arm on the swinging arm moves by
+    centimetres from the mass centre's."""
+    from dualsteer.runtime.files import load_run
+    from dualsteer.runtime.viewing.pose import body_point
+    run = load_run(toy_calibration / "run")
+    point = _antenna_point(run)
+    path = toy_calibration.parent / "antenna-sensors.toml"
+    path.write_text(_sensor_set(point).replace(f"noise = {NOISE}", "noise = 0.0"))
+    m = measure(run, load_sensors(path, toy))
+    where = body_point(run, "V2", point)
+    for axis, name in ((0, "V2.x"), (2, "V2.z")):
+        s = m.channels[name]
+        assert s.unit == "m" and np.allclose(s.t, np.arange(0, 21) / 10.0)
+        assert s.values == pytest.approx(np.interp(s.t, run.t, where[:, axis]), abs=1e-12)
+        assert np.abs(s.values - np.interp(s.t, run.t, run.channel(name))).max() > 0.05
+    pitch = run.channel("V2.pitch")[0]               # the arm swings about y: z of the lever arm at t = 0
+    lift = where[0, 2] - run.channel("V2.z")[0]
+    assert lift == pytest.approx(ARM[2] * np.cos(pitch) - ARM[0] * np.sin(pitch), abs=1e-9)
+
+
+@pytest.mark.parametrize("body, words", [
+    ('channels = ["theta"]\nnoise = 0.001\nrate = 10.0\npoint = [0.0, 0.0, 1.0]\n', "not 'theta'"),
+    ('channels = ["V2.x"]\nnoise = 0.001\nrate = 10.0\npoint = [0.0, 1.0]\n', "[x, y, z] in m [m]"),
+    ('channels = ["V2.x"]\nnoise = 0.001\nrate = 10.0\npoint = [0.0, "a", 1.0]\n', "[x, y, z] in m"),
+])
+def test_a_bad_sensor_point_is_a_one_line_error(tmp_path, toy, body, words):
+    path = tmp_path / "sensors.toml"
+    path.write_text("[sensors.gnss]\n" + body)
+    with pytest.raises(SensorError) as e:
+        load_sensors(path, toy)
+    line = str(e.value)
+    assert str(path) in line and "'sensors.gnss.point'" in line and words in line and "\n" not in line
 
 
 @pytest.mark.parametrize("shooting", ["single", "multiple"])

@@ -134,7 +134,16 @@ def test_weighings_file_errors_name_file_key_and_allowed(tmp_path, params):
     assert got[0].articulation == 0.2 and got[1].raised == "front" and got[1].loads["BL"] == 6000.0
     for body, words in [('[[weighings]]\nFL = 1.0\nFR = 1.0\nBL = 1.0\n', "'weighings[0].BR': required"),
                         ('[[weighings]]\nraised = "middle"\nheight = 0.1\n', "one of none, front, rear"),
-                        ('[[weighings]]\nraised = "front"\n', "'weighings[0].height'"),
+                        ('[[weighings]]\nraised = "front"\nFL = 1.0\nFR = 1.0\nBL = 1.0\nBR = 1.0\n',
+                         "'weighings[0].height': a height above 0 exactly when an axle is raised"),
+                        ('[[weighings]]\nFL = 1.0\nFR = 1.0\nBL = true\nBR = 1.0\n',
+                         "'weighings[0].BL': a scale reading from 0 to 1e6 [N], got True"),
+                        ('[[weighings]]\nFL = 1.0\nFR = 1.0\nBL = 1.0\nBR = 1.0\nheight = -0.1\n',
+                         "'weighings[0].height': a height from 0 to 0.5 [m]"),
+                        ('[[weighings]]\nFL = 1.0\nFR = 1.0\nBL = 1.0\nBR = 1.0\n[extra]\n',
+                         "'extra': unknown (allowed: weighings)"),
+                        ('', "'weighings': required: a non-empty array"),
+                        ('weighings = []\n', "non-empty array"),
                         ('[[weighings]]\narticulation = 3.0\n', "from -0.7 to 0.7"),
                         ('[[weighings]]\nFX = 1.0\n', "'weighings[0].FX': unknown"),
                         ('weighings = 1\n', "non-empty array")]:
@@ -268,30 +277,68 @@ max_step = 0.02
 CHANNELS = {"V1.x": 0.01, "V1.y": 0.01, "imu.yaw_rate": 0.003, "imu.ax": 0.05, "imu.ay": 0.05, "gamma": 0.002}
 
 
-def test_static_and_dynamic_tests_are_fitted_together(tmp_path, params):
-    """A 2 s manoeuvre (synthetic data of the bundled logger) with the weighings: one fit of both,
-    every truth inside its interval (one fixed draw of the weighings' noise, seed 8; with seed 7
-    the front mass lies 2.2 standard deviations off, as one in twenty 95 % intervals may)."""
-    from dualsteer.calibration.fit import calibrate
+def _joint_calibration(tmp_path, params, duration: float = 2.0, seed: int = 8):
+    """The slalom of ``duration`` [s] (synthetic data of the bundled logger, `dualsteer measure`)
+    with the weighings (noise seed ``seed``), the four parameters free."""
     from dualsteer.calibration.parameters import directions, with_values
 
     import dualsteer as ds
     from dualsteer.cli import main
     truth = with_values(params, directions(params, FREE), [TRUE[k] for k in FREE])
-    (tmp_path / "slalom.toml").write_text(DYNAMIC.format(params=ds.data_path("vega85")))
+    (tmp_path / "slalom.toml").write_text(DYNAMIC.format(params=ds.data_path("vega85"))
+                                          .replace("duration = 2.0", f"duration = {duration!r}"))
     run = ds.simulate(tmp_path / "slalom.toml", params=truth, backend="casadi")
+    assert run.complete
     run.write(tmp_path / "run", plots=False)
     assert main(["measure", str(tmp_path / "run"), "--out", str(tmp_path / "data")]) == 0
-    _weighings_file(tmp_path / "weighings.toml", _synthetic(params, SETUPS, seed=8))
+    _weighings_file(tmp_path / "weighings.toml", _synthetic(params, SETUPS, seed=seed))
     table = {"params": "vega85",
              "tests": [{"scenario": "slalom.toml", "measured": "data/measured.csv"},
                        {"name": "scales", "kind": "static", "weighings": "weighings.toml"}],
              "free": {k: {"min": lo, "max": hi} for k, (lo, hi) in BOUNDS.items()},
              "channels": {k: {"noise": v} for k, v in CHANNELS.items()}}
-    cal = load_calibration(table, tmp_path)
+    return load_calibration(table, tmp_path)
+
+
+def test_static_and_dynamic_tests_are_fitted_together(tmp_path, params):
+    """A 2 s manoeuvre (synthetic data of the bundled logger) with the weighings: one fit of both,
+    every truth inside its interval (one fixed draw of the weighings' noise, seed 8; with seed 7
+    the front mass lies 2.2 standard deviations off, as one in twenty 95 % intervals may)."""
+    from dualsteer.calibration.fit import calibrate
+    cal = _joint_calibration(tmp_path, params)
     assert [t.name for t in cal.tests] == ["slalom"] and [t.name for t in cal.static] == ["scales"]
     fit = calibrate(cal, progress=False)
     assert fit.identifiable.all()
     for row in fit.table():
         assert row["low"] <= TRUE[row["key"]] <= row["high"], row
     assert fit.samples == len(fit.evaluation.r) > 4 * len(SETUPS)
+
+
+def test_weighings_and_a_long_test_are_fitted_together_by_multiple_shooting(tmp_path, params):
+    """The weighings beside an 8 s slalom, which `shooting = "auto"` fits by multiple shooting
+    (4 segments of 2 s): the weighings' rows join its Gauss-Newton system (they depend on the
+    parameters only); every truth inside its interval, and the joint intervals are narrower than
+    the weighings' alone for the masses and the front mass-centre height."""
+    from dualsteer.calibration.fit import calibrate
+    from dualsteer.calibration.shooting import use_multiple_shooting
+    cal = _joint_calibration(tmp_path, params, duration=8.0)
+    assert use_multiple_shooting(cal) and cal.static
+    fit = calibrate(cal, progress=False)
+    assert fit.iterations[1]["shooting"] == "multiple"
+    assert fit.identifiable.all()
+    alone = fit_weighings(params, cal.static[0].weighings, FREE)
+    for row in fit.table():
+        assert row["low"] <= TRUE[row["key"]] <= row["high"], row
+        j = alone.keys.index(row["key"])
+        if row["key"] != "bodies.V1.cm[0]":
+            assert row["high"] - row["low"] < alone.intervals()[j][1] - alone.intervals()[j][0], row
+    assert fit.samples == len(fit.evaluation.r) > 4 * len(SETUPS)
+
+
+def test_multiple_shooting_of_static_tests_alone_is_refused(tmp_path, params):
+    _weighings_file(tmp_path / "weighings.toml", _synthetic(params, SETUPS[:1], seed=5))
+    table = {"params": "vega85", "tests": [{"kind": "static", "weighings": "weighings.toml"}],
+             "free": {"bodies.V1.mass": {"min": 800.0, "max": 1600.0}}, "fit": {"shooting": "multiple"}}
+    with pytest.raises(ConfigError) as info:
+        load_calibration(table, tmp_path)
+    assert "'fit.shooting'" in str(info.value) and "static tests only" in str(info.value)

@@ -27,7 +27,8 @@ def files(toy_calibration):
             "mapping.toml": (t / "data" / "mapping.toml").read_bytes(),
             "sensors.toml": b'seed = 2\n[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nbias = 0.0\n'
                             b'rate = 50.0\n[sensors.pressure]\nchannels = ["p_boom_A", "p_boom_B"]\nnoise = 5e4\n'
-                            b'rate = 25.0\n'}
+                            b'rate = 25.0\n[sensors.gnss]\nchannels = ["V2.x", "V2.z"]\nnoise = 0.005\nrate = 10.0\n'
+                            b'point = [0.6, 0.0, 0.3]\n'}      # an antenna on the arm (calibration/antenna.py)
 
 
 def valid_calibration(cal, folder):
@@ -87,6 +88,10 @@ def test_fuzz_sensor_set(files, toy, short_run):
         assert len(seen) == len(set(seen)) == len(m.channels)
         for s in m.channels.values():
             assert len(s.t) <= MAX_SAMPLES and np.all(np.isfinite(s.values))
+        for s in sensors.sensors:
+            if s.point is not None:
+                assert len(s.point) == 3 and all(math.isfinite(x) for x in s.point)
+                assert all(c.rpartition(".")[2] in "xyz" and c.rpartition(".")[0] == "V2" for c in s.channels)
     fuzz_loader(load, files, "sensors.toml", check=valid, name="sensors")
 
 
@@ -131,7 +136,8 @@ def valid_static(cal, folder):
 
 
 def test_fuzz_static_calibration(files):
-    """calib.toml with a static test and its weighings file (calibration/static.py)."""
+    """calib.toml with a static test and its weighings file (calibration/static.py, its schema
+    ``weighings_schema``)."""
     fuzz_loader(lambda folder: load_calibration(folder / "calib.toml"),
                 {"calib.toml": STATIC_CALIB, "weighings.toml": WEIGHINGS}, ["calib.toml", "weighings.toml"],
                 check=valid_static, name="static")

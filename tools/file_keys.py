@@ -27,12 +27,16 @@ def schemas() -> list[tuple[str, str, type]]:
     from dualsteer.calibration.config import CalibrationTable
     from dualsteer.calibration.data import MappingTable
     from dualsteer.calibration.sensors import SensorSetTable
+    from dualsteer.calibration.static import weighings_schema
     from dualsteer.runtime.files import ScenarioTable
     from dualsteer.studies.sweep import FitJsonTable, SweepTable
     return [
         ("Scenario", "a scenario file (`scenarios/*.toml`; `dualsteer simulate`)", ScenarioTable),
         ("Calibration", "calib.toml (`dualsteer calibrate`)", CalibrationTable),
         ("Sensor set", "a sensor set (`dualsteer measure --sensors`)", SensorSetTable),
+        ("Weighings", "a static test's wheel-scale weighings (calib.toml's `weighings`; the wheels and axles "
+                      "of the bundled tractor, other models' by their names)",
+         weighings_schema(("FL", "FR", "BL", "BR"), ("front", "rear"))),
         ("MDF4 mapping", "the mapping of an MDF4 file's channels (calib.toml's `mapping`)", MappingTable),
         ("Sweep", "a sweep file (`dualsteer sweep`)", SweepTable),
         ("fit.json", "a calibration's estimates and covariance (a sweep's `vary.fit`)", FitJsonTable),

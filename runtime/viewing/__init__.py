@@ -6,7 +6,7 @@ _API = {
     "plots": (".plots", None), "Figures": ".plots", "standard_plots": ".plots", "save_figure": (".plots", "save"),
     "animate": ".animation", "Animation": ".animation", "AnimationError": ".animation",
     "RunViews": ".view", "Renderer": ".video", "PlotProcess": ".plot_process",
-    "body_pose": ".pose", "rotation": ".pose",
+    "body_pose": ".pose", "body_point": ".pose", "rotation": ".pose",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
 __all__ = sorted(_API)
