@@ -314,6 +314,7 @@ def test_static_and_dynamic_tests_are_fitted_together(tmp_path, params):
     assert fit.samples == len(fit.evaluation.r) > 4 * len(SETUPS)
 
 
+@pytest.mark.slow
 def test_weighings_and_a_long_test_are_fitted_together_by_multiple_shooting(tmp_path, params):
     """The weighings beside an 8 s slalom, which `shooting = "auto"` fits by multiple shooting
     (4 segments of 2 s): the weighings' rows join its Gauss-Newton system (they depend on the
