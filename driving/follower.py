@@ -19,9 +19,13 @@ Both come from the vehicle, not from a scenario:
   hydraulics take the steering from straight to full lock at their full rate
   (:meth:`Geometry.lock_time`): the errors are corrected no faster than the
   steering can follow;
-* d = |v| (T_loop + T_lock / 2): the driver's loop lag (the steering servo's
-  time constant plus one sample) and half the time to full lock, so that a
-  change of curvature is half made when the path's curvature changes.
+* d = |v| (T_loop + T_lock / 4): the driver's loop lag (the steering servo's
+  time constant plus one sample) and half the time the steering takes to
+  half lock (the turns of a vineyard block need half to three quarters of
+  the lock), so that a change of curvature is half made when the path's
+  curvature changes.  Measured on the headland turn (docs/driving.md):
+  T_lock x 0, 1/8, 1/4, 1/2, 1 gave 0.33, 0.22, 0.13, 0.35, 0.86 m of
+  largest lateral error.
 
 Pure pursuit (tried first) cuts a tight U turn when its look-ahead is longer
 than the turn's diameter (2.6 m here against 2.5 m at 1 m/s: 0.55 m off);
@@ -80,7 +84,7 @@ class PreviewFollower:
 
     def preview(self, v: float) -> float:
         """d [m]: how far ahead the path's curvature is taken."""
-        return abs(v) * (self.loop_lag + 0.5 * self.geometry.lock_time(self.mode))
+        return abs(v) * (self.loop_lag + 0.25 * self.geometry.lock_time(self.mode))
 
     def track(self, x: float, y: float, heading: float) -> Projection:
         """The projection of (x, y) near the last station (2 m behind to 4 m ahead of it)."""

@@ -118,22 +118,31 @@ class Result(RunViews):
         before the run, to render the plots in (default: this process)."""
         out_dir = Path(out_dir)
         with output_folder(out_dir, force, kind="simulate",
-                           inputs=[*self.scenario.files(), *self.params.files()]) as (tmp, marker):
-            cols = self.columns
-            data = np.column_stack([self.channel(c) for c in cols])
-            np.savetxt(tmp / "trajectory.csv", data, delimiter=",", header=",".join(cols),
-                       comments="", fmt="%.10g")
-            units = self.units()
-            (tmp / "units.json").write_text(json.dumps({c: units.get(c, "") for c in cols}, indent=1))
-            (tmp / "summary.json").write_text(json.dumps({**self.summary(), RUN_MARKER: marker}, indent=2) + "\n")
-            (tmp / "parameters.json").write_text(json.dumps(
-                {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
-            if plots and renderer is not None:
-                renderer.render(self, tmp)
-            elif plots:
-                from .viewing import standard_plots
-                standard_plots(self, tmp)
+                           inputs=[*self.input_files(), *self.params.files()]) as (tmp, marker):
+            self.write_into(tmp, marker, plots, renderer)
         return out_dir
+
+    def input_files(self) -> list[Path]:
+        """The files the run was made from (an output folder must not hold them)."""
+        return self.scenario.files()
+
+    def write_into(self, tmp: Path, marker: str, plots: bool = True, renderer=None) -> None:
+        """The files of the run folder into ``tmp`` (the temporary folder of
+        :meth:`write`; a run with more to show adds its files here)."""
+        cols = self.columns
+        data = np.column_stack([self.channel(c) for c in cols])
+        np.savetxt(tmp / "trajectory.csv", data, delimiter=",", header=",".join(cols),
+                   comments="", fmt="%.10g")
+        units = self.units()
+        (tmp / "units.json").write_text(json.dumps({c: units.get(c, "") for c in cols}, indent=1))
+        (tmp / "summary.json").write_text(json.dumps({**self.summary(), RUN_MARKER: marker}, indent=2) + "\n")
+        (tmp / "parameters.json").write_text(json.dumps(
+            {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
+        if plots and renderer is not None:
+            renderer.render(self, tmp)
+        elif plots:
+            from .viewing import standard_plots
+            standard_plots(self, tmp)
 
 
 def simulate(scenario: Scenario | str | Path, params: ParameterSet | str | Path | None = None,
