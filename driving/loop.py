@@ -84,6 +84,12 @@ def drive(problem, driver: Driver, duration: float, *, method: str = "auto", eve
     t0 = float(problem.t0)
     samples_at = _sample_times(t0, duration, driver.rate)
     out_times = problem.times[(problem.times >= t0 - 1e-12) & (problem.times <= t0 + duration + 1e-9)]
+    # a sample at an output time is that time exactly (both grids are multiples of their rates)
+    k = np.clip(np.searchsorted(out_times, samples_at), 1, max(len(out_times) - 1, 1))
+    for j, t in enumerate(samples_at):
+        for c in (k[j] - 1, min(k[j], len(out_times) - 1)):
+            if len(out_times) and abs(out_times[c] - t) <= 1e-9 * max(1.0, abs(t)):
+                samples_at[j] = out_times[c]
     if len(out_times) < 2 or out_times[-1] < samples_at[-1] - 1e-9:
         out_times = np.union1d(out_times, [samples_at[-1]])
     names = [n for n in problem.model.input_names if n in _controlled(problem.model.input_names)]

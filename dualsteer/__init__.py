@@ -65,7 +65,7 @@ except metadata.PackageNotFoundError:     # a source tree that is not installed
 
 # public name -> (module, attribute in it; None: the module itself)
 _API = {
-    "simulate": ("dualsteer.runtime.simulation", "simulate"),
+    "simulate": ("dualsteer.driving.run", "simulate"),
     "load_scenario": ("dualsteer.runtime.files.scenario", "load_scenario"),
     "load_parameters": ("dualsteer.runtime.files.params", "load_parameters"),
     "load_run": ("dualsteer.runtime.files.run", "load_run"),
@@ -112,7 +112,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.runtime.files.scenario import load_scenario as load_scenario
     from dualsteer.runtime.files.tir import load_tir as load_tir
     from dualsteer.runtime.model import Model as Model
-    from dualsteer.runtime.simulation import simulate as simulate
+    from dualsteer.driving.run import simulate as simulate
     from dualsteer.studies.stability.linearise import linearise as linearise
     from dualsteer.studies.stability.locus import stability as stability
     from dualsteer.studies.stability.modes import modes as modes

@@ -22,7 +22,8 @@ import sys
 COMMANDS = {
     "derive": ("dualsteer.derive.cli", "regenerate generated/ from derive/ (SymPy); --check fails "
                                        "when generated/ is stale"),
-    "simulate": ("dualsteer.runtime.cli", "run a scenario and write trajectory.csv, summary.json, plots"),
+    "simulate": ("dualsteer.driving.cli", "run a scenario and write trajectory.csv, summary.json, plots (a "
+                                          "scenario by path: the driver closes the loop)"),
     "plot": ("dualsteer.runtime.cli", "plot one run, or overlay several (PNG files)"),
     "animate": ("dualsteer.runtime.cli", "3D animation of a run: HTML player, MP4 or GIF"),
     "sensitivity": ("dualsteer.calibration.cli", "forward sensitivities of every channel to named parameters "
