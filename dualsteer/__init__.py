@@ -104,6 +104,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.calibration.sensitivities import sensitivity as sensitivity
     from dualsteer.calibration.sensors import load_sensors as load_sensors
     from dualsteer.calibration.sensors import measure as measure
+    from dualsteer.driving.run import simulate as simulate
     from dualsteer.export.fmu import export_fmu as export_fmu
     from dualsteer.runtime.errors import InputError as InputError
     from dualsteer.runtime.files.data import data_path as data_path
@@ -112,7 +113,6 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.runtime.files.scenario import load_scenario as load_scenario
     from dualsteer.runtime.files.tir import load_tir as load_tir
     from dualsteer.runtime.model import Model as Model
-    from dualsteer.driving.run import simulate as simulate
     from dualsteer.studies.stability.linearise import linearise as linearise
     from dualsteer.studies.stability.locus import stability as stability
     from dualsteer.studies.stability.modes import modes as modes

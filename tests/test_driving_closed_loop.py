@@ -4,7 +4,6 @@ backends and both circuits (issue 23's targets: 0.1 m, 2 deg, 0.1 m/s); the
 stepping and the restart ways of sampling give the same run."""
 import math
 
-import dualsteer as ds
 import numpy as np
 import pytest
 from dualsteer.driving.driver import Driver, SpeedProfile
@@ -13,6 +12,8 @@ from dualsteer.driving.loop import drive
 from dualsteer.driving.path import Path, line
 from dualsteer.driving.run import simulate_driven
 from dualsteer.runtime.solvers import prepare
+
+import dualsteer as ds
 
 ROW = 2.5          # [m] the next row's centre line
 

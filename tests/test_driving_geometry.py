@@ -3,10 +3,11 @@ the cylinders' strokes (the numbers params/vega85.toml states), rates from
 the pump flows, curvature closed forms and their inverse."""
 import math
 
-import dualsteer as ds
 import numpy as np
 import pytest
 from dualsteer.driving.geometry import Geometry, curvature
+
+import dualsteer as ds
 
 
 @pytest.fixture(scope="module")
