@@ -2,7 +2,7 @@
 docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
-evaluation, simulation, steps, sweep, calibration, fit, hydraulics, fmu, scaling) and
+evaluation, simulation, steps, sweep, calibration, fit, hydraulics, fmu, driving, scaling) and
 keep the others from bench/results.json)."""
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, evaluation, fit, fmu, hydraulics, simulation, steps, sweep
+from . import calibration, driving, evaluation, fit, fmu, hydraulics, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -21,7 +21,7 @@ IMG = ROOT / "docs" / "img" / "performance"
 
 
 PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "hydraulics",
-         "fmu", "scaling")
+         "fmu", "driving", "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -63,6 +63,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["hydraulics"] = hydraulics.run(quick)
     if "fmu" in parts:
         res["fmu"] = fmu.run(quick)
+    if "driving" in parts:
+        res["driving"] = driving.run(quick)
     if not quick and "scaling" in parts:
         res["scaling"] = [in_fresh_process("chain", str(n)) for n in (2, 3, 4)]
     c_dir.cleanup()
@@ -110,6 +112,8 @@ TARGETS = [
      lambda r: hydraulics.slowest_numba(r["hydraulics"]), ">=", 5.0, "x"),
     ("figure8 through the exported FMU in FMPy, 10 ms communication steps: real-time factor",
      lambda r: r["fmu"]["fmu"]["real_time_factor"], ">=", 50.0, "x"),
+    ("closed-loop headland turn (simple circuit, driver at 20 Hz), numba + IDA: real-time factor",
+     lambda r: r["driving"]["simple"]["numba_stepping"]["real_time_factor"], ">=", 20.0, "x"),
 ]
 
 
@@ -252,6 +256,8 @@ def render(r: dict) -> str:
         L += hydraulics.render(r["hydraulics"])
     if "fmu" in r:
         L += fmu.render(r["fmu"])
+    if "driving" in r:
+        L += driving.render(r["driving"])
     return "\n".join(L) + "\n"
 
 
