@@ -108,7 +108,18 @@ def test_report_has_every_target_and_baseline(tmp_path):
     sample["fit"] = {"case": "figure8 + headland_turn", "load_average_before": [1.0, 1.0, 1.0], "multiple": [fitted],
                      "multiple_wall_median": 50.0, "ratio_single_over_multiple": 1.6,
                      "single": {"shooting": "single", "converged": False, "wall": 80.0, "why": "30 iterations"}}
+    driven = {"loop": 0.6, "real_time_factor": 30.0, "steps": 2800, "restarts": 0,
+              "final": {"lateral_error_m": -0.007, "heading_error_rad": 0.0003}}
+    sample["driving"] = {"baseline_open_loop": dict(timing, real_time_factor=40.0, steps=2204),
+                         "simple": {"numba_stepping": driven,
+                                    "numba_restart": dict(driven, loop=2.4, real_time_factor=7.5, restarts=360)},
+                         "orbitrol": {"numba_stepping": dict(driven, real_time_factor=3.5)},
+                         "restart_overhead_per_sample": 0.005}
     text = run.render(json.loads(json.dumps(sample)))
+    assert ("| closed-loop headland turn (simple circuit, driver at 20 Hz), numba + IDA: real-time factor | 30 x "
+            "| >= 20 x | yes |") in text
+    assert "| simple | numba, restart | 2.40 | 7.5 x | 0.19 | 2,800 | 360 | -0.007 | +0.0003 |" in text
+    assert "costs 5.0 ms a sample on numba over stepping it" in text
     assert "| fit of figure8 (25 s) + headland_turn (10 s) from the defaults, multiple shooting (median wall) " \
            "| 50 s | <= 60 s | yes |" in text
     assert "| single shooting (baseline, same run) | 80.0 | - | - | did not converge: 30 iterations |" in text

@@ -5,12 +5,13 @@ where on the path) and what is allowed, before anything runs; random
 mutations of a valid file end in a valid load or such a line."""
 import math
 
-import dualsteer as ds
 import pytest
 from dualsteer.driving.geometry import Geometry
 from dualsteer.driving.scenario import check_feasible, is_driven, load_driven_scenario
 from dualsteer.runtime.errors import InputError
 from fuzzing import fuzz_loader
+
+import dualsteer as ds
 
 PATH_SCENARIO = '''name = "by_path"
 model = "tractor"
