@@ -41,6 +41,8 @@ COMMANDS = {
                                              "wheels unload, against the articulation angle"),
     "export-fmu": ("dualsteer.export.cli", "export a model as an FMI 2.0 co-simulation FMU (C inside, no "
                                            "Python) for Simulink, OpenModelica, Dymola, FMPy"),
+    "turning": ("dualsteer.driving.turning", "turning and clearance diameters by ISO 789-3 (steady circle at full "
+                                             "lock, both directions) per steering mode, beside the closed form"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }

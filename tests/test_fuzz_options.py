@@ -17,7 +17,11 @@ def f(toy_calibration, root):
     t = toy_calibration
     sensors = t / "sensors.toml"
     sensors.write_text('[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nrate = 50.0\n')
-    return {"calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"), "run": str(t / "run"),
+    tight = t / "tight.toml"
+    tight.write_text(f'model = "tractor"\nparams = "{(root / "params" / "vega85.toml").as_posix()}"\n'
+                     'duration = 5.0\n[path]\nsegments = [{ kind = "arc", radius = 1.2, angle = 3.0 }]\n'
+                     '[speed]\nset = 1.0\n[driver]\nmode = "front"\n')
+    return {"tight": str(tight), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"), "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
             "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml"),
@@ -26,7 +30,7 @@ def f(toy_calibration, root):
 
 def _lines(name, f):
     """(positionals, options) of each command."""
-    scenarios = [f["scenario"], "toy_lift", f["calib"]]
+    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"]]
     keys = ["bodies.V2.mass", "cylinders.P1.friction+cylinders.P2.friction", "bodies.V2.cm[0]", "bodies.V2.mas"]
     return {
         "simulate": ([scenarios], {"--params": [f["toy"], "toy", f["vega85"]], "--backend": ["numba", "casadi"],
@@ -52,6 +56,10 @@ def _lines(name, f):
                       {"--speeds": ["1", "0.5:10:0.5", "0:1:1e-320", "1:inf:1"], "--circle": NUMBERS + ["8"],
                        "--gamma": NUMBERS + ["10", "90"], "--front-steer": NUMBERS, "--drive": ["front", "all"],
                        "--preload": NUMBERS + ["5e6"], "--out": OUT, "--force": None}),
+        "turning": ([["vega85", f["vega85"], f["toy"]]], {"--modes": ["both", "front,articulation", "rear", ""],
+                                                          "--speed": NUMBERS + ["2", "3"],
+                                                          "--backend": ["numba", "casadi"], "--out": OUT,
+                                                          "--force": None}),
         "tipover": ([["vega85", f["vega85"], f["toy"]]], {"--gamma": ["0", "-30:30:10", "40", "0:1:1e-320"],
                                                           "--grip": NUMBERS + ["4"], "--out": OUT, "--force": None}),
         "tyre-fit": ([[f["rig"], f["csv"], f["tir"]]], {"--out": ["{tmp}/t.tir", "{tmp}", "{tmp}/afile/t.tir",
@@ -76,6 +84,6 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "tyre-fit", "plot", "animate"])
+                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))
