@@ -103,3 +103,14 @@ def test_the_driver_steers_toward_a_path_to_its_left_and_speeds_up(tractor, vega
 def test_stepping_is_refused_on_casadi(tractor, vega85):
     with pytest.raises(ValueError, match="stepping: numba only"):
         _straight(tractor, vega85, "stepping", backend="casadi")
+
+
+@pytest.mark.slow
+def test_figure8_as_a_path_holds_the_speed_and_reports_the_path_error(root):
+    run = simulate_driven(root / "scenarios" / "figure8_path.toml", backend="numba")
+    assert run.complete
+    later = run.t > 3.0
+    assert np.max(np.abs(run.channel("speed_error")[later])) < 0.1
+    assert np.max(np.abs(run.channel("path_lateral_error"))) < 0.3
+    assert run.driving["rms_lateral_error_m"] < 0.1
+    assert run.channel("path_s")[-1] > 0.95 * run.driving["path_length_m"]
