@@ -64,11 +64,13 @@ class SpeedProfile:
 
 @dataclass
 class Sample:
-    """One sample of the driver: its inputs and what it saw (LOG_CHANNELS)."""
+    """One sample of the driver: its inputs (reached at the end of the sample
+    interval), what it saw (LOG_CHANNELS) and the inputs before (``previous``)."""
 
     t: float
     inputs: dict
     log: dict
+    previous: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -94,7 +96,6 @@ class Driver:
         driven = sum(1 for n in ("T_FL", "T_FR", "T_BL", "T_BR") if n in self.input_names)
         self.speed_loop = SpeedController(self.geometry.mass, self.geometry.wheel_radius, wheels=driven)
         self.last = {n: 0.0 for n in self.input_names}
-        self.direction = 1
 
     @property
     def dt(self) -> float:

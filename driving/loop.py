@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from dualsteer.runtime.files import Profile
-from dualsteer.runtime.solvers import Failure, FailureKind, Solution, Statistics, solver
+from dualsteer.runtime.solvers import Solution, solver
 
 from .driver import Driver
 
@@ -186,5 +186,3 @@ def _by_stepping(problem, driver, samples_at, out_times, names, events):
                                   inputs=_tables(names, driver.samples, edges[len(driver.samples)]), times=sol.t)
     return Solution(final, sol.t, sol.y, sol.yp, sol.statistics, sol.failure, sol.events), 0
 
-
-__all__ += ["Failure", "FailureKind", "Statistics"]

@@ -177,7 +177,8 @@ class DrivenScenario:
     """A scenario with a path to drive: ``scenario`` (the usual keys), the
     ``path`` (and the ``vineyard`` it came from), ``speed``, the driver's
     ``rate`` [Hz], ``mode`` and ``method``; ``where`` the file; ``placed``:
-    the start pose was taken from the path (no [initial] position)."""
+    the start pose is to be taken from the path (no [initial] position);
+    ``csv``: the waypoint file, if any."""
 
     scenario: Scenario
     path: Path
@@ -188,13 +189,14 @@ class DrivenScenario:
     method: str
     where: str
     placed: bool
+    csv: FilePath | None = None
 
     @property
     def name(self) -> str:
         return self.scenario.name
 
     def files(self) -> list:
-        return self.scenario.files() + ([self.csv] if getattr(self, "csv", None) else [])
+        return self.scenario.files() + ([self.csv] if self.csv is not None else [])
 
 
 def is_driven(source) -> bool:
@@ -257,8 +259,7 @@ def driven_from_table(table: dict, file: FilePath | None = None) -> DrivenScenar
     placed = not (isinstance(rest.get("initial"), dict) and ("position" in rest["initial"]
                                                              or "heading" in rest["initial"]))
     driven = DrivenScenario(scenario, path if vineyard is None else None, vineyard, tables["speed"].profile(),
-                            driver.rate, driver.mode, driver.method, where, placed)
-    driven.csv = csv_file
+                            driver.rate, driver.mode, driver.method, where, placed, csv_file)
     return driven
 
 

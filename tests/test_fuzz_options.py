@@ -21,7 +21,8 @@ def f(toy_calibration, root):
     tight.write_text(f'model = "tractor"\nparams = "{(root / "params" / "vega85.toml").as_posix()}"\n'
                      'duration = 5.0\n[path]\nsegments = [{ kind = "arc", radius = 1.2, angle = 3.0 }]\n'
                      '[speed]\nset = 1.0\n[driver]\nmode = "front"\n')
-    return {"tight": str(tight), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"), "run": str(t / "run"),
+    return {"tight": str(tight), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
+            "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
             "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml"),
