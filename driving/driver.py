@@ -37,7 +37,7 @@ from .geometry import Geometry
 from .path import Path, wrap
 from .speed import SpeedController
 
-__all__ = ["Driver", "SpeedProfile", "Sample", "LOG_CHANNELS"]
+__all__ = ["Driver", "SpeedProfile", "Sample", "LOG_CHANNELS", "set_speed", "next_cusp"]
 
 LOG_CHANNELS = {"path_s": "m", "path_lateral_error": "m", "path_heading_error": "rad", "speed_set": "m/s",
                 "speed_error": "m/s", "gamma_ref": "rad", "delta_ref": "rad"}
@@ -111,32 +111,18 @@ class Driver:
         return Pose(float(y[i["V1_x"]]), float(y[i["V1_y"]]), float(y[i["V1_yaw"]]), float(y[i["gamma"]]),
                     float(delta), float(y[i["V1_vx"]]))
 
-    def _set_speed(self, s: float, direction: int) -> float:
-        v = self.speed.at(s)
-        cusp = self._next_cusp(s)
-        if cusp is not None:                       # slow down to stop at the change of direction
-            v = min(v, max(0.15, math.sqrt(2 * self.speed.decel * max(cusp - s, 0.0))))
-        return direction * v
-
-    def _next_cusp(self, s: float) -> float | None:
-        p = self.path
-        for j in range(1, len(p.pieces)):
-            if p.starts[j] > s - 1e-9 and p.pieces[j].direction != p.pieces[j - 1].direction:
-                return float(p.starts[j])
-        return None
-
     def command(self, t: float, y) -> Sample:
         """The inputs from ``t`` to the next sample (their values at its end)."""
         pose = self.pose(y)
         bx, by, yaw2 = rear_axle(pose, self.geometry, self.joint_x)
         pr = self.follower.track(bx, by, yaw2)
-        cusp = self._next_cusp(pr.s)
-        if cusp is not None and cusp - pr.s < 0.05:      # at a change of direction: go on beyond it
-            self.follower.station = cusp + 0.01
-            pr = self.path.project(bx, by, yaw2, near=cusp + 0.5, window=0.49)
+        cusp = next_cusp(self.path, pr.s)
+        if cusp is not None and cusp - pr.s < 0.15:      # at a change of direction: go on beyond it
+            self.follower.station = cusp
+            pr = self.path.track(bx, by, yaw2, cusp, behind=0.0, ahead=1.0)
             self.follower.station = pr.s
         gamma_ref, delta_ref = self.follower.steering(pr, pose.v)
-        v_set = self._set_speed(pr.s, pr.direction)
+        v_set = set_speed(self.path, self.speed, pr.s, pr.direction)
         torque = self.speed_loop.torque(v_set, pose.v, self.dt)
         new = {}
         for n in ("T_FL", "T_FR", "T_BL", "T_BR"):
@@ -156,6 +142,21 @@ class Driver:
         sample = Sample(float(t), new, log)
         self.samples.append(sample)
         return sample
+
+
+def next_cusp(path: Path, s: float) -> float | None:
+    """The first change of direction [m] at or after station ``s``, if any."""
+    return next((c for c in path.cusps() if c > s - 1e-9), None)
+
+
+def set_speed(path: Path, speed: SpeedProfile, s: float, direction: int) -> float:
+    """The signed set speed [m/s] at station ``s``: the profile's, slowed to stop
+    at the next change of direction (sqrt(2 decel d), at least 0.3 m/s)."""
+    v = speed.at(s)
+    cusp = next_cusp(path, s)
+    if cusp is not None:
+        v = min(v, max(0.3, math.sqrt(2 * speed.decel * max(cusp - s, 0.0))))
+    return direction * v
 
 
 def _sat(x: float) -> float:

@@ -88,26 +88,19 @@ class PreviewFollower:
 
     def track(self, x: float, y: float, heading: float) -> Projection:
         """The projection of (x, y) near the last station (2 m behind to 4 m ahead of it)."""
-        pr = self.path.project(x, y, heading, near=self.station + 1.0, window=3.0)
+        pr = self.path.track(x, y, heading, self.station)
         self.station = pr.s
         return pr
 
     def curvature(self, pr: Projection, v: float) -> float:
         """kappa [1/m] asked of the rear axle's centre, against its forward heading."""
         s_ahead = pr.s + self.preview(v)
-        cusp = self._next_cusp(pr.s)
+        cusp = next((c for c in self.path.cusps() if c > pr.s + 1e-9), None)
         if cusp is not None:
             s_ahead = min(s_ahead, cusp - 1e-6)      # never preview across a change of direction
         L = self.distance(v)
         kappa = float(self.path.curvature(s_ahead)[0]) - pr.lateral / L**2 - 2.0 * math.sin(pr.heading_error) / L
         return kappa if pr.direction > 0 else -kappa
-
-    def _next_cusp(self, s: float) -> float | None:
-        p = self.path
-        for j in range(1, len(p.pieces)):
-            if p.starts[j] > s + 1e-9 and p.pieces[j].direction != p.pieces[j - 1].direction:
-                return float(p.starts[j])
-        return None
 
     def steering(self, pr: Projection, v: float) -> tuple[float, float]:
         """(gamma, delta) [rad] to steer for at projection ``pr``."""

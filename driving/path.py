@@ -256,6 +256,21 @@ class Path:
             x, y, kappa = x + (s - sc) * math.cos(t), y + (s - sc) * math.sin(t), 0.0
         return x, y, t, kappa, p.direction
 
+    def cusps(self) -> list[float]:
+        """The stations [m] where the direction of travel changes."""
+        return [float(self.starts[j]) for j in range(1, len(self.pieces))
+                if self.pieces[j].direction != self.pieces[j - 1].direction]
+
+    def track(self, x: float, y: float, heading: float | None, station: float, behind: float = 2.0,
+              ahead: float = 4.0) -> Projection:
+        """The projection of a vehicle last seen at ``station``: among the stations
+        from ``behind`` [m] before it to ``ahead`` [m] after it, never across a
+        change of direction (the driver steps over a cusp when it reaches it)."""
+        cusps = self.cusps()
+        lo = max([station - behind] + [c for c in cusps if c <= station])
+        hi = min([station + ahead] + [c for c in cusps if c > station])
+        return self.project(x, y, heading, near=0.5 * (lo + hi), window=0.5 * (hi - lo))
+
     def describe(self, j: int) -> str:
         """Words for piece ``j`` ("the arc at s = 14 m")."""
         p = self.pieces[j]

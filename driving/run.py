@@ -14,7 +14,7 @@ from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters, tip_over_event
 from dualsteer.runtime.solvers import prepare
 
-from .driver import Driver
+from .driver import Driver, set_speed
 from .follower import Pose, rear_axle
 from .geometry import Geometry
 from .loop import drive
@@ -77,8 +77,8 @@ def path_errors(path: Path, geometry: Geometry, joint_x: float, t, y, state_inde
         pose = Pose(yk[i["V1_x"]], yk[i["V1_y"]], yk[i["V1_yaw"]], yk[i["gamma"]], 0.0, yk[i["V1_vx"]])
         bx, by, yaw2 = rear_axle(pose, geometry, joint_x)
         near = float(np.interp(tk, sample_t, sample_s))
-        pr = path.project(bx, by, yaw2, near=near, window=1.5)
-        v_set = pr.direction * speed.at(pr.s)
+        pr = path.track(bx, by, yaw2, near, behind=1.5, ahead=1.5)
+        v_set = set_speed(path, speed, pr.s, pr.direction)
         for name, value in (("path_s", pr.s), ("path_lateral_error", pr.lateral),
                             ("path_heading_error", float(wrap(pr.heading_error))), ("speed_set", v_set),
                             ("speed_error", pose.v - v_set), ("rear_x", bx), ("rear_y", by)):

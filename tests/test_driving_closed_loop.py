@@ -11,6 +11,7 @@ from dualsteer.driving.geometry import Geometry
 from dualsteer.driving.loop import drive
 from dualsteer.driving.path import Path, line
 from dualsteer.driving.run import simulate_driven
+from dualsteer.driving.scenario import load_driven_scenario
 from dualsteer.runtime.solvers import prepare
 
 import dualsteer as ds
@@ -114,3 +115,23 @@ def test_figure8_as_a_path_holds_the_speed_and_reports_the_path_error(root):
     assert np.max(np.abs(run.channel("path_lateral_error"))) < 0.3
     assert run.driving["rms_lateral_error_m"] < 0.1
     assert run.channel("path_s")[-1] > 0.95 * run.driving["path_length_m"]
+
+
+@pytest.mark.slow
+def test_a_three_point_turn_reverses_through_its_cusps_into_the_next_row(root):
+    """Forward quarter arc, 1.5 m straight back, forward quarter arc (radius 2 m,
+    rows 2.5 m apart): the driver stops at each change of direction, drives the
+    reversing leg and ends on the next row."""
+    table = {"model": "tractor", "params": str(root / "params" / "vega85.toml"), "duration": 26.0,
+             "initial": {"speed": 1.0, "position": [7.495, 0.0]},
+             "vineyard": {"spacing": 2.5, "length": 10.0, "headland": 4.0, "turn": "three_point", "radius": 2.0},
+             "speed": {"set": 1.0}}
+    run = simulate_driven(load_driven_scenario(table), backend="numba")
+    assert run.complete
+    v = run.channel("V1_vx")
+    assert np.min(v) < -0.3                                  # it reversed
+    s = run.channel("path_s")
+    assert s[-1] > run.driving["path_length_m"] - 1.0      # through both cusps to the end
+    final = run.driving["final"]
+    assert abs(final["lateral_error_m"]) < 0.1 and abs(final["heading_error_rad"]) < math.radians(2)
+    assert abs(final["speed_error_m_s"]) < 0.1

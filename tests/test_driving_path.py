@@ -81,3 +81,13 @@ def test_the_window_keeps_the_projection_on_the_part_being_driven():
     assert far.s == pytest.approx(5.0, abs=1e-9) and far.lateral == pytest.approx(1.2, abs=1e-9)
     free = p.project(5.0, 1.2)
     assert free.s > 10.0                                  # the nearer return leg
+
+
+def test_tracking_never_looks_across_a_change_of_direction():
+    """Forward 4 m, back 3 m over the same line: a vehicle at x = 2 seen last at
+    s = 1 stays on the forward leg, one seen at s = 5 on the reversing leg."""
+    p = Path([line(4.0), line(3.0, direction=-1)])
+    assert p.cusps() == [4.0]
+    assert p.track(2.0, 0.0, 0.0, 1.0).s == pytest.approx(2.0, abs=1e-9)
+    back = p.track(2.0, 0.0, 0.0, 5.0)
+    assert back.s == pytest.approx(6.0, abs=1e-9) and back.direction == -1
