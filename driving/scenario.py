@@ -168,8 +168,19 @@ class DriverTable(Table):
         extra={"allowed": "must be one of auto, restart, stepping"})] = "auto"
 
 
-_TABLES = {"path": PathTable, "vineyard": VineyardTable, "speed": SpeedTable, "driver": DriverTable}
-assert tuple(_TABLES) == DRIVING_KEYS and MODES and METHODS and TURNS
+class DrivenTable(Table, kw_only=True):
+    """The keys a scenario by path adds to a scenario (docs/driving.md)."""
+    path: PathTable | msgspec.UnsetType = msgspec.UNSET
+    vineyard: VineyardTable | msgspec.UnsetType = msgspec.UNSET
+    speed: SpeedTable
+    driver: DriverTable = DriverTable()
+
+    def check(self, context):
+        if (self.path is msgspec.UNSET) == (self.vineyard is msgspec.UNSET):
+            raise Fault("path", "give exactly one of [path] and [vineyard] (the path to drive)")
+
+
+assert DRIVING_KEYS == DrivenTable.__struct_fields__ and MODES and METHODS and TURNS
 
 
 @dataclass
@@ -227,19 +238,13 @@ def driven_from_table(table: dict, file: FilePath | None = None) -> DrivenScenar
             if name in CONTROLLED:
                 raise ScenarioError(f"{where}: key 'inputs.{name}': set by the driver of a scenario by path; "
                                     f"allowed: the other inputs")
-    has_path, has_vineyard = "path" in table, "vineyard" in table
-    if has_path == has_vineyard:
-        raise ScenarioError(f"{where}: keys 'path' and 'vineyard': give exactly one (the path to drive)")
-    if "speed" not in table:
-        raise ScenarioError(f"{where}: key 'speed': required for a scenario by path (a table with set = "
-                            f"speed [m/s])")
     scenario = scenario_from_table(rest, file)
-    tables = {k: validate(table[k], _TABLES[k], where, ScenarioError, prefix=k) for k in DRIVING_KEYS if k in table}
-    driver = tables.get("driver", DriverTable())
+    keys = validate({k: table[k] for k in DRIVING_KEYS if k in table}, DrivenTable, where, ScenarioError)
+    driver = keys.driver
     vineyard = None
     csv_file = None
-    if has_path:
-        p = tables["path"]
+    if keys.path is not msgspec.UNSET:
+        p = keys.path
         if p.segments is not msgspec.UNSET:
             path = Path([s.piece() for s in p.segments], p.start, p.heading)
         else:
@@ -253,12 +258,12 @@ def driven_from_table(table: dict, file: FilePath | None = None) -> DrivenScenar
                                     f"of corner_radius {p.corner_radius:g} m between its neighbours; allowed: "
                                     f"waypoints further apart or a smaller [path] corner_radius") from None
     else:
-        v = tables["vineyard"]
+        v = keys.vineyard
         vineyard = Vineyard(v.spacing, v.length, v.rows, v.headland, v.turn,
                             None if v.radius is msgspec.UNSET else v.radius, v.skip)
     placed = not (isinstance(rest.get("initial"), dict) and ("position" in rest["initial"]
                                                              or "heading" in rest["initial"]))
-    driven = DrivenScenario(scenario, path if vineyard is None else None, vineyard, tables["speed"].profile(),
+    driven = DrivenScenario(scenario, path if vineyard is None else None, vineyard, keys.speed.profile(),
                             driver.rate, driver.mode, driver.method, where, placed, csv_file)
     return driven
 

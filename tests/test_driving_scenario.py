@@ -4,6 +4,7 @@ turns, or inputs the driver sets, get one line naming the file, the key (and
 where on the path) and what is allowed, before anything runs; random
 mutations of a valid file end in a valid load or such a line."""
 import math
+import re
 
 import pytest
 from dualsteer.driving.geometry import Geometry
@@ -70,10 +71,10 @@ def test_the_same_arc_is_fine_with_both_systems_steering(tmp_path, root, vega85,
 
 @pytest.mark.parametrize("extra, words", [
     ("[inputs]\nvalve_front = 0.5\n", "key 'inputs.valve_front': set by the driver"),
-    ("[vineyard]\nspacing = 2.5\nlength = 10.0\n", "keys 'path' and 'vineyard': give exactly one"),
+    ("[vineyard]\nspacing = 2.5\nlength = 10.0\n", "key 'path': give exactly one of [path] and [vineyard]"),
 ])
 def test_keys_that_clash_with_the_driver_are_refused(tmp_path, root, extra, words):
-    with pytest.raises(InputError, match=words):
+    with pytest.raises(InputError, match=re.escape(words)):
         load_driven_scenario(_write(tmp_path, root, extra=extra))
 
 

@@ -27,10 +27,13 @@ def schemas() -> list[tuple[str, str, type]]:
     from dualsteer.calibration.config import CalibrationTable
     from dualsteer.calibration.data import MappingTable
     from dualsteer.calibration.sensors import SensorSetTable
+    from dualsteer.driving.scenario import DrivenTable
     from dualsteer.runtime.files import ScenarioTable
     from dualsteer.studies.sweep import FitJsonTable, SweepTable
     return [
         ("Scenario", "a scenario file (`scenarios/*.toml`; `dualsteer simulate`)", ScenarioTable),
+        ("Scenario by path", "the keys a scenario by path adds to a scenario (`dualsteer simulate`; "
+                             "docs/driving.md)", DrivenTable),
         ("Calibration", "calib.toml (`dualsteer calibrate`)", CalibrationTable),
         ("Sensor set", "a sensor set (`dualsteer measure --sensors`)", SensorSetTable),
         ("MDF4 mapping", "the mapping of an MDF4 file's channels (calib.toml's `mapping`)", MappingTable),
