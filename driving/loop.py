@@ -182,6 +182,9 @@ def _by_stepping(problem, driver, samples_at, out_times, names, events):
             write(k, edges[k], step.y)
 
     sol = solver("numba").solve(stepped, events=events, step_callback=on_step)
+    if sol.complete and state["k"] != len(edges) - 2:      # IDA stops at every breakpoint: never expected
+        raise RuntimeError(f"closed loop (stepping): the driver's sample at t = {edges[state['k'] + 1]:g} s was "
+                           f"not reached by a step; use method restart")
     final = problem.starting_from(edges[0], problem.y0, problem.yp0,
                                   inputs=_tables(names, driver.samples, edges[len(driver.samples)]), times=sol.t)
     return Solution(final, sol.t, sol.y, sol.yp, sol.statistics, sol.failure, sol.events), 0
