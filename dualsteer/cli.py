@@ -22,7 +22,8 @@ import sys
 COMMANDS = {
     "derive": ("dualsteer.derive.cli", "regenerate generated/ from derive/ (SymPy); --check fails "
                                        "when generated/ is stale"),
-    "simulate": ("dualsteer.runtime.cli", "run a scenario and write trajectory.csv, summary.json, plots"),
+    "simulate": ("dualsteer.driving.cli", "run a scenario and write trajectory.csv, summary.json, plots (a "
+                                          "scenario by path: the driver closes the loop)"),
     "plot": ("dualsteer.runtime.cli", "plot one run, or overlay several (PNG files)"),
     "animate": ("dualsteer.runtime.cli", "3D animation of a run: HTML player, MP4 or GIF"),
     "sensitivity": ("dualsteer.calibration.cli", "forward sensitivities of every channel to named parameters "
@@ -40,6 +41,8 @@ COMMANDS = {
                                              "wheels unload, against the articulation angle"),
     "export-fmu": ("dualsteer.export.cli", "export a model as an FMI 2.0 co-simulation FMU (C inside, no "
                                            "Python) for Simulink, OpenModelica, Dymola, FMPy"),
+    "turning": ("dualsteer.driving.turning", "turning and clearance diameters by ISO 789-3 (steady circle at full "
+                                             "lock, both directions) per steering mode, beside the closed form"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }
