@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 from dualsteer.runtime.errors import InputError, quoted, shown
 from dualsteer.runtime.files import read_toml
-from dualsteer.runtime.tipping import plane_loads
+from dualsteer.runtime.tipping import massive_bodies, plane_loads
 
 from .identifiability import Z95, Identifiability, scales
 from .parameters import directions, with_values
@@ -134,10 +134,6 @@ def rigid_loads(masses, centres, contacts, gravity: float, raised_mask=None, hei
     return plane_loads(gravity * m.sum(), centre[:2], contacts[:, :2])
 
 
-def _bodies(model) -> list[str]:
-    return sorted({k.split(".")[1] for k in model.parameter_keys if k.startswith("bodies.") and k.endswith(".mass")})
-
-
 def settled(params, articulation: float, backend: str = "numba"):
     """(outputs, output names) of the static equilibrium at ``articulation`` [rad] on level ground."""
     from dualsteer.runtime.files import Initial
@@ -160,7 +156,7 @@ def model_loads(params, weighing: Weighing, backend: str = "numba") -> np.ndarra
     level = np.array([out[names.index(w.channel("Fz"))] for w in wheels])
     if weighing.raised == "none":
         return level
-    bodies = _bodies(model)
+    bodies = massive_bodies(model)
     masses = np.array([params.get(f"bodies.{b}.mass") for b in bodies])
     centres = np.array([[out[names.index(f"{b}.{a}")] for a in "xyz"] for b in bodies])
     contacts = np.array([[out[names.index(f"{w.body}.{a}")] for a in "xyz"] for w in wheels])

@@ -37,7 +37,8 @@ def has_wheels(model) -> bool:
                                     and w.channel("penetration") in model.output_names for w in wheels)
 
 
-def _bodies(model) -> list[str]:
+def massive_bodies(model) -> list[str]:
+    """The bodies of ``model`` that carry mass (a ``bodies.<name>.mass`` parameter), sorted by name."""
     return sorted({k.split(".")[1] for k in model.parameter_keys
                    if k.startswith("bodies.") and k.endswith(".mass")})
 
@@ -46,7 +47,7 @@ def level_loads(params) -> dict[str, float]:
     """Static load [N] of each wheel on level ground, articulation straight: a
     rigid vehicle on equal springs at the wheel centres (x, y)."""
     model = params.model
-    bodies = _bodies(model)
+    bodies = massive_bodies(model)
     wheels = _wheels(model)
     mass = np.array([params.get(f"bodies.{b}.mass") for b in bodies])
     cm = np.array([params.get(f"bodies.{b}.cm") for b in bodies])
@@ -76,7 +77,7 @@ class TipWatch:
         self.pairs = _pairs(model)
         self.fz = [names.index(f"{w}.Fz") for w in self.wheels]
         self.pen = [names.index(f"{w}.penetration") for w in self.wheels]
-        self.bodies = _bodies(model)
+        self.bodies = massive_bodies(model)
         self.mass = np.array([params.get(f"bodies.{b}.mass") for b in self.bodies])
         self.pos = [[names.index(f"{b}.{a}") for a in "xyz"] for b in self.bodies]
         self.wheel_pos = {w: [names.index(f"{body}.{a}") for a in "xy"] for w, body in self.wheels.items()}

@@ -193,20 +193,6 @@ def compile_functions(names=None):
         if not function.signatures:
             function.compile(SIGNATURES[name])
             function.disable_compile()
-
-
-@nb.njit(cache=True)
-def _cache_probe(x):
-    return x
-
-
-def cached():
-    """Whether numba's cache holds the compiled functions of this file (compiles a
-    trivial function to find out: its cache entry is written with the others)."""
-    if not _cache_probe.signatures:
-        _cache_probe.compile((nb.float64,))
-        _cache_probe.disable_compile()
-    return bool(_cache_probe.stats.cache_hits)
 '''
 
 

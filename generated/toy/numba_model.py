@@ -1,4 +1,4 @@
-# dualsteer-generated model=toy source-hash=044f50f43c5ef6891730 sympy=1.14.0
+# dualsteer-generated model=toy source-hash=5d81214905fd80f5fd84 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (one articulation, one cylinder, one valve (fast tests)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -1399,20 +1399,6 @@ def compile_functions(names=None):
         if not function.signatures:
             function.compile(SIGNATURES[name])
             function.disable_compile()
-
-
-@nb.njit(cache=True)
-def _cache_probe(x):
-    return x
-
-
-def cached():
-    """Whether numba's cache holds the compiled functions of this file (compiles a
-    trivial function to find out: its cache entry is written with the others)."""
-    if not _cache_probe.signatures:
-        _cache_probe.compile((nb.float64,))
-        _cache_probe.disable_compile()
-    return bool(_cache_probe.stats.cache_hits)
 
 
 STATE_NAMES = ('theta', 'P1_swing', 'P1_stroke', 'theta_dot', 'P1_swing_dot', 'P1_stroke_dot', 'P1_swing_dot_acc', 'P1_stroke_dot_acc', 'lambda_P1_x', 'lambda_P1_y', 'p_boom_pump', 'p_boom_A', 'p_boom_B')

@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_orbitrol source-hash=87ac1b291b40a401f541 sympy=1.14.0
+# dualsteer-generated model=tractor_orbitrol source-hash=a3f3a3e52724fd281f7c sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with the realistic circuit: gear pump, priority valve, orbitrol, switch valve and articulation controller).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
@@ -24742,20 +24742,6 @@ def compile_functions(names=None):
         if not function.signatures:
             function.compile(SIGNATURES[name])
             function.disable_compile()
-
-
-@nb.njit(cache=True)
-def _cache_probe(x):
-    return x
-
-
-def cached():
-    """Whether numba's cache holds the compiled functions of this file (compiles a
-    trivial function to find out: its cache entry is written with the others)."""
-    if not _cache_probe.signatures:
-        _cache_probe.compile((nb.float64,))
-        _cache_probe.disable_compile()
-    return bool(_cache_probe.stats.cache_hits)
 
 
 STATE_NAMES = ('V1_x', 'V1_y', 'V1_z', 'V1_yaw', 'V1_pitch', 'V1_roll', 'gamma', 'delta_FL', 'spin_FL', 'spin_FR', 'spin_BL', 'spin_BR', 'delta_FR', 'tiebar', 'P1_swing', 'P1_stroke', 'P2_swing', 'P2_stroke', 'P3_swing', 'P3_stroke', 'P4_swing', 'P4_stroke', 'V1_vx', 'V1_vy', 'V1_vz', 'V1_wx', 'V1_wy', 'V1_wz', 'gamma_dot', 'delta_FL_dot', 'spin_FL_dot', 'spin_FR_dot', 'spin_BL_dot', 'spin_BR_dot', 'delta_FR_dot', 'tiebar_dot', 'P1_swing_dot', 'P1_stroke_dot', 'P2_swing_dot', 'P2_stroke_dot', 'P3_swing_dot', 'P3_stroke_dot', 'P4_swing_dot', 'P4_stroke_dot', 'delta_FR_dot_acc', 'tiebar_dot_acc', 'P1_swing_dot_acc', 'P1_stroke_dot_acc', 'P2_swing_dot_acc', 'P2_stroke_dot_acc', 'P3_swing_dot_acc', 'P3_stroke_dot_acc', 'P4_swing_dot_acc', 'P4_stroke_dot_acc', 'lambda_tiebar_x', 'lambda_tiebar_y', 'lambda_P1_x', 'lambda_P1_y', 'lambda_P2_x', 'lambda_P2_y', 'lambda_P3_x', 'lambda_P3_y', 'lambda_P4_x', 'lambda_P4_y', 'tyre_FL_ux', 'tyre_FL_uy', 'tyre_FR_ux', 'tyre_FR_uy', 'tyre_BL_ux', 'tyre_BL_uy', 'tyre_BR_ux', 'tyre_BR_uy', 'x_priority', 'v_priority', 'phi_orbitrol', 'z_controller', 'x_articulation_valve', 'p_pump_line', 'p_CF', 'p_LS', 'p_EF', 'p_front_L', 'p_front_R', 'p_central_P', 'p_central_A', 'p_central_B', 'p_orbitrol_M1', 'p_orbitrol_M2', 'oil_pumped', 'oil_returned', 'oil_compressed', 'oil_swept')
