@@ -55,13 +55,18 @@ so ``import dualsteer`` itself is cheap.
 """
 from __future__ import annotations
 
-from importlib import import_module, metadata
+from importlib import import_module
 from typing import TYPE_CHECKING
 
-try:
-    __version__ = metadata.version("dualsteer")
-except metadata.PackageNotFoundError:     # a source tree that is not installed
-    __version__ = "0+unknown"
+
+def _version() -> str:
+    """The installed distribution's version (read on first use of ``__version__``:
+    importlib.metadata costs about 30 ms of every command's start)."""
+    from importlib import metadata
+    try:
+        return metadata.version("dualsteer")
+    except metadata.PackageNotFoundError:     # a source tree that is not installed
+        return "0+unknown"
 
 # public name -> (module, attribute in it; None: the module itself)
 _API = {
@@ -95,6 +100,7 @@ _API = {
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
+    __version__: str
     import dualsteer.runtime.viewing.plots as plots  # noqa: F401 (the public name ds.plots)
     from dualsteer.calibration.config import load_calibration as load_calibration
     from dualsteer.calibration.data import load_measurement as load_measurement
@@ -127,6 +133,9 @@ __all__ = sorted(_API) + ["__version__"]
 
 
 def __getattr__(name: str):
+    if name == "__version__":
+        globals()[name] = value = _version()
+        return value
     try:
         module, attr = _API[name]
     except KeyError:

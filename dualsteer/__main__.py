@@ -1,6 +1,4 @@
 """``python -m dualsteer`` is the ``dualsteer`` command."""
-import sys
+from dualsteer.cli import entry
 
-from dualsteer.cli import main
-
-sys.exit(main())
+entry()

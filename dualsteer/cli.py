@@ -14,7 +14,9 @@ command leaves the earlier output as it was (a sweep says how to resume).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
 import signal
 import sys
 
@@ -86,5 +88,27 @@ def main(argv=None) -> int:
         return exc.exit_code
 
 
+# The commands whose process ends without the interpreter's teardown once they have
+# returned (every file, folder and child process they opened is closed by then): after
+# `simulate`, tearing down numba's compiled code and typing registries costs 0.1 to 0.4 s,
+# a tenth to a quarter of the whole command.
+ENDS_WITHOUT_TEARDOWN = frozenset({"simulate"})
+
+
+def entry() -> None:
+    """The ``dualsteer`` console script and ``python -m dualsteer``: :func:`main`,
+    then the process ends with its exit code (without the interpreter's teardown
+    for the commands of :data:`ENDS_WITHOUT_TEARDOWN`, once stdout and stderr are
+    flushed).  Code that calls :func:`main` itself gets the exit code back."""
+    argv = sys.argv[1:]
+    code = main(argv)
+    if argv and argv[0] in ENDS_WITHOUT_TEARDOWN:
+        for stream in (sys.stdout, sys.stderr):
+            with contextlib.suppress(OSError, ValueError):     # a closed pipe: nothing more to say
+                stream.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

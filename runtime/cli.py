@@ -58,10 +58,10 @@ def _simulate(args) -> int:
         scenario, params, out = prepare_simulate(args)
     except InputError as exc:
         return _bad_input(exc)
-    # the plots' process imports matplotlib on the other core while this one integrates
-    with PlotProcess() if not args.no_plots else nullcontext() as renderer:
+    model = Model.load(scenario.model)
+    # the plots' process imports matplotlib and makes the figures on the other core while this one integrates
+    with PlotProcess(model) if not args.no_plots else nullcontext() as renderer:
         try:
-            model = Model.load(scenario.model)
             if args.backend == "numba" and not model.numba_is_compiled():
                 print(f"compiling the numba code of model {model.name} (first use only, 15-30 s) ...",
                       file=sys.stderr)

@@ -28,6 +28,27 @@ def test_simulate_writes_results(tmp_path):
     assert header[0] == "t" and "theta" in header and "cyl_P1" in header and "E" in header
 
 
+def test_simulate_ends_without_the_teardown_after_flushing_its_output(tmp_path):
+    """The command's process ends once simulate has returned and its output is
+    flushed (to a pipe here): no atexit handler runs after simulate, one does after
+    a command that keeps the teardown (plot)."""
+    out = tmp_path / "toy"
+    code = ("import atexit, sys; atexit.register(lambda: print('teardown ran')); "
+            "from dualsteer.cli import entry; entry()")
+
+    def command(*args):
+        return subprocess.run([sys.executable, "-c", code, *args], cwd=ROOT, capture_output=True, text=True)
+
+    ran = command("simulate", "scenarios/toy_lift.toml", "--out", str(out), "--quiet", "--no-plots")
+    assert ran.returncode == 0, ran.stderr
+    assert ran.stdout.splitlines()[-1].startswith("results in") and "teardown ran" not in ran.stdout
+    bad = command("simulate", str(tmp_path / "none.toml"))
+    assert bad.returncode == 2 and "none.toml" in bad.stderr and "teardown ran" not in bad.stdout
+    plotted = command("plot", str(out))
+    assert plotted.returncode == 0, plotted.stderr
+    assert plotted.stdout.splitlines()[-1] == "teardown ran"
+
+
 def test_figure8_columns(tmp_path, root):
     """The CSV of a tractor run has the documented columns (short run of figure8)."""
     scen = tmp_path / "short.toml"

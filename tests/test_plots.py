@@ -63,6 +63,38 @@ def test_plots_rendered_in_two_processes_equal_those_of_one(short_tractor_run, t
         assert a.read_bytes() == b.read_bytes(), a.name
 
 
+@pytest.mark.parametrize("model_name", ["tractor", "tractor_orbitrol"])
+def test_figures_made_ahead_are_used_and_write_the_bytes_of_fresh_ones(model_name, short_tractor_run, tmp_path,
+                                                                       monkeypatch):
+    """prepare_figures, given a run of the model without samples (what the plot
+    process has before the run), makes every figure's axes ahead (the declared
+    figures of a circuit model too); standard_plots and figures use them all, and
+    the PNGs are the bytes of figures made afresh."""
+    from dualsteer.runtime.model import Model
+    from dualsteer.runtime.viewing.plot_process import layout_run
+    monkeypatch.setattr(plots, "_fork_is_safe", lambda: False)
+    model = Model.load(model_name)
+    run = short_tractor_run if model_name == "tractor" else _sampled(layout_run(model), short_tractor_run)
+    fresh = plots.figures(run).save(tmp_path / "fresh")
+    assert not plots._PREPARED
+    made = list(plots.prepare_figures(layout_run(model)))
+    assert len(made) == len(fresh) >= 7
+    ahead = plots.figures(run).save(tmp_path / "ahead")
+    assert not any(plots._PREPARED.values())          # every figure made ahead was used
+    plots.discard_prepared()
+    assert [p.name for p in ahead] == [p.name for p in fresh]
+    for a, b in zip(ahead, fresh):
+        assert a.read_bytes() == b.read_bytes(), a.name
+
+
+def _sampled(layout, like):
+    """``layout`` (a run without samples) with smooth made-up data on the time grid of ``like``."""
+    t = like.t
+    data = {c: (like.channel(c) if like.has(c) else np.sin(t + k)) for k, c in enumerate(layout.data)}
+    return type(layout)(path=like.path, label="made up", model_name=layout.model_name, t=t, data=data,
+                        units=dict(like.units), summary={}, parameters=dict(like.parameters))
+
+
 def test_an_empty_figure_has_no_coloured_pixels_and_a_line_has(tmp_path):
     """tests/helpers.py's coloured_share, the check that a written PNG shows data."""
     from helpers import coloured_share

@@ -9,14 +9,18 @@ integrates, then waits.  :meth:`PlotProcess.render` sends it the run's channels
 is read back from its folder) and the child writes the PNGs with
 :func:`~dualsteer.runtime.viewing.plots.standard_plots`, the same bytes as this
 process would write.  Without a safe fork, or when the child fails, this
-process renders them itself.  This module imports neither matplotlib nor the
-plot module: a command that writes no plots never loads them.
+process renders them itself.  Given the run's model, the child also makes the
+figures' axes and tick objects while it waits (they do not depend on the data;
+about a quarter of the rendering time).  This module imports neither matplotlib
+nor the plot module: a command that writes no plots never loads them.
 """
 from __future__ import annotations
 
 import signal
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from ..files import RunData
 from ..forking import fork_is_safe
@@ -32,12 +36,30 @@ def run_data(run, folder: Path) -> RunData:
                    units={c: run.unit(c) for c in run.channels}, summary={}, parameters=dict(run.parameters))
 
 
-def _serve(conn) -> None:
-    """The child: import the plot module, then render one job ``(run, folder)``
-    and send back the paths (or ``None`` if rendering failed)."""
+def layout_run(model) -> RunData:
+    """A run of ``model`` without samples: the channels of its runs (as
+    :func:`run_data` gives them) with no data, what the figures' layout depends on."""
+    channels = [*model.output_names, *(s for s in model.state_names if s not in model.output_names)]
+    empty = np.zeros(0)
+    return RunData(path=Path("."), label="", model_name=model.name, t=empty, data={c: empty for c in channels},
+                   units={}, summary={}, parameters={})
+
+
+def _serve(conn, model) -> None:
+    """The child: import the plot module, make the figures of a run of ``model``
+    ahead until the job comes (:func:`~dualsteer.runtime.viewing.plots.prepare_figures`),
+    then render the one job ``(run, folder)`` and send back the paths (or ``None``
+    if rendering failed)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)       # the parent handles Ctrl-C and ends this process
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))     # exit, so that a grandchild is ended too
     from . import plots
+    if model is not None:
+        try:
+            for _ in plots.prepare_figures(layout_run(model)):
+                if conn.poll():         # the job has come: render, making the rest as needed
+                    break
+        except Exception:               # noqa: BLE001 (figures made ahead only save time; render makes them)
+            plots.discard_prepared()
     try:
         job = conn.recv()
     except EOFError:                    # the parent ended without a job
@@ -50,11 +72,13 @@ def _serve(conn) -> None:
 
 
 class PlotProcess:
-    """``with PlotProcess() as renderer: ... renderer.render(run, folder)``: the
+    """``with PlotProcess(model) as renderer: ... renderer.render(run, folder)``: the
     standard figures of ``run`` as ``<name>.png`` in ``folder``, rendered by a
-    child forked at construction (see the module docstring)."""
+    child forked at construction (see the module docstring); with ``model`` (the
+    :class:`~dualsteer.runtime.model.Model` of the coming run) the child makes
+    the figures ahead while it waits."""
 
-    def __init__(self):
+    def __init__(self, model=None):
         self._child = self._conn = None
         if not fork_is_safe():
             return
@@ -62,7 +86,7 @@ class PlotProcess:
         context = multiprocessing.get_context("fork")
         self._conn, theirs = context.Pipe()
         # not daemonic: the child forks a grandchild of its own (plots.standard_plots)
-        self._child = context.Process(target=_serve, args=(theirs,), name="dualsteer-plots")
+        self._child = context.Process(target=_serve, args=(theirs, model), name="dualsteer-plots")
         self._child.start()
         theirs.close()
 

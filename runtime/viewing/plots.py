@@ -43,8 +43,80 @@ _show_figures_in_jupyter()
 
 
 def _subplots(*args, figsize, **kwargs):
+    """A new figure and its axes (``Figure.subplots(*args, **kwargs)``): one made
+    beforehand by :func:`prepare_figures` for the same call, else a fresh one."""
+    key = _layout_key(args, figsize, kwargs)
+    if _recording:
+        raise _Layout(key)
+    made = _PREPARED.get(key)
+    if made:
+        return made.pop()
+    return _new_subplots(key)
+
+
+def _new_subplots(key):
+    args, figsize, kwargs = key
     fig = Figure(figsize=figsize)
-    return fig, fig.subplots(*args, **kwargs)
+    return fig, fig.subplots(*args, **dict(kwargs))
+
+
+# Figures made ahead (prepare_figures): the axes of a figure and the tick objects of its
+# axes cost about a quarter of the rendering time and do not depend on the data, so the
+# plot process of `simulate` makes them while the run is still being computed.
+_PREPARED: dict[tuple, list] = {}      # layout key -> figures with their axes, not yet used
+_recording = False                      # True while prepare_figures asks a figure for its layout
+TICKS_AHEAD = 10                        # tick objects made per axis ahead (unused ones are not drawn)
+
+
+class _Layout(Exception):
+    """Raised by _subplots while recording: the layout a figure function asked for."""
+
+    def __init__(self, key):
+        super().__init__(key)
+        self.key = key
+
+
+def _layout_key(args, figsize, kwargs) -> tuple:
+    return tuple(args), tuple(float(x) for x in figsize), tuple(sorted(kwargs.items()))
+
+
+def _layout_of(make, runs):
+    """The layout key ``make(runs)`` asks _subplots for (None: it draws nothing)."""
+    global _recording
+    _recording = True
+    try:
+        make(runs)
+    except _Layout as layout:
+        return layout.key
+    finally:
+        _recording = False
+    return None
+
+
+def prepare_figures(runs):
+    """Make ahead the figures (with their axes and tick objects) that the standard
+    figures of ``runs`` will draw into: runs with the channels and model of the
+    coming ones are enough (the layout depends on those, not on the data).  A
+    generator: it yields after each figure, so that the caller can stop when the
+    data has come; :func:`standard_plots` and :func:`figures` then use the figures
+    made and make the rest.  The PNGs are the same bytes either way."""
+    runs = _runs(runs)
+    makers = [*STANDARD.values(), *(lambda r, spec=spec: declared(r, spec) for spec in _declared_specs(runs).values())]
+    for make in makers:
+        key = _layout_of(make, runs)
+        if key is None:
+            continue
+        fig, axes = _new_subplots(key)
+        for ax in fig.axes:
+            ax.xaxis.get_major_ticks(TICKS_AHEAD)
+            ax.yaxis.get_major_ticks(TICKS_AHEAD)
+        _PREPARED.setdefault(key, []).append((fig, axes))
+        yield key
+
+
+def discard_prepared() -> None:
+    """Forget the figures made ahead that were not used."""
+    _PREPARED.clear()
 
 
 def _runs(runs) -> list:
@@ -367,14 +439,19 @@ def declared(runs, spec: dict):
     return _finish(fig, axes, spec["title"])
 
 
-def declared_figures(runs) -> dict:
-    """The figures the runs' models declare, by name (the first run's spec of a name)."""
-    runs = _runs(runs)
-    specs = {}
+def _declared_specs(runs) -> dict:
+    """The figures the runs' models declare: name -> spec (the first run's spec of a name)."""
+    specs: dict = {}
     for run in runs:
         for name, spec in _declared_plots(run).items():
             specs.setdefault(name, spec)
-    return {name: fig for name, spec in specs.items() if (fig := declared(runs, spec)) is not None}
+    return specs
+
+
+def declared_figures(runs) -> dict:
+    """The figures the runs' models declare, by name (the first run's spec of a name)."""
+    runs = _runs(runs)
+    return {name: fig for name, spec in _declared_specs(runs).items() if (fig := declared(runs, spec)) is not None}
 
 
 STANDARD = {"trajectory": trajectory, "body_positions": body_positions, "angles": angles,
@@ -382,8 +459,13 @@ STANDARD = {"trajectory": trajectory, "body_positions": body_positions, "angles"
             "energy": energy}
 
 
+# zlib level of the PNGs: 1 encodes them in about 60 % of the time of the default 6 (the
+# same pixels; the files about 12 % larger)
+PNG_COMPRESSION = 1
+
+
 def save(fig, path: Path, dpi: int = 110) -> Path:
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi, pil_kwargs={"compress_level": PNG_COMPRESSION})
     return Path(path)
 
 
@@ -464,4 +546,5 @@ def standard_plots(runs, out_dir: Path) -> list[Path]:
 
 
 __all__ = ["trajectory", "body_positions", "angles", "cylinders", "pressures", "tyre_forces", "energy",
-           "channels", "figures", "Figures", "standard_plots", "save", "STANDARD"]
+           "channels", "figures", "Figures", "standard_plots", "save", "STANDARD", "prepare_figures",
+           "discard_prepared"]
