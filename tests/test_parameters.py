@@ -167,25 +167,25 @@ def test_the_schema_declares_the_family_keys_and_requires_the_models(tractor, to
         assert required == set(model.parameter_keys)
 
 
-def test_a_path_key_is_relative_to_the_file_that_sets_it(tmp_path, root, tractor, monkeypatch):
-    """A file-path key (param_schema.PATH_KEYS, here a made-up terrain map): resolved
-    against the folder of the file of the chain that sets it, kept by replace()."""
-    from dualsteer.runtime.files import param_schema
-
-    monkeypatch.setattr(param_schema, "PATH_KEYS", {"*": {"terrain.map": "a height map file"}})
-    sub = tmp_path / "sub"
+def test_a_file_key_is_relative_to_the_file_of_the_chain_that_sets_it(tmp_path, root):
+    """A key naming another file (params.FILE_KEYS, here ``[tyre] tir``) set in a
+    file of the extends chain: read relative to that file, its values come with the
+    file as their source, a later file's key wins over them, replace() keeps them;
+    a bad value is named with the file that sets it."""
+    from pathlib import Path
+    sub = (tmp_path / "sub").resolve()
     sub.mkdir()
-    mid = variant(sub, root, '[terrain]\nmap = "front.csv"')
-    top = write(tmp_path, f'extends = "sub/{mid.name}"\n[bodies.V2]\nmass = 800.0\n', "top.toml")
-    p = load_parameters(top, tractor)
-    assert p.paths == {"terrain.map": (sub / "front.csv").resolve()}
-    assert len(p.vector()) == len(tractor.parameter_names)
-    assert p.replace({"bodies.V2.mass": 700.0}).paths == p.paths
-    moved = p.replace({"terrain.map": str(tmp_path / "rear.csv")})
-    assert moved.paths == {"terrain.map": tmp_path / "rear.csv"}
-    msg = rejected(variant(sub, root, "[terrain]\nmap = 3"), tractor, "key 'terrain.map'",
-                   "must be a file name (string)")
-    assert msg.startswith(str((sub / "p.toml").resolve()))
+    (sub / "car.tir").write_bytes((Path(__file__).parent / "data" / "mf61_example.tir").read_bytes())
+    mid = variant(sub, root, '[tyre]\nmodel = "mf61"\ntir = "car.tir"')
+    top = write(tmp_path, f'extends = "sub/{mid.name}"\n[mf61]\nPCY1 = 1.25\n', "top.toml")
+    p = load_parameters(top)
+    assert p.model.name == "tractor_mf61"
+    assert p.get("mf61.PKY1") == -15.324 and p.source["mf61.PKY1"] == str(sub / "car.tir")
+    assert p.get("mf61.PCY1") == 1.25 and p.source["mf61.PCY1"] == str(top.resolve())
+    assert p.replace({"bodies.V2.mass": 700.0}).get("mf61.PKY1") == -15.324
+    msg = rejected(variant(sub, root, '[tyre]\nmodel = "mf61"\ntir = 3'), "tractor_mf61", "key 'tyre.tir'",
+                   "must be the name of an MF 6.1 property file (.tir), got 3")
+    assert msg.startswith(str(sub / "p.toml"))
 
 
 def test_a_missing_key_is_named_before_a_bad_value(tmp_path, root, tractor):

@@ -8,9 +8,9 @@ family; those its own parameters need are required, the others may be left
 out) with ``msgspec.defstruct``, once per manifest (a changed manifest, after
 ``dualsteer derive``, makes a new one).  Its fields declare what each key
 takes: a finite number, > 0 or >= 0 by the last part of the key
-(:data:`POSITIVE`, :data:`NON_NEGATIVE`), or a list of n finite numbers; and
-the file-path keys of :data:`PATH_KEYS` a file name, relative to the parameter
-file that sets it.
+(:data:`POSITIVE`, :data:`NON_NEGATIVE`), or a list of n finite numbers.  (A
+key that names another file, ``[tyre] tir``, is replaced by that file's values
+when the file is read: ``params.FILE_KEYS``.)
 
 :func:`convert_parameters` checks the flat table of a parameter file (the
 ``extends`` chain merged, each key with the file that set it) against that
@@ -25,14 +25,13 @@ one-line form.
 """
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Annotated, Any
 
 import msgspec
 
 from ..errors import shown
 from ..model import Model, family_keys
-from .schema import Finite, _plain_floats, allowed, number, text
+from .schema import Finite, _plain_floats, allowed, number
 
 # Parameters that must be > 0 or >= 0, by the last part of their key.
 POSITIVE = {"mass", "bore", "rod_diameter", "stroke", "closed_length", "bulk_modulus", "density",
@@ -47,11 +46,6 @@ NON_NEGATIVE = {"vertical_damping", "lateral_damping", "friction", "viscous", "s
                 "oscillation_stop_damping", "carcass_damping_x", "carcass_damping_y", "leakage"}
 MAX_SLOPE = 1.3962634015954636   # [rad] 80 deg: terrain.slope (steeper than any tractor stands on)
 
-# Keys whose value is a file (a path relative to the parameter file that sets it), by family
-# ("*": every family), with their meaning: e.g. {"*": {"tyre.tir": "the tyre's .tir file"}}.
-# Such a key is no model parameter: its resolved path is in ParameterSet.paths.
-PATH_KEYS: dict[str, dict[str, str]] = {}
-
 
 class Fault(Exception):
     """The first fault of a parameter table: the key (None: the file itself), what
@@ -60,10 +54,6 @@ class Fault(Exception):
     def __init__(self, key: str, what: str, top: bool = False):
         super().__init__(what)
         self.key, self.what, self.top = key, what, top
-
-
-def path_keys(family: str) -> dict[str, str]:
-    return {**PATH_KEYS.get("*", {}), **PATH_KEYS.get(family, {})}
 
 
 def _field_type(entries: list[dict]):
@@ -79,17 +69,17 @@ def _field_type(entries: list[dict]):
     return Annotated[list[Finite], msgspec.Meta(min_length=n, max_length=n, description=doc or None, extra=said)]
 
 
-_SCHEMAS: dict = {}      # model name -> (the family keys it was built from, its path keys, schema)
+_SCHEMAS: dict = {}      # model name -> (the family keys it was built from, schema)
 
 
 def parameter_schema(model: Model) -> type[msgspec.Struct]:
     """The msgspec Struct of a parameter file for ``model``: a field per key of its
     family (encoded as the key, e.g. ``bodies.V1.mass``), required where the
     model needs it; built once per manifest."""
-    keys, paths = family_keys(model.family), path_keys(model.family)
+    keys = family_keys(model.family)
     known = _SCHEMAS.get(model.name)
-    if known is not None and known[0] is keys and known[1] == paths:
-        return known[2]
+    if known is not None and known[0] is keys:
+        return known[1]
     needed = model.parameter_keys
     fields: list[tuple[str, Any] | tuple[str, Any, Any]] = []
     rename = {}
@@ -97,23 +87,20 @@ def parameter_schema(model: Model) -> type[msgspec.Struct]:
         rename[f"p{k}"] = key
         kind = _field_type(entries)
         fields.append((f"p{k}", kind) if key in needed else (f"p{k}", kind, msgspec.UNSET))
-    for k, (key, doc) in enumerate(paths.items()):
-        rename[f"f{k}"] = key
-        fields.append((f"f{k}", Annotated[str, text("must be a file name (string)", doc)], msgspec.UNSET))
     schema = msgspec.defstruct(f"Parameters_{model.name}", fields, rename=rename, kw_only=True,
                                forbid_unknown_fields=True, frozen=True)
-    _SCHEMAS[model.name] = (keys, paths, schema)
+    _SCHEMAS[model.name] = (keys, schema)
     return schema
 
 
-def convert_parameters(raw: dict, model: Model) -> tuple[dict[str, float], dict[str, str]]:
+def convert_parameters(raw: dict, model: Model) -> dict[str, float]:
     """The flat table ``raw`` (key -> value) checked against the schema of
-    ``model``: the values by parameter name (``points.C.x``) and the path keys'
-    values as given, or raises :class:`Fault` for the first fault."""
-    keys, paths = family_keys(model.family), path_keys(model.family)
-    unknown = [k for k in raw if k not in keys and k not in paths]
+    ``model``: the values by parameter name (``points.C.x``), or raises
+    :class:`Fault` for the first fault."""
+    keys = family_keys(model.family)
+    unknown = [k for k in raw if k not in keys]
     # unknown keys first, then the keys in the family's order: the first fault is the one named
-    ordered = {k: raw[k] for k in unknown} | {k: raw[k] for k in (*keys, *paths) if k in raw}
+    ordered = {k: raw[k] for k in unknown} | {k: raw[k] for k in keys if k in raw}
     schema = parameter_schema(model)
     missing = [k for k in model.parameter_keys if k not in raw]
     if missing and not unknown:     # as the schema says it, but before any bad value
@@ -123,21 +110,17 @@ def convert_parameters(raw: dict, model: Model) -> tuple[dict[str, float], dict[
     except msgspec.ValidationError as exc:
         raise _explained(str(exc), ordered, model, schema) from None
     values: dict[str, float] = {}
-    given: dict[str, str] = {}
     for info in msgspec.structs.fields(schema):
         value = getattr(tree, info.name)
         if value is msgspec.UNSET:
             continue
         key = info.encode_name
-        if key in paths:
-            given[key] = value
-            continue
         entries = keys[key]
         items = [value] if entries[0]["index"] is None else value
         _check_key(key, items, raw[key], entries[0]["unit"])
         for entry, item in zip(entries, items):
             values[entry["name"]] = float(item)
-    return values, given
+    return values
 
 
 def _explained(message: str, table: dict, model: Model, schema) -> Fault:
@@ -178,10 +161,4 @@ def _check_key(key: str, items: list, value, unit: str) -> None:
                              f"(each must be <= the sum of the other two), got {shown(value)}")
 
 
-def resolved_path(value: str, setter: str) -> Path:
-    """A path key's value relative to the folder of the file that set it."""
-    return (Path(setter).parent / value).resolve() if not Path(value).is_absolute() else Path(value)
-
-
-__all__ = ["parameter_schema", "convert_parameters", "Fault", "POSITIVE", "NON_NEGATIVE", "PATH_KEYS",
-           "MAX_SLOPE", "path_keys", "resolved_path"]
+__all__ = ["parameter_schema", "convert_parameters", "Fault", "POSITIVE", "NON_NEGATIVE", "MAX_SLOPE"]

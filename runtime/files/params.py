@@ -9,6 +9,7 @@ both - with the file that set it, and names the other keys.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -17,7 +18,7 @@ import numpy as np
 from ..errors import InputError, quoted, shown
 from ..model import Model, family_keys
 from .data import bundled, resolve, resolve_near
-from .param_schema import Fault, convert_parameters, path_keys, resolved_path
+from .param_schema import Fault, convert_parameters
 from .textfile import path_kind, read_toml
 
 META_KEYS = ("extends", "description")
@@ -43,8 +44,6 @@ class ParameterSet:
     # the files (and replace() labels) that set values, from the base to the last variant:
     # a cross-key check blames the key whose source comes last here
     layers: tuple[str, ...] = ()
-    # the file-path keys set (param_schema.PATH_KEYS), resolved against the file that set each
-    paths: dict[str, Path] = field(default_factory=dict)
 
     def vector(self) -> np.ndarray:
         return np.array([self.values[n] for n in self.model.parameter_names], dtype=float)
@@ -68,7 +67,6 @@ class ParameterSet:
             if all(e["name"] in self.values for e in entries):
                 vals = [self.values[e["name"]] for e in entries]
                 out[key] = vals[0] if entries[0]["index"] is None else vals
-        out.update({key: str(p) for key, p in self.paths.items() if key in path_keys(self.model.family)})
         return out
 
     def for_model(self, model: Model) -> ParameterSet:
@@ -89,7 +87,7 @@ class ParameterSet:
         label = f"{self.path or '<parameters>'}{REPLACED}"
         source = {k: self.source.get(k, str(self.path)) for k in raw}
         for key, value in changes.items():
-            if key not in self.model.parameter_keys and key not in path_keys(self.model.family):
+            if key not in self.model.parameter_keys:
                 raise ParameterError(f"{label}: key {quoted(key)}: not a parameter of model "
                                      f"{self.model.name}")
             raw[key] = value
@@ -138,28 +136,45 @@ def _read(path: Path, chain: tuple[Path, ...] = ()) -> tuple[dict, dict, str, tu
     for key, value in flat.items():
         values[key] = value
         source[key] = str(path)
-    if "tyre.tir" in flat:                     # an MF-Tyre property file (docs/tyres.md)
-        tir_path, tir_values = _tir_values(path, values.pop("tyre.tir"))
-        for key, value in tir_values.items():
-            values[key] = value
-            source[key] = str(tir_path)
+    for key in [k for k in flat if k in FILE_KEYS]:
+        linked, linked_values = _file_values(path, key, values.pop(key))
+        for name, value in linked_values.items():      # at this layer: the file's own keys lose, later files win
+            values[name] = value
+            source[name] = str(linked)
     return values, source, description, layers + (str(path),)
 
 
-def _tir_values(path: Path, name) -> tuple[Path, dict]:
-    """The parameters a parameter file's ``[tyre] tir`` sets (a .tir file relative to it)."""
+@dataclass(frozen=True)
+class FileKey:
+    """A parameter-file key whose value names another file that sets parameters
+    (relative to the parameter file, or a bundled file of params/): its values
+    take the place of the key, with that file as their source."""
+    what: str                              # what the value must name (for the one-line error)
+    read: Callable[[Path], dict]           # the file -> the parameters it sets (raises InputError)
+
+
+def _tir_parameters(path: Path) -> dict:
     from .tir import load_tir
+    return load_tir(path).parameters()
+
+
+# the file keys of every family (docs/tyres.md for [tyre] tir)
+FILE_KEYS: dict[str, FileKey] = {"tyre.tir": FileKey("an MF 6.1 property file (.tir)", _tir_parameters)}
+
+
+def _file_values(path: Path, key: str, name) -> tuple[Path, dict]:
+    """The file that the file key ``key`` of parameter file ``path`` names and the parameters it sets."""
+    spec = FILE_KEYS[key]
     if not isinstance(name, str) or not name.strip() or "\0" in name:
-        raise ParameterError(f"{path}: key 'tyre.tir': must be the name of an MF 6.1 property file (.tir), "
-                             f"got {shown(name)}")
-    tir_path = path.parent / name
-    if path_kind(tir_path) == "missing" and Path(name).parent == Path("."):     # a bundled .tir (params/)
-        bundled_tir = next(iter(bundled("params").values())).parent / name
-        tir_path = bundled_tir if bundled_tir.is_file() else tir_path
+        raise ParameterError(f"{path}: key {quoted(key)}: must be the name of {spec.what}, got {shown(name)}")
+    linked = path.parent / name
+    if path_kind(linked) == "missing" and Path(name).parent == Path("."):     # a bundled file (params/)
+        bundled_file = next(iter(bundled("params").values())).parent / name
+        linked = bundled_file if bundled_file.is_file() else linked
     try:
-        return tir_path, load_tir(tir_path).parameters()
+        return linked, spec.read(linked)
     except InputError as exc:
-        raise ParameterError(f"{path}: key 'tyre.tir': {exc}") from None
+        raise ParameterError(f"{path}: key {quoted(key)}: {exc}") from None
 
 
 def load_parameters(path: str | Path, model: Model | str | None = None) -> ParameterSet:
@@ -216,16 +231,15 @@ def _validated(model: Model, raw: dict, source: dict, path, description,
 
     _check_tyre_model(model, raw, source, path)
     try:
-        values, given = convert_parameters(raw, model)
+        values = convert_parameters(raw, model)
     except Fault as fault:
         if fault.top:
             raise ParameterError(f"{path}: key {fault.key!r}: {fault.what}") from None
         fail(fault.key, fault.what)
-    paths = {key: resolved_path(value, source.get(key, str(path))) for key, value in given.items()}
     with np.errstate(over="ignore", invalid="ignore"):     # distances of points near 1e308
         _check_geometry(model, raw, values, source, path, needed, allowed, fail, last_set)
     return ParameterSet(model, values, dict(source), Path(path) if path else None, description,
-                        tuple(layers), paths)
+                        tuple(layers))
 
 
 def _check_tyre_model(model: Model, raw: dict, source: dict, path) -> None:
