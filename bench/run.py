@@ -230,7 +230,10 @@ def render(r: dict) -> str:
     L += ["", f"numba + IDA runs {ratio:.0f} x faster than solve_ivp BDF (per simulated second).", "",
           "Whole process `dualsteer simulate scenarios/figure8.toml` (warm caches): "
           f"{sim['cli_with_plots']['wall']:.2f} s "
-          f"with the PNG plots, {sim['cli_no_plots']['wall']:.2f} s with `--no-plots` (median of 3)."]
+          f"with the PNG plots, {sim['cli_no_plots']['wall']:.2f} s with `--no-plots`"
+          + (f", {sim['import_dualsteer']['wall']:.2f} s for a bare `python -c \"import dualsteer\"` "
+             f"(median of {sim['import_dualsteer']['repeats']}, interleaved)." if "import_dualsteer" in sim
+             else " (median of 3).")]
     if "scaling" in r:
         L += ["", "## Scaling: a chain of articulated units (derive/chain.py)", "",
               "| units | bodies | states | derive + emit [s] | Kane + DAE [s] | Jacobian [s] | residual ops | "

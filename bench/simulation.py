@@ -35,17 +35,25 @@ def scenario_timing(path, backend: str, repeats: int = 3) -> dict:
             "repeats": repeats, "integration_all": sorted(x[1].stats["wall_time"] for x in runs)}
 
 
-def cli_process(repeats: int = 3, plots: bool = True) -> dict:
-    walls = []
+CLI_REPEATS = 5
+
+
+def cli_processes(repeats: int = CLI_REPEATS) -> dict:
+    """Wall times of whole processes, interleaved round by round (a busy machine
+    slows them alike): ``dualsteer simulate`` of figure8 with its plots, the same
+    with ``--no-plots``, and a bare ``python -c "import dualsteer"``."""
+    commands = {"cli_with_plots": ["-m", "dualsteer", "simulate", str(FIGURE8), "--quiet"],
+                "cli_no_plots": ["-m", "dualsteer", "simulate", str(FIGURE8), "--quiet", "--no-plots"],
+                "import_dualsteer": ["-c", "import dualsteer"]}
+    walls: dict[str, list[float]] = {name: [] for name in commands}
     with tempfile.TemporaryDirectory() as out:
         for _ in range(repeats):
-            cmd = [sys.executable, "-m", "dualsteer", "simulate", str(FIGURE8), "--out", out, "--quiet"]
-            if not plots:
-                cmd.append("--no-plots")
-            tic = time.perf_counter()
-            subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
-            walls.append(time.perf_counter() - tic)
-    return {"wall": statistics.median(walls), "wall_all": walls, "plots": plots}
+            for name, args in commands.items():
+                cmd = [sys.executable, *args] + (["--out", out] if "simulate" in args else [])
+                tic = time.perf_counter()
+                subprocess.run(cmd, cwd=ROOT, check=True, capture_output=True)
+                walls[name].append(time.perf_counter() - tic)
+    return {name: {"wall": statistics.median(w), "wall_all": w, "repeats": repeats} for name, w in walls.items()}
 
 
 class _OutOfTime(Exception):
@@ -98,5 +106,5 @@ def run() -> dict:
     return {"numba": scenario_timing(FIGURE8, "numba"), "casadi": scenario_timing(FIGURE8, "casadi"),
             "headland_numba": scenario_timing(HEADLAND, "numba"),
             "headland_casadi": scenario_timing(HEADLAND, "casadi"),
-            "cli_with_plots": cli_process(plots=True), "cli_no_plots": cli_process(plots=False),
+            **cli_processes(),
             "solve_ivp_BDF": solve_ivp_baseline("BDF"), "solve_ivp_Radau": solve_ivp_baseline("Radau")}

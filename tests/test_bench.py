@@ -53,6 +53,7 @@ def test_report_has_every_target_and_baseline(tmp_path):
         "fastest": {"overhead": 0.021, "throughput_ratio": 1.88, "bare_ratio": 1.93}}}
     sample["simulation"]["cli_with_plots"] = {"wall": 2.0}
     sample["simulation"]["cli_no_plots"] = {"wall": 1.5}
+    sample["simulation"]["import_dualsteer"] = {"wall": 0.1, "repeats": 5}
     for m in ("BDF", "Radau"):
         sample["simulation"][f"solve_ivp_{m}"] = {"method": m, "horizon": 2.0, "finished": True, "reached": 2.0,
                                                   "wall": 10.0, "rhs_calls": 1000, "real_time_factor": 0.2}
