@@ -134,8 +134,8 @@ __all__ = sorted(_API) + ["__version__"]
 
 def __getattr__(name: str):
     if name == "__version__":
-        globals()[name] = value = _version()
-        return value
+        globals()[name] = version = _version()
+        return version
     try:
         module, attr = _API[name]
     except KeyError:
