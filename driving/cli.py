@@ -17,7 +17,7 @@ __all__ = ["add_arguments", "run", "prepare"]
 
 
 def _driven(args) -> bool:
-    from .scenario import is_driven
+    from .detect import is_driven
     return is_driven(args.scenario)
 
 

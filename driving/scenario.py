@@ -31,6 +31,7 @@ from dualsteer.runtime.files import (
     validate,
 )
 
+from .detect import DRIVING_KEYS, is_driven
 from .driver import SpeedProfile
 from .geometry import MODES, Geometry
 from .loop import METHODS
@@ -41,7 +42,6 @@ from .waypoints import fillet_path, read_waypoints
 __all__ = ["DRIVING_KEYS", "DrivenScenario", "is_driven", "load_driven_scenario", "driven_from_table",
            "check_feasible", "CONTROLLED"]
 
-DRIVING_KEYS = ("path", "vineyard", "speed", "driver")
 CONTROLLED = ("T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel")
 
 
@@ -208,17 +208,6 @@ class DrivenScenario:
 
     def files(self) -> list:
         return self.scenario.files() + ([self.csv] if self.csv is not None else [])
-
-
-def is_driven(source) -> bool:
-    """Whether a scenario (a file, a bundled name or a table) has a path to drive."""
-    if isinstance(source, dict):
-        return any(k in source for k in DRIVING_KEYS)
-    try:
-        table = read_toml(resolve(source, "scenarios"), ScenarioError)
-    except Exception:        # noqa: BLE001 - the scenario loader reports the file's fault
-        return False
-    return any(k in table for k in DRIVING_KEYS)
 
 
 def load_driven_scenario(source) -> DrivenScenario:
