@@ -2,7 +2,8 @@
 docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
-evaluation, simulation, steps, sweep, calibration, fit, hydraulics, fmu, scaling) and
+evaluation, simulation, steps, sweep, calibration, fit, coverage, ipopt, hydraulics, fmu,
+scaling) and
 keep the others from bench/results.json)."""
 from __future__ import annotations
 
@@ -12,7 +13,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, evaluation, fit, fmu, hydraulics, simulation, steps, sweep
+from . import calibration, evaluation, fit, fmu, hydraulics, ipopt, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -20,8 +21,8 @@ DOC = ROOT / "docs" / "performance.md"
 IMG = ROOT / "docs" / "img" / "performance"
 
 
-PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "hydraulics",
-         "fmu", "scaling")
+PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "coverage",
+         "ipopt", "hydraulics", "fmu", "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -59,6 +60,10 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["calibration"] = calibration.run()
     if "fit" in parts:
         res["fit"] = fit.run(1 if quick else 3)
+    if "coverage" in parts:
+        res["coverage"] = fit.coverage_case(10 if quick else fit.COVERAGE_REPEATS)
+    if "ipopt" in parts:
+        res["ipopt"] = ipopt.run()
     if "hydraulics" in parts:
         res["hydraulics"] = hydraulics.run(quick)
     if "fmu" in parts:
@@ -139,6 +144,8 @@ def render(r: dict) -> str:
             continue
         ok = {"<": value < goal, "<=": value <= goal, ">": value > goal, ">=": value >= goal}[op]
         L.append(f"| {name} | {_f(value)} {unit} | {op} {goal:g} {unit} | {'yes' if ok else '**no**'} |")
+    if "coverage" in r:
+        L += fit.coverage_targets(r["coverage"])
     L += ["", "## Derivation (full tractor, fresh process each)", "",
           f"`dualsteer derive --model tractor` with an empty mechanics cache: **{d['wall']:.1f} s** (repeats "
           f"{d['repeats']}: " + ", ".join(f"{x:.1f}" for x in d["wall_all"]) + " s).", "",
@@ -248,6 +255,10 @@ def render(r: dict) -> str:
         L += calibration.render(r["calibration"])
     if "fit" in r:
         L += fit.render(r["fit"])
+    if "coverage" in r:
+        L += fit.render_coverage(r["coverage"])
+    if "ipopt" in r:
+        L += ipopt.render(r["ipopt"])
     if "hydraulics" in r:
         L += hydraulics.render(r["hydraulics"])
     if "fmu" in r:

@@ -26,7 +26,9 @@ A step: the KKT system of the linearised problem (Gauss-Newton Hessian of the
 data, priors and offsets; linearised continuity) with a Levenberg term of
 1e-8 on the parameters, scaled back to the first bound it meets, then a
 backtracking line search on the L1 merit function cost + nu |c|_1 (nu above
-the largest multiplier).  Converged when the next step moves no parameter by
+the largest multiplier), each trial judged by plain runs of the segments (no
+sensitivities: about a sixth of a linearisation's cost) and only the accepted
+one linearised.  Converged when the next step moves no parameter by
 more than WITHIN_SD (0.1) of its standard deviation (from the KKT inverse) or
 by less than ``tolerance``, with every continuity defect below CLOSE (1000 x
 the state's absolute tolerance); or, when no step lowers the merit function,
@@ -60,7 +62,7 @@ AUTO_SPAN = 6.0        # [s] a test whose fitted span exceeds this is fitted by 
 STATE_SCALE = 1e3      # a segment's start state in units of STATE_SCALE x the state's absolute tolerance
 MERIT_DECREASE = 1e-4  # Armijo constant of the line search
 WITHIN_SD = 0.1        # converged when the next step moves no parameter by more than this x its sd
-HANDOVER_SD = 3.0      # steps within this many sd (defects closed): single shooting finishes (None: never)
+HANDOVER_SD = 10.0    # steps within this many sd (defects closed): single shooting finishes (None: never)
 CLOSE = 1.0            # [scaled] continuity defects below this (1000 x atol) are left to single shooting
 
 
@@ -190,13 +192,17 @@ class SegmentRun:
     steps: int = 0
 
 
-def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model) -> SegmentRun:
-    """One segment with sensitivities to the active directions and to its start state."""
+def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model, plain=False) -> SegmentRun:
+    """One segment with sensitivities to the active directions and to its start state
+    (``plain``: without; the derivative blocks are then zeros of their shapes: a line-search
+    trial needs the cost and the defects only)."""
     try:
         problem = _segment_problem(cal, seg, params, y_start, model)
     except InitialConditionError as exc:
         return SegmentRun(False, f"initial conditions at t = {seg.times[0]:g} s: {exc}")
     n_p, n_s = len(problem.p), len(diff)
+    if plain:
+        return _plain_run(cal, seg, params, problem, dirs, n_s, model)
     D = np.column_stack([d.seed(n_p) for d in dirs]) if dirs else np.zeros((n_p, 0))
     S = None
     if seg.index > 0:
@@ -229,6 +235,28 @@ def _run_segment(cal, seg, params, y_start, dirs, dv, scales, diff, model) -> Se
                       end[:, k:] if seg.index > 0 else None, sol, sol.statistics.steps)
 
 
+def _plain_run(cal, seg, params, problem, dirs, n_s, model) -> SegmentRun:
+    """:func:`_run_segment` without sensitivities (IDAS on the same compiled C)."""
+    sol = solver("casadi").solve(problem)
+    if sol.failure is not None:
+        return SegmentRun(False, f"IDAS failed in the segment from t = {seg.times[0]:g} s: {sol.failure.cause}")
+    k = len(dirs)
+    outputs = sol.outputs()
+    rows = []
+    logged = stream_of(cal)
+    for name, idx, y, ch, offset in seg.rows:
+        if ch.point is None:
+            full = channel_columns(model, name, outputs, sol.y)
+        else:
+            full = at_point(ch, lambda n: channel_columns(model, n, outputs, sol.y), None, params, [])[0]
+        sim = full[idx]
+        clock = -rate(seg.times, full)[idx] / ch.noise if name in logged else None
+        rows.append((offset, name, (sim - y) / ch.noise, np.zeros((len(idx), k)), np.zeros((len(idx), n_s)), sim,
+                     clock))
+    return SegmentRun(True, "", sol.y[-1].copy(), rows, np.zeros((n_s, k)),
+                      np.zeros((n_s, n_s)) if seg.index > 0 else None, sol, sol.statistics.steps)
+
+
 _WORK: dict = {}      # what a forked worker needs (set before the pool forks): cal, segments, model, ...
 
 
@@ -255,11 +283,11 @@ def _mapped(pool, tasks: list) -> list:
 
 def _segment_task(task):
     """One segment in a worker process: (segment index, values [SI], start state) -> SegmentRun."""
-    j, values, y0 = task
+    j, values, y0, plain = task
     w = _WORK
     params = with_values(w["cal"].params, w["dirs"], values)
     run = _run_segment(w["cal"], w["segments"][j], params, y0, w["sub"], w["dv"](values), w["scales"], w["diff"],
-                       w["model"])
+                       w["model"], plain)
     run.solution = None
     return run
 
@@ -351,14 +379,20 @@ class ShootingResult:
     segments: int
     wall: float
     handover: bool = False          # stopped within HANDOVER_SD: single shooting finishes
+    z: np.ndarray | None = None     # the decision variables at the end (scaled; parameters, offsets, starts)
 
 
 def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, progress=None,
-                      handover: bool = True) -> ShootingResult:
+                      handover: bool = True, optimiser=None) -> ShootingResult:
     """Fit the ``active`` directions by multiple shooting from ``values`` [SI]
     (``kinds``, ``s``: their scaling; ``lo``, ``hi``: scaled bounds; ``prior_fn(phi)``:
     the prior rows (residual, d residual / d phi over the active directions); ``handover``:
-    stop within HANDOVER_SD for single shooting to finish)."""
+    stop within HANDOVER_SD for single shooting to finish).  ``optimiser``: another solver of
+    the same problem in place of the constrained Gauss-Newton (bench/ipopt.py's IPOPT), called
+    as ``optimiser(z, lin, evaluate, lay, bounds)`` (``z``: the decision variables at the start,
+    ``lin``: the :class:`Linearisation` there, ``evaluate(z)``: (Linearisation or None, why),
+    ``bounds``: (low, high) of the scaled parameters in z) and returning (z, history,
+    converged, why)."""
     from .fit import _dvalue_dphi, _to_phi, _to_values
     tic = time.perf_counter()
     model = Model.load(cal.tests[0].scenario.model)
@@ -414,17 +448,17 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
                 measured.update(_measured_states(model, cal, sol, seg))
         return measured, ""
 
-    def evaluate(z):
-        """Every segment at z, linearised."""
+    def evaluate(z, plain=False):
+        """Every segment at z, linearised (``plain``: cost and defects only, no sensitivities)."""
         v, params, dv = state_of(z[:lay.n_phi])
         starts = starts_of(z)
         if pool is not None:
-            runs = _mapped(pool, [(j, v, y0) for j, y0 in enumerate(starts)])
+            runs = _mapped(pool, [(j, v, y0, plain) for j, y0 in enumerate(starts)])
         else:
             runs = []
             for seg, y0 in zip(segments, starts):
                 raise_if_pending()
-                runs.append(_run_segment(cal, seg, params, y0, sub, dv, scales, diff, model))
+                runs.append(_run_segment(cal, seg, params, y0, sub, dv, scales, diff, model, plain))
                 if not runs[-1].ok:
                     break
         raise_if_pending()
@@ -455,8 +489,13 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
         if lin is None:
             return ShootingResult(values, [], [], False, f"the simulation at the start values failed: {why}",
                                   len(segments), time.perf_counter() - tic)
-        return _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes_for(measured, segments, diff, cal, n_workers),
-                        progress, tic, len(segments), state_of, HANDOVER_SD if handover else None)
+        notes = notes_for(measured, segments, diff, cal, n_workers)
+        if optimiser is not None:
+            z, history, converged, why = optimiser(z, lin, evaluate, lay, (lo[act], hi[act]))
+            v, _, _ = state_of(z[:lay.n_phi])
+            return ShootingResult(v, history, notes, converged, why, len(segments), time.perf_counter() - tic, z=z)
+        return _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, len(segments), state_of,
+                        HANDOVER_SD if handover else None)
     finally:
         if pool is not None:
             pool.terminate()
@@ -524,17 +563,21 @@ def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_se
         alpha, accepted = alpha_max, False
         for _ in range(8):
             trial = z + alpha * dz
-            new, _ = evaluate(trial)
+            # a trial is judged by plain runs (cost and defects: about a sixth of a run with the
+            # sensitivities to the parameters and the start states); the accepted one is then linearised
+            new, _ = evaluate(trial, plain=True)
             if new is not None:
                 m_new = new.cost + nu * float(np.abs(new.c).sum())
                 if m_new <= merit + MERIT_DECREASE * alpha * min(slope, 0.0) or \
                         (alpha == alpha_max and m_new < merit):
-                    z, lin, accepted = trial, new, True
-                    break
+                    new, _ = evaluate(trial)
+                    if new is not None:
+                        z, lin, accepted = trial, new, True
+                        break
             alpha *= 0.5
         history.append({"iteration": it, "cost": lin.cost, "defect": float(np.abs(lin.c).max(initial=0.0)),
                         "step": alpha * step if accepted else 0.0, "alpha": alpha if accepted else 0.0,
-                        "accepted": accepted, "shooting": "multiple"})
+                        "accepted": accepted, "shooting": "multiple", "within_sd": within})
         if progress is not None:
             progress(history[-1])
         if not accepted:
@@ -550,4 +593,4 @@ def _iterate(cal, lay, z, lin, evaluate, act, lo, hi, notes, progress, tic, n_se
     else:
         why = f"{cal.max_iterations} iterations without convergence"
     v, _, _ = state_of(z[:lay.n_phi])
-    return ShootingResult(v, history, notes, converged, why, n_segments, time.perf_counter() - tic, handover)
+    return ShootingResult(v, history, notes, converged, why, n_segments, time.perf_counter() - tic, handover, z)

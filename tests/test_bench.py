@@ -211,3 +211,34 @@ def test_ida_probe_counts_the_error_test_failures_of_a_jump(toy, toy_params):
         assert failures(seen, 0.05, 0.24) == 0
     assert failures(jump, 0.24, 0.26) >= 2 and failures(still, 0.24, 0.26) == 0
     assert min(h for t, _, h in jump if 0.24 <= t <= 0.26) < 1e-6 < min(h for t, _, h in still if 0.24 <= t <= 0.26)
+
+
+def test_coverage_rows_pass_inside_90_to_99_percent_or_with_a_band_consistent_with_95():
+    from dualsteer.calibration.coverage import Coverage
+
+    from bench import fit
+    keys = ["a", "b", "c", "d"]
+    # per key: how many of 50 repeats contain the truth (d: never identified)
+    hits = {"a": 47, "b": 50, "c": 40}
+    inside = [[i < hits["a"], i < hits["b"], i < hits["c"], None] for i in range(50)]
+    cov = Coverage(keys, {k: 1.0 for k in keys}, inside, [], 12.0).as_dict()
+    verdicts = {k: fit.coverage_verdict(p) for k, p in cov["parameters"].items()}
+    assert verdicts["a"] == ("inside 90-99 %", True)
+    assert verdicts["b"] == ("band consistent with 95 %", True)        # 100 %: Wilson band 92.9 to 100 %
+    assert verdicts["c"][1] is False                                   # 80 %: band 67 to 89 %
+    assert verdicts["d"][1] is None
+    rows = fit.coverage_targets({"case": "toy", **cov})
+    assert rows[0].endswith("| yes |") and rows[2].endswith("| **no** |") and "n/a" in rows[3]
+    assert "| a | 1 | 47 of 50 | 94.0 % |" in "\n".join(fit.render_coverage({"case": "toy", **cov}))
+
+
+def test_the_ipopt_comparison_renders_both_solvers():
+    from bench import ipopt
+    solver = {"wall": 30.0, "iterations": 5, "evaluations": 6, "plain_evaluations": 3, "final_cost": 3000.0,
+              "final_defect": 0.01, "inside": {"k": True, "l": False}, "status": "converged"}
+    text = "\n".join(ipopt.render({"case": "short", "expected_cost": 3100.0, "gauss_newton": solver,
+                                   "ipopt": dict(solver, wall=60.0, status="Maximum_Iterations_Exceeded"),
+                                   "ipopt_from_gauss_newton_sd": 0.5}))
+    assert "| constrained Gauss-Newton (ours) | 30.0 | 5 | 6 + 3 | 3000 (noise: 3100) | 0.01 | 1 of 2 | converged |" \
+        in text
+    assert "wall-time ratio 2.00" in text and "Maximum_Iterations_Exceeded" in text

@@ -93,3 +93,35 @@ def test_segments_are_not_forked_from_a_process_with_threads():
     finally:
         release.set()
         other.join()
+
+
+def test_a_line_search_trial_without_sensitivities_costs_what_the_linearisation_says(toy_calibration):
+    """The trials of the line search are plain runs (no sensitivities); the accepted one is linearised
+    again.  Both must give the same cost and continuity defects, to the integration's tolerance."""
+    from dualsteer.calibration import shooting
+    from dualsteer.calibration.fit import _prior_rows, _scales, _to_phi
+    cal = dataclasses.replace(load_calibration(toy_calibration / "calib.toml"), shooting="multiple", segment=0.5)
+    dirs = cal.directions
+    kinds, s = _scales(dirs)
+    values = np.array([d.value for d in dirs]) * 1.3          # off the start, so that the cost is not the noise's
+    free = np.ones(len(dirs), dtype=bool)
+    lo = _to_phi(np.array([f.low for f in cal.free]), kinds, s)
+    hi = _to_phi(np.array([f.high for f in cal.free]), kinds, s)
+    seen = {}
+
+    def compare(z, lin, evaluate, lay, bounds):
+        z = z.copy()
+        z[lay.n_phi:] += 0.5                                   # the starts moved: defects of some size
+        seen["full"], _ = evaluate(z)
+        seen["plain"], _ = evaluate(z, plain=True)
+        return z, [], True, ""
+    shooting.multiple_shooting(cal, dirs, values, free, kinds, s, lo, hi,
+                               _prior_rows(cal, free, kinds, s, _to_phi(values, kinds, s)), optimiser=compare)
+    full, plain = seen["full"], seen["plain"]
+    assert full.cost > 10.0 and np.abs(full.c).max() > 0.1
+    assert plain.cost == pytest.approx(full.cost, rel=1e-3)
+    # the two runs take different steps (the sensitivities are in IDAS's error test): the defects agree to
+    # some absolute tolerances (0.01 of the scaled unit, 1000 x atol), far below CLOSE (1: closed)
+    assert plain.c == pytest.approx(full.c, rel=1e-2, abs=1e-2)
+    # the plain one carries no derivatives: of its continuity Jacobian only the -1 of each next start
+    assert np.count_nonzero(plain.A) == len(plain.c) < np.count_nonzero(full.A)
