@@ -430,7 +430,7 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
         measured, y_prev = {}, None
         for seg in segments:
             raise_if_pending()
-            y0 = None
+            starts = [None]
             if seg.index > 0:
                 y0 = y_prev.copy()
                 test = cal.tests[seg.test]
@@ -438,12 +438,21 @@ def multiple_shooting(cal, dirs, values, active, kinds, s, lo, hi, prior_fn, pro
                     ser = test.measurement.channels.get(name)
                     if ser is not None and ser.t[0] <= seg.times[0] <= ser.t[-1]:
                         y0[i] = np.interp(seg.times[0], ser.t, ser.values)
-                col = lay.starts[seg.test, seg.index]
-                z[col:col + len(diff)] = y0[diff] / scales
-                guesses[seg.test, seg.index] = y0
-            ok, y_prev, sol = _plain_segment(cal, seg, params, y0, model)
+                # the measured states with the simulated rest may admit no consistent start
+                # (a noisy angle against a closed loop's constraint): then the simulated end
+                # state alone, consistent by construction
+                starts = [y0, y_prev]
+            for y0 in starts:
+                if y0 is not None:
+                    col = lay.starts[seg.test, seg.index]
+                    z[col:col + len(diff)] = y0[diff] / scales
+                    guesses[seg.test, seg.index] = y0
+                ok, y_end, sol = _plain_segment(cal, seg, params, y0, model)
+                if ok:
+                    break
             if not ok:
-                return None, y_prev
+                return None, y_end
+            y_prev = y_end
             if seg.index == 0 and seg.test == 0:
                 measured.update(_measured_states(model, cal, sol, seg))
         return measured, ""

@@ -43,6 +43,31 @@ def test_multiple_shooting_agrees_with_single_shooting_on_the_toy(toy_calibratio
     assert lo <= 100.0 <= hi
 
 
+def test_a_segment_start_the_measurements_make_inconsistent_starts_from_the_simulation(toy_calibration,
+                                                                                        monkeypatch):
+    """Segment starts are the simulated end state with the measured states put in; where that
+    admits no consistent start (here: every such first try fails, as a noisy angle against a
+    closed loop's constraint does), the segment starts from the simulated state alone and the
+    fit goes on to single shooting's estimate."""
+    from dualsteer.calibration import shooting
+    cal = load_calibration(toy_calibration / "calib.toml")
+    single = calibrate(dataclasses.replace(cal, shooting="single"), progress=False)
+    plain, tried = shooting._plain_segment, set()
+
+    def first_try_fails(cal_, seg, params, y_start, model):
+        key = (seg.test, seg.index)
+        if y_start is not None and key not in tried:
+            tried.add(key)
+            return False, f"initial conditions at t = {seg.times[0]:g} s: made to fail", None
+        return plain(cal_, seg, params, y_start, model)
+
+    monkeypatch.setattr(shooting, "_plain_segment", first_try_fails)
+    multiple = calibrate(dataclasses.replace(cal, shooting="multiple", segment=0.5), progress=False)
+    assert tried == {(0, 1), (0, 2), (0, 3)}
+    sd = np.sqrt(multiple.covariance()[1][0, 0])
+    assert abs(multiple.estimate[0] - single.estimate[0]) < 0.1 * sd
+
+
 def test_a_bad_shooting_option_is_a_one_line_error(toy_calibration, copy_of):
     folder = copy_of(toy_calibration)
     for fit, words in (('shooting = "double"', "fit.shooting"), ("segment = -1.0", "fit.segment"),
