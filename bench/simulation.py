@@ -18,7 +18,7 @@ FIGURE8 = ROOT / "scenarios" / "figure8.toml"
 HEADLAND = ROOT / "scenarios" / "headland_turn.toml"
 
 
-def scenario_timing(path, backend: str, repeats: int = 3) -> dict:
+def scenario_timing(path, backend: str, repeats: int = 5) -> dict:
     from dualsteer.runtime.simulation import simulate
     runs = []
     for _ in range(repeats):
