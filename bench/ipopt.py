@@ -35,8 +35,10 @@ CASE_SPAN = {"figure8": 8.0, "headland_turn": 6.0}     # [s] fitted from each te
 IPOPT_MAX_ITER = 15         # Gauss-Newton converges in 4 to 6 here; the bench stays within about 3 min
 
 
-def _numeric(name, fn, ins, outs):
-    """A casadi Function computed by the Python function ``fn`` (no derivatives of its own)."""
+def _numeric(name, fn, ins, outs, jacobian=None):
+    """A casadi Function computed by the Python function ``fn``; with ``jacobian``
+    (``jacobian(jname)`` -> the Function of its d out / d in blocks), differentiable by it,
+    else without derivatives of its own."""
     import casadi as ca
 
     class Numeric(ca.Callback):
@@ -58,40 +60,14 @@ def _numeric(name, fn, ins, outs):
 
         def eval(self, args):
             return fn(*[np.asarray(a) for a in args])
-    return Numeric()
-
-
-def _differentiable(name, fn, ins, outs, jacobian):
-    """A casadi Function with a Jacobian function (``jacobian(*ins, *outs)`` -> d out / d in blocks)."""
-    import casadi as ca
-
-    class WithJacobian(ca.Callback):
-        def __init__(self):
-            ca.Callback.__init__(self)
-            self.construct(name, {})
-
-        def get_n_in(self):
-            return len(ins)
-
-        def get_n_out(self):
-            return len(outs)
-
-        def get_sparsity_in(self, i):
-            return ins[i]
-
-        def get_sparsity_out(self, i):
-            return outs[i]
-
-        def eval(self, args):
-            return fn(*[np.asarray(a) for a in args])
 
         def has_jacobian(self):
-            return True
+            return jacobian is not None
 
         def get_jacobian(self, jname, inames, onames, opts):
             self._jacobian = jacobian(jname)     # kept alive as long as this callback
             return self._jacobian
-    return WithJacobian()
+    return Numeric()
 
 
 def ipopt_optimiser(record: dict, max_iter: int = IPOPT_MAX_ITER):
@@ -146,7 +122,7 @@ def ipopt_optimiser(record: dict, max_iter: int = IPOPT_MAX_ITER):
         D = ca.Sparsity.dense
         jacobian = _numeric("jac_fg", jac, [D(n, 1), D(0, 1), D(1, 1), D(nc, 1)],
                             [D(1, n), D(1, 0), D(nc, n), D(nc, 0)])
-        FG = _differentiable("fg", fg, [D(n, 1), D(0, 1)], [D(1, 1), D(nc, 1)], lambda name: jacobian)
+        FG = _numeric("fg", fg, [D(n, 1), D(0, 1)], [D(1, 1), D(nc, 1)], lambda name: jacobian)
         HL = _numeric("hess_lag", hess, [D(n, 1), D(0, 1), D(1, 1), D(nc, 1)], [ca.Sparsity.upper(n)])
         x = ca.MX.sym("z", n)
         f, g = FG(x, ca.MX(0, 1))

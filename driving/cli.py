@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import sys
 from contextlib import nullcontext
-from pathlib import Path
 
 from dualsteer.runtime import cli as runtime_cli
 from dualsteer.runtime.errors import InputError
@@ -25,7 +24,7 @@ def prepare_driven(args):
     """The checks before a run by path: the scenario (its path against the
     vehicle too), the parameter set, the output folder; returns (driven
     scenario, parameter set, output folder) or raises InputError."""
-    from dualsteer.runtime.files import check_output_folder, load_parameters
+    from dualsteer.runtime.files import load_parameters
     from dualsteer.runtime.model import Model
     from dualsteer.runtime.simulation import default_parameters
 
@@ -37,13 +36,7 @@ def prepare_driven(args):
     model = Model.load(scenario.model)
     params = load_parameters(args.params or scenario.params or default_parameters(model), model)
     check_feasible(driven, Geometry.of(params), model)
-    out = Path(args.out) if args.out else Path("results") / scenario.name
-    check_output_folder(out, force=args.force, kind="simulate", inputs=[*driven.files(), *params.files()])
-    if args.max_wall_time is not None:
-        scenario.solver.max_wall_time = args.max_wall_time
-    if args.min_step_ratio is not None:
-        scenario.solver.min_step_ratio = args.min_step_ratio
-    return driven, params, out
+    return driven, params, runtime_cli.simulate_output(args, scenario, [*driven.files(), *params.files()])
 
 
 def _simulate_driven(args) -> int:

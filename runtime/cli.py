@@ -31,21 +31,29 @@ def prepare_simulate(args):
     """Everything ``simulate`` checks before it runs: the scenario and parameter
     files, the output folder (with the inputs it must not hold), the solver
     overrides; returns (scenario, parameter set, output folder) or raises InputError."""
-    from .files import check_output_folder, load_parameters, load_scenario
+    from .files import load_parameters, load_scenario
     from .model import Model
     from .simulation import default_parameters
 
     scenario = load_scenario(args.scenario)
     model = Model.load(scenario.model)
     params = load_parameters(args.params or scenario.params or default_parameters(model), model)
+    return scenario, params, simulate_output(args, scenario, [*scenario.files(), *params.files()])
+
+
+def simulate_output(args, scenario, inputs) -> Path:
+    """``simulate``'s output folder (``--out``, else results/<scenario name>), checked
+    before the run (``--force``; it must not hold the ``inputs`` files), and the
+    solver overrides (``--max-wall-time``, ``--min-step-ratio``) set on ``scenario``;
+    raises InputError."""
+    from .files import check_output_folder
     out = Path(args.out) if args.out else Path("results") / scenario.name
-    check_output_folder(out, force=args.force, kind="simulate",
-                        inputs=[*scenario.files(), *params.files()])       # before the run, not after it
+    check_output_folder(out, force=args.force, kind="simulate", inputs=inputs)      # before the run, not after it
     if args.max_wall_time is not None:
         scenario.solver.max_wall_time = args.max_wall_time
     if args.min_step_ratio is not None:
         scenario.solver.min_step_ratio = args.min_step_ratio
-    return scenario, params, out
+    return out
 
 
 def _simulate(args) -> int:
