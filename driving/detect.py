@@ -5,6 +5,8 @@ driver (a scenario with inputs runs without loading :mod:`dualsteer.driving`'s
 paths and loop)."""
 from __future__ import annotations
 
+from os import PathLike
+
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import ScenarioError, read_toml, resolve
 
@@ -15,9 +17,12 @@ DRIVING_KEYS = ("path", "vineyard", "speed", "driver")
 
 def is_driven(source) -> bool:
     """Whether a scenario (a file, a bundled name or a table) has a path to drive; a
-    file that cannot be read is not (the scenario loader then reports its fault)."""
+    file that cannot be read, or a value that names no file, is not (the scenario
+    loader then reports its fault)."""
     if isinstance(source, dict):
         return any(k in source for k in DRIVING_KEYS)
+    if not isinstance(source, (str, PathLike)):      # not a scenario at all: the loader says so
+        return False
     try:
         table = read_toml(resolve(source, "scenarios"), ScenarioError)
     except InputError:
