@@ -68,6 +68,16 @@ def test_a_segment_start_the_measurements_make_inconsistent_starts_from_the_simu
     assert abs(multiple.estimate[0] - single.estimate[0]) < 0.1 * sd
 
 
+def test_the_same_fit_twice_in_one_process_gives_the_same_numbers(toy_calibration):
+    """The segments run on two workers in whatever order; the compiled sensitivities kept the
+    Jacobian of a worker's last point and used it for a run starting at the same (t, p, u)
+    (the next segment, the same segment of an earlier fit): the first cost differed by 1e-4."""
+    cal = dataclasses.replace(load_calibration(toy_calibration / "calib.toml"), shooting="multiple", segment=0.5)
+    first, second = (calibrate(cal, progress=False) for _ in range(2))
+    assert [h["cost"] for h in first.iterations] == [h["cost"] for h in second.iterations]
+    assert np.array_equal(first.estimate, second.estimate)
+
+
 def test_a_bad_shooting_option_is_a_one_line_error(toy_calibration, copy_of):
     folder = copy_of(toy_calibration)
     for fit, words in (('shooting = "double"', "fit.shooting"), ("segment = -1.0", "fit.segment"),

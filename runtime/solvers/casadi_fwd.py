@@ -205,7 +205,13 @@ static const casadi_int ds_key_size[5] = {{1, DS_NX, DS_NZ, DS_NP, DS_NU}};
    IDAS step (linearised at the step's first point, its prediction); 0: at every point (x, z) */
 static int ds_per_step = 1;
 
-CASADI_SYMBOL_EXPORT void ds_set_per_step(int per_step) {{ ds_per_step = per_step; }}
+/* called before every integration: it also forgets this thread's Jacobian, so that a run never starts
+   on the Jacobian of another run's point at the same (t, p, u) (the end of the segment before, on the
+   same worker; the same segment in an earlier fit), which made results depend on that history */
+CASADI_SYMBOL_EXPORT void ds_set_per_step(int per_step) {{
+  ds_per_step = per_step;
+  if (ds_cache_of_thread) ds_cache_of_thread->valid = 0;
+}}
 
 /* the point (t, x, z, p, u) is the one in the cache, bit for bit (a null argument is zero); unless
    ``full``, per step (t, p, u) only */
@@ -434,6 +440,8 @@ def set_per_step(path, per_step: bool) -> None:
     sensitivity equations: once per IDAS step (``True``, the default; the
     Jacobian of the step's first point, its prediction, for all its Newton
     iterates) or at every point (``False``: the exact forward derivative).
+    Called before every integration: it also forgets the calling thread's
+    Jacobian, so that a run's result does not depend on the runs before it.
     The library is the one CasADi has loaded (the same path, the same copy)."""
     import ctypes
 
