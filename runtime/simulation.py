@@ -129,6 +129,8 @@ class Result(RunViews):
     def write_into(self, tmp: Path, marker: str, plots: bool = True, renderer=None) -> None:
         """The files of the run folder into ``tmp`` (the temporary folder of
         :meth:`write`; a run with more to show adds its files here)."""
+        if plots and renderer is not None:
+            renderer.start(self, tmp)           # the child renders while this process writes the rest
         cols = self.columns
         data = np.column_stack([self.channel(c) for c in cols])
         np.savetxt(tmp / "trajectory.csv", data, delimiter=",", header=",".join(cols),
@@ -139,7 +141,7 @@ class Result(RunViews):
         (tmp / "parameters.json").write_text(json.dumps(
             {"model": self.model.name, "parameters": self.parameters}, indent=1) + "\n")
         if plots and renderer is not None:
-            renderer.render(self, tmp)
+            renderer.finish()
         elif plots:
             from .viewing import standard_plots
             standard_plots(self, tmp)

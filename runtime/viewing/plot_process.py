@@ -4,7 +4,7 @@ Importing matplotlib and drawing the first figure cost about as much as a warm
 figure8 integration.  :class:`PlotProcess` forks a child before the run starts
 (where a fork is safe: :func:`fork_is_safe`); the child imports matplotlib and
 the plot module on the second core while this process loads the model and
-integrates, then waits.  :meth:`PlotProcess.render` sends it the run's channels
+integrates, then waits.  :meth:`PlotProcess.start` sends it the run's channels
 (as a :class:`~dualsteer.runtime.files.run.RunData`, the form a run has when it
 is read back from its folder) and the child writes the PNGs with
 :func:`~dualsteer.runtime.viewing.plots.standard_plots`, the same bytes as this
@@ -80,6 +80,7 @@ class PlotProcess:
 
     def __init__(self, model=None):
         self._child = self._conn = None
+        self._job: tuple | None = None
         if not fork_is_safe():
             return
         import multiprocessing
@@ -91,11 +92,27 @@ class PlotProcess:
         theirs.close()
 
     def render(self, run, folder: str | Path) -> list[Path]:
-        folder = Path(folder)
+        """The standard figures of ``run`` in ``folder``: :meth:`start`, then :meth:`finish`."""
+        self.start(run, folder)
+        return self.finish()
+
+    def start(self, run, folder: str | Path) -> None:
+        """Send ``run`` to the child to render into ``folder`` and return at once (the
+        caller writes its other files meanwhile); :meth:`finish` waits for the PNGs."""
+        self._job = (run, Path(folder))
+        if self._child is not None:
+            try:
+                self._conn.send((run_data(run, folder), Path(folder)))
+            except (EOFError, OSError):          # the child died: finish renders here
+                self.close()
+
+    def finish(self) -> list[Path]:
+        """The paths of the figures of the job :meth:`start` sent, once the child has
+        written them (or rendered here if the child failed or there is none)."""
+        run, folder = self._job
         paths = None
         if self._child is not None:
             try:
-                self._conn.send((run_data(run, folder), folder))
                 paths = self._conn.recv()
             except (EOFError, OSError):          # the child died: render here
                 paths = None

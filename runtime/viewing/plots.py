@@ -140,10 +140,13 @@ GAP_ROWS, GAP_TITLED_ROWS, GAP_COLUMNS, TITLE = 0.15, 0.45, 0.85, 0.15
 
 def _finish(fig, axes, title: str):
     axes = np.atleast_1d(axes).ravel()
+    shown: list[list[str]] = []         # the legends drawn so far: one per different set of labels
     for ax in axes:
         ax.grid(True, alpha=0.3)
-        if ax.get_legend_handles_labels()[0]:
+        labels = ax.get_legend_handles_labels()[1]
+        if labels and labels not in shown:
             ax.legend(fontsize=8, ncol=2)
+            shown.append(labels)
     fig.suptitle(title)
     _fixed_layout(fig, axes)
     return fig
