@@ -334,15 +334,24 @@ def _system(cal, dirs, phi, phi0, free_mask, ev, kinds, s, row_scale=None):
     return r, J, labels
 
 
-def _prior_rows(cal, free_mask, kinds, s, phi_all):
-    """The prior rows over the free directions: phi_free -> [(residual, d residual / d phi_free)]."""
-    act = np.flatnonzero(free_mask)
-
-    def rows(phi_free):
+def _values_at(phi_all, act, kinds, s):
+    """phi_free -> (the parameter values with the free directions ``act`` of ``phi_all`` set
+    to phi_free, d value / d phi of each)."""
+    def at(phi_free):
         full = phi_all.copy()
         full[act] = phi_free
         values = _to_values(full, kinds, s)
-        dv = _dvalue_dphi(values, kinds, s)
+        return values, _dvalue_dphi(values, kinds, s)
+    return at
+
+
+def _prior_rows(cal, free_mask, kinds, s, phi_all):
+    """The prior rows over the free directions: phi_free -> [(residual, d residual / d phi_free)]."""
+    act = np.flatnonzero(free_mask)
+    values_at = _values_at(phi_all, act, kinds, s)
+
+    def rows(phi_free):
+        values, dv = values_at(phi_free)
         out = []
         for j, k in enumerate(act):
             f = cal.free[k]
@@ -362,12 +371,10 @@ def _static_test_rows(cal, dirs, free_mask, kinds, s, phi_all):
     state (calibration/static.py: finite differences of the settled wheel loads)."""
     act = np.flatnonzero(free_mask)
     threshold = threshold_of(cal)
+    values_at = _values_at(phi_all, act, kinds, s)
 
     def rows(phi_free):
-        full = phi_all.copy()
-        full[act] = phi_free
-        values = _to_values(full, kinds, s)
-        dv = _dvalue_dphi(values, kinds, s)
+        values, dv = values_at(phi_free)
         out = []
         for test in cal.static:
             r, J = static_rows(cal.params, dirs, values, test, free_mask)
