@@ -8,6 +8,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .builder import StagedBuilder
+from .driveline import build_tractor_driveline
 from .toy import build_toy
 from .tractor import build_tractor
 
@@ -61,6 +62,11 @@ MODELS = {spec.name: spec for spec in (
              "switch valve and articulation controller", circuit="orbitrol"),
     _tractor("tractor_combined", "as tractor, with combined slip for the Pacejka '87 tyres (weighting functions)",
              slip="combined"),
+    ModelSpec("tractor_driveline", build_tractor_driveline,
+              {"oscillation": False, "tyre": "pacejka87", "circuit": "simple", "drive": "driveline"}, "tractor",
+              "as tractor, driven by its driveline: engine with governor, gearbox, permanent four-wheel drive "
+              "through compliant cardan shafts, open or locked differentials", "vega85_driveline.toml",
+              "tractor_sensors.toml"),
     ModelSpec("tractor_mf61", build_tractor, {"oscillation": False, "tyre": "mf61", "circuit": "simple"}, "tractor",
               "as tractor, with Magic Formula 6.1 tyres (a .tir file), pure slip", "vega85_mf61.toml",
               "tractor_sensors.toml"),

@@ -39,11 +39,15 @@ POSITIVE = {"mass", "bore", "rod_diameter", "stroke", "closed_length", "bulk_mod
             "contact_force_width",
             "stop_width", "friction_speed", "pressure_floor", "relief_width", "valve_width",
             "pump_volume", "line_volume", "dead_volume", "vertical_stiffness", "valve_discharge",
-            "oscillation_limit", "oscillation_stop_width"}
+            "oscillation_limit", "oscillation_stop_width",
+            "crank_inertia", "rated_power", "rated_speed", "peak_torque", "peak_torque_speed", "governor_droop",
+            "governor_smoothing", "gearbox_ratio", "axle_ratio"}
 NON_NEGATIVE = {"vertical_damping", "lateral_damping", "friction", "viscous", "stop_stiffness",
                 "stop_damping", "pump_flow", "relief_pressure", "relief_gain", "valve_area",
                 "pipe_resistance", "makeup_cracking", "makeup_gain", "oscillation_stop_stiffness",
-                "oscillation_stop_damping", "carcass_damping_x", "carcass_damping_y", "leakage"}
+                "oscillation_stop_damping", "carcass_damping_x", "carcass_damping_y", "leakage",
+                "shaft_stiffness", "shaft_damping", "half_shaft_stiffness", "half_shaft_damping"}
+UNIT_INTERVAL = {"lock"}         # fractions in [0, 1], by the last part of their key
 MAX_SLOPE = 1.3962634015954636   # [rad] 80 deg: terrain.slope (steeper than any tractor stands on)
 
 
@@ -152,6 +156,8 @@ def _check_key(key: str, items: list, value, unit: str) -> None:
         raise Fault(key, f"must be >= 0 [{unit}], got {shown(value)}")
     if key == "terrain.slope" and not abs(items[0]) < MAX_SLOPE:
         raise Fault(key, f"must lie within +-{MAX_SLOPE:.4g} rad (80 deg) [{unit}], got {shown(value)}")
+    if last in UNIT_INTERVAL and not 0 <= items[0] <= 1:
+        raise Fault(key, f"must lie within [0, 1] [{unit}], got {shown(value)}")
     if last == "inertia":
         a, b, c = items
         if min(items) <= 0:
@@ -161,4 +167,4 @@ def _check_key(key: str, items: list, value, unit: str) -> None:
                              f"(each must be <= the sum of the other two), got {shown(value)}")
 
 
-__all__ = ["parameter_schema", "convert_parameters", "Fault", "POSITIVE", "NON_NEGATIVE", "MAX_SLOPE"]
+__all__ = ["parameter_schema", "convert_parameters", "Fault", "POSITIVE", "NON_NEGATIVE", "UNIT_INTERVAL", "MAX_SLOPE"]

@@ -238,8 +238,26 @@ def _validated(model: Model, raw: dict, source: dict, path, description,
         fail(fault.key, fault.what)
     with np.errstate(over="ignore", invalid="ignore"):     # distances of points near 1e308
         _check_geometry(model, raw, values, source, path, needed, allowed, fail, last_set)
+    _check_engine(values, fail, last_set)
     return ParameterSet(model, values, dict(source), Path(path) if path else None, description,
                         tuple(layers))
+
+
+def _check_engine(values: dict, fail, last_set) -> None:
+    """The engine's full-load curve (derive/driveline.py) has its peak torque below
+    the rated speed and its rated torque (power / speed) at most the peak torque."""
+    keys = ("engine.peak_torque_speed", "engine.rated_speed")
+    if not all(k in values for k in keys + ("engine.peak_torque", "engine.rated_power")):
+        return
+    if not values["engine.peak_torque_speed"] < values["engine.rated_speed"]:
+        key = last_set(*keys)
+        fail(key, f"the peak torque's speed ({values['engine.peak_torque_speed']:g} rad/s) must be below "
+                  f"the rated speed ({values['engine.rated_speed']:g} rad/s)")
+    rated_torque = values["engine.rated_power"] / values["engine.rated_speed"]
+    if rated_torque > values["engine.peak_torque"]:
+        key = last_set("engine.peak_torque", "engine.rated_power", "engine.rated_speed")
+        fail(key, f"the rated torque (rated power / rated speed = {rated_torque:g} N m) must be at most the "
+                  f"peak torque ({values['engine.peak_torque']:g} N m)")
 
 
 def _check_tyre_model(model: Model, raw: dict, source: dict, path) -> None:
