@@ -85,67 +85,90 @@ def add_driveline(asm: Assembly) -> None:
     if asm.terrain is not None or asm.options["tyre"] != "pacejka87" or asm.options["oscillation"]:
         raise ValueError("drive 'driveline': only on flat ground, with the pacejka87 tyres and without the "
                          "oscillation joint (what its energy outputs account for)")
-    t = me.dynamicsymbols._t
     s = driveline_parameters(asm)
+    vehicle_energy = _vehicle_energy(asm)               # before the driveline adds its own
+    tyre_spring_rate, stop_rate = _stored_rates(asm)
+    w_e = me.dynamicsymbols("engine_speed")
+    engine_torque = _engine_torque(asm, s, w_e)
+    shaft_speed = w_e / s["i_g"]
+    axles = {axle: _axle(asm, s, axle, shaft_speed) for axle in AXLES}
+    t = me.dynamicsymbols._t
+    load = sum((a["shaft_torque"] for a in axles.values()), sm.S.Zero) / s["i_g"]
+    asm.add_state(StateEquation(w_e, s["J_e"] * w_e.diff(t) - engine_torque + load,
+                                "rad/s", "engine (crankshaft) speed", 100.0, atol=1e-4))
+    stored = s["J_e"] * w_e**2 / 2 + sum((a["stored"] for a in axles.values()), sm.S.Zero)
+    _work_integrals(asm, {"engine": engine_torque * w_e,
+                          "driveline_loss": sum((a["loss"] for a in axles.values()), sm.S.Zero),
+                          "tyre_loss": _tyre_loss(asm, tyre_spring_rate),
+                          "hydraulic_loss": _hydraulic_loss(asm, stop_rate)})
+    asm.add_output("energy.driveline", stored, "J")
+    asm.add_output("energy.vehicle", vehicle_energy, "J")
+    asm.potential_energy.append(stored)
+
+
+def _engine_torque(asm: Assembly, s: dict, w_e):
+    """The engine's net torque at the crankshaft [N m] (full load times the governor's
+    rack, minus friction) for the set-speed input ``engine_speed_set``."""
     d = asm.define
     w_set = asm.add_input("engine_speed_set", "rad/s",
                           "hand-throttle speed setting of the governor (no-load engine speed)")
-    w_e = me.dynamicsymbols("engine_speed")
-    vehicle_energy = _vehicle_energy(asm)
-    tyre_spring_rate, stop_rate = _stored_rates(asm)
-    spins = {n: (asm.wheels[n]["joint"].coordinates[0], asm.wheels[n]["joint"].speeds[0]) for n in asm.wheels}
     rack = d("engine_rack", governor_rack(w_e, w_set, s["droop"], s["w_rated"], s["w_gov"]))
     full = d("engine_full_load_torque", full_load_torque(w_e, s["T_pk"], s["w_pk"], s["P_rated"], s["w_rated"]))
-    engine_torque = d("engine_torque", rack * full - s["c_e"] * w_e)
-    shaft_speed = w_e / s["i_g"]
-    shaft_torques, stored, loss, wheel_torques = {}, [s["J_e"] * w_e**2 / 2], sm.S.Zero, {}
-    for axle, (left, right) in AXLES.items():
-        phi = me.dynamicsymbols(f"shaft_{axle}_windup")
-        (th_l, w_l), (th_r, w_r) = spins[left], spins[right]
-        rate = d(f"shaft_{axle}_windup_rate", shaft_speed - s[f"i_{axle}"] * (w_l + w_r) / 2)
-        asm.add_state(StateEquation(phi, phi.diff(t) - rate, "rad",
-                                    f"wind-up of the {axle} cardan shaft (gearbox minus axle side, at the shaft)",
-                                    1e-2, atol=1e-6))
-        torque = d(f"shaft_{axle}_torque", s[f"k_{axle}"] * phi + s[f"c_{axle}"] * rate)
-        lock = s[f"lock_{axle}"]
-        lock_torque = d(f"diff_{axle}_lock_torque", lock * (s["k_h"] * (th_l - th_r) + s["c_h"] * (w_l - w_r)) / 2)
-        wheel_torques[left] = s[f"i_{axle}"] * torque / 2 - lock_torque
-        wheel_torques[right] = s[f"i_{axle}"] * torque / 2 + lock_torque
-        shaft_torques[axle] = torque
-        stored += [s[f"k_{axle}"] * phi**2 / 2, lock * s["k_h"] * (th_l - th_r) ** 2 / 4]
-        loss += s[f"c_{axle}"] * rate**2 + lock * s["c_h"] * (w_l - w_r) ** 2 / 2
-        asm.add_output(f"shaft_{axle}.torque", torque, "N m")
-        asm.add_output(f"diff_{axle}.lock_torque", lock_torque, "N m")
-    asm.add_state(StateEquation(w_e, s["J_e"] * w_e.diff(t) - engine_torque
-                                + (shaft_torques["front"] + shaft_torques["rear"]) / s["i_g"],
-                                "rad/s", "engine (crankshaft) speed", 100.0, atol=1e-4))
-    for name, torque in wheel_torques.items():
-        w = asm.wheels[name]
-        axis = w["carrier"].frame.y
-        torque = d(f"driveline_T_{name}", torque)
-        asm.add_load((w["body"].frame, torque * axis), (w["carrier"].frame, -torque * axis))
-        asm.add_output(f"driveline.T_{name}", torque, "N m")
-    powers = {"engine": engine_torque * w_e, "driveline_loss": loss,
-              "tyre_loss": _tyre_loss(asm, tyre_spring_rate), "hydraulic_loss": _hydraulic_loss(asm, stop_rate)}
-    docs = {"engine": "work of the engine (net torque at the crankshaft times its speed)",
-            "driveline_loss": "work lost in the shafts' and half shafts' dampers",
-            "tyre_loss": "work the tyres take from the vehicle beyond their vertical springs' stored energy",
-            "hydraulic_loss": "work the cylinders (circuit forces and end stops) take from the vehicle "
-                              "beyond the end stops' stored energy"}
-    for key, power in powers.items():
-        work = me.dynamicsymbols(f"work_{key}")
-        reads_forces = key == "hydraulic_loss"      # the circuit's forces: no definition, no output
-        rate = power if reads_forces else d(f"power_{key}", power)
-        asm.add_state(StateEquation(work, work.diff(t) - rate, "J", docs[key], 1e3, atol=ENERGY_ATOL))
-        if not reads_forces:
-            asm.add_output(f"power.{key}", rate, "W")
-    asm.add_output("engine.torque", engine_torque, "N m")
+    torque = d("engine_torque", rack * full - s["c_e"] * w_e)
+    asm.add_output("engine.torque", torque, "N m")
     asm.add_output("engine.rack", rack, "1")
     asm.add_output("engine.full_load_torque", full, "N m")
-    driveline_energy = sum(stored, sm.S.Zero)
-    asm.add_output("energy.driveline", driveline_energy, "J")
-    asm.add_output("energy.vehicle", vehicle_energy, "J")
-    asm.potential_energy.append(driveline_energy)
+    return torque
+
+
+def _axle(asm: Assembly, s: dict, axle: str, shaft_speed) -> dict:
+    """The cardan shaft (wind-up state) and the differential of ``axle``, their
+    torques on its two wheels: the shaft's torque, stored energy and damping loss."""
+    t = me.dynamicsymbols._t
+    d = asm.define
+    left, right = AXLES[axle]
+    (th_l, w_l), (th_r, w_r) = ((asm.wheels[n]["joint"].coordinates[0], asm.wheels[n]["joint"].speeds[0])
+                                for n in (left, right))
+    phi = me.dynamicsymbols(f"shaft_{axle}_windup")
+    rate = d(f"shaft_{axle}_windup_rate", shaft_speed - s[f"i_{axle}"] * (w_l + w_r) / 2)
+    asm.add_state(StateEquation(phi, phi.diff(t) - rate, "rad",
+                                f"wind-up of the {axle} cardan shaft (gearbox minus axle side, at the shaft)",
+                                1e-2, atol=1e-6))
+    torque = d(f"shaft_{axle}_torque", s[f"k_{axle}"] * phi + s[f"c_{axle}"] * rate)
+    lock = s[f"lock_{axle}"]
+    lock_torque = d(f"diff_{axle}_lock_torque", lock * (s["k_h"] * (th_l - th_r) + s["c_h"] * (w_l - w_r)) / 2)
+    for name, sign in ((left, -1), (right, 1)):
+        wheel = asm.wheels[name]
+        axis = wheel["carrier"].frame.y
+        on_wheel = d(f"driveline_T_{name}", s[f"i_{axle}"] * torque / 2 + sign * lock_torque)
+        asm.add_load((wheel["body"].frame, on_wheel * axis), (wheel["carrier"].frame, -on_wheel * axis))
+        asm.add_output(f"driveline.T_{name}", on_wheel, "N m")
+    asm.add_output(f"shaft_{axle}.torque", torque, "N m")
+    asm.add_output(f"diff_{axle}.lock_torque", lock_torque, "N m")
+    return {"shaft_torque": torque,
+            "stored": s[f"k_{axle}"] * phi**2 / 2 + lock * s["k_h"] * (th_l - th_r) ** 2 / 4,
+            "loss": s[f"c_{axle}"] * rate**2 + lock * s["c_h"] * (w_l - w_r) ** 2 / 2}
+
+
+WORK_DOCS = {"engine": "work of the engine (net torque at the crankshaft times its speed)",
+             "driveline_loss": "work lost in the shafts' and half shafts' dampers",
+             "tyre_loss": "work the tyres take from the vehicle beyond their vertical springs' stored energy",
+             "hydraulic_loss": "work the cylinders (circuit forces and end stops) take from the vehicle "
+                               "beyond the end stops' stored energy"}
+
+
+def _work_integrals(asm: Assembly, powers: dict) -> None:
+    """A quadrature state ``work_<key>`` [J] for each power [W], and the power as an
+    output ``power.<key>`` (but for the hydraulic one: it reads the circuit's forces,
+    which no definition or output of the mechanics may)."""
+    t = me.dynamicsymbols._t
+    for key, power in powers.items():
+        work = me.dynamicsymbols(f"work_{key}")
+        reads_forces = key == "hydraulic_loss"
+        rate = power if reads_forces else asm.define(f"power_{key}", power)
+        asm.add_state(StateEquation(work, work.diff(t) - rate, "J", WORK_DOCS[key], 1e3, atol=ENERGY_ATOL))
+        if not reads_forces:
+            asm.add_output(f"power.{key}", rate, "W")
 
 
 def _vehicle_energy(asm: Assembly):

@@ -75,7 +75,8 @@ def kinematic_ratio(params, gamma, delta=0.0):
     # in V1's axes: front axle centre at 0, joint at (-a, 0), rear axle centre
     # (-a - b cos g, b sin g); the axle lines perpendicular to the wheel headings
     rear = np.array([-a - b * math.cos(gamma), b * math.sin(gamma)])
-    along_front, along_rear = np.array([-math.sin(delta), math.cos(delta)]), np.array([math.sin(gamma), math.cos(gamma)])
+    along_front = np.array([-math.sin(delta), math.cos(delta)])
+    along_rear = np.array([math.sin(gamma), math.cos(gamma)])
     s, u = np.linalg.solve(np.column_stack([along_front, -along_rear]), rear)
     return abs(s) / abs(u)
 
@@ -155,7 +156,8 @@ def test_an_open_differential_splits_equally_a_locked_one_holds_the_wheels_toget
         # constant of about 2 s); the inner one drives, the outer one is held back
         assert abs(steady(locked, f"spin_{right}_dot", after=18.0)
                    - steady(locked, f"spin_{left}_dot", after=18.0)) < 1e-3 * outer_faster
-        assert steady(locked, f"driveline.T_{left}", after=18.0) > 0 > steady(locked, f"driveline.T_{right}", after=18.0)
+        inner, outer = (steady(locked, f"driveline.T_{n}", after=18.0) for n in (left, right))
+        assert inner > 0 > outer
 
 
 @pytest.mark.slow
