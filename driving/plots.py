@@ -10,6 +10,30 @@ import numpy as np
 __all__ = ["path_figures"]
 
 
+def _swept(ax, run) -> None:
+    """The tyres' swept outline (their plan rectangles every 0.25 s) and, in a
+    vineyard, the headland's edge and the outline's furthest point beyond the rows."""
+    from .outline import beyond_rows, run_outline
+
+    outline = run_outline(run)
+    every = max(1, int(round(0.25 / max(float(np.median(np.diff(run.t))), 1e-9)))) if len(run.t) > 1 else 1
+    first = True
+    for corners in outline.parts.values():
+        closed = np.concatenate([corners[::every], corners[::every, :1]], axis=1)
+        for c in closed:
+            ax.plot(c[:, 0], c[:, 1], color="C2", lw=0.3, alpha=0.4, label="swept outline (tyres)" if first else None)
+            first = False
+    if run.vineyard is not None:
+        v = run.vineyard
+        reach = beyond_rows(outline, v)
+        ax.axvline(v.length + v.headland, color="C3", lw=0.8, ls=":", label=f"headland's edge ({v.headland:g} m)")
+        ax.axvline(v.length + reach["far_end_m"], color="C2", lw=0.8, ls="--",
+                   label=f"outline {reach['far_end_m']:.2f} m beyond the rows")
+        if reach["near_end_m"] is not None:
+            ax.axvline(-v.headland, color="C3", lw=0.8, ls=":")
+            ax.axvline(-reach["near_end_m"], color="C2", lw=0.8, ls="--")
+
+
 def path_figures(run, folder: FilePath) -> list[FilePath]:
     import matplotlib
     matplotlib.use("Agg")
@@ -25,6 +49,7 @@ def path_figures(run, folder: FilePath) -> list[FilePath]:
     ax.plot(px, py, "k--", lw=1, label="path")
     ax.plot(run.channel("rear_x"), run.channel("rear_y"), "C0", lw=1.5, label="rear axle centre (followed)")
     ax.plot(run.channel("V1.x"), run.channel("V1.y"), "C1", lw=1, label="front frame reference (front axle)")
+    _swept(ax, run)
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")

@@ -18,6 +18,7 @@ from .driver import Driver, set_speed
 from .follower import Pose, rear_axle
 from .geometry import Geometry
 from .loop import drive
+from .outline import TYRE_WIDTH, beyond_rows, run_outline
 from .path import Path, wrap
 from .scenario import DrivenScenario, check_feasible, is_driven, load_driven_scenario, start_pose
 
@@ -141,7 +142,20 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
                           tip_over=tipping.margin(model, problem.params, solution.t, outputs),
                           path=path, vineyard=driven.vineyard, path_channels=channels, driving=driving,
                           driven=driven)
+    result.driving["swept_outline"] = swept_summary(result)
     return result
+
+
+def swept_summary(run) -> dict:
+    """summary.json "driving" "swept_outline": the bounding box of the tyres' swept
+    outline (driving/outline.py) and, in a vineyard, how far it reaches beyond the rows' ends."""
+    outline = run_outline(run)
+    out = {"parts": "the four tyres (diameter x tyre width)", "tyre_width_m": TYRE_WIDTH,
+           "extent_m": outline.extent()}
+    if run.vineyard is not None:
+        out.update(beyond_rows(outline, run.vineyard))
+        out["headland_m"] = run.vineyard.headland
+    return out
 
 
 def simulate(scenario, params=None, backend: str = "numba", progress: bool = False, label: str = ""):

@@ -43,6 +43,9 @@ Public API (everything else is an implementation detail of a stage):
   :func:`fit_tyre` - MF 6.1 coefficients fitted to it with 95 % intervals ->
   :class:`~dualsteer.tyres.fit.TyreFit` (``.values``, ``.table()``); :func:`write_tir` - a ``.tir``
   file of such values; see docs/tyres.md.
+* :func:`headland` - the narrowest headland per steering mode and turn pattern from a study file ->
+  :class:`~dualsteer.driving.headland_study.HeadlandStudy` (``.rows()``, ``.text()``, ``.write(folder)``);
+  see docs/driving.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
@@ -97,6 +100,7 @@ _API = {
     "load_rig": ("dualsteer.tyres.rig", "load_rig"),
     "fit_tyre": ("dualsteer.tyres.fit", "fit_tyre"),
     "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
+    "headland": ("dualsteer.driving.headland_study", "headland"),
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
@@ -110,6 +114,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.calibration.sensitivities import sensitivity as sensitivity
     from dualsteer.calibration.sensors import load_sensors as load_sensors
     from dualsteer.calibration.sensors import measure as measure
+    from dualsteer.driving.headland_study import headland as headland
     from dualsteer.driving.run import simulate as simulate
     from dualsteer.export.fmu import export_fmu as export_fmu
     from dualsteer.runtime.errors import InputError as InputError

@@ -45,6 +45,8 @@ COMMANDS = {
                                            "Python) for Simulink, OpenModelica, Dymola, FMPy"),
     "turning": ("dualsteer.driving.turning", "turning and clearance diameters by ISO 789-3 (steady circle at full "
                                              "lock, both directions) per steering mode, beside the closed form"),
+    "headland": ("dualsteer.driving.headland_cli", "the narrowest headland per steering mode and turn pattern "
+                                                   "(closed-loop turns, the swept outline of tractor and implement)"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }
