@@ -28,6 +28,7 @@ def prepare_driven(args):
     from dualsteer.runtime.model import Model
     from dualsteer.runtime.simulation import default_parameters
 
+    from .drive import check_drivable, check_drive
     from .geometry import Geometry
     from .scenario import check_feasible, load_driven_scenario
 
@@ -35,7 +36,9 @@ def prepare_driven(args):
     scenario = driven.scenario
     model = Model.load(scenario.model)
     params = load_parameters(args.params or scenario.params or default_parameters(model), model)
-    check_feasible(driven, Geometry.of(params), model)
+    drive = check_drivable(driven, model)
+    geometry = Geometry.of(params)
+    check_drive(driven, check_feasible(driven, geometry, model), drive, params, geometry)
     return driven, params, runtime_cli.simulate_output(args, scenario, [*driven.files(), *params.files()])
 
 

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .drive import StallWatch
 from .follower import Pose, PreviewFollower, rear_axle
 from .geometry import Geometry
 from .path import Path, wrap
@@ -96,6 +97,7 @@ class Driver:
         driven = sum(1 for n in ("T_FL", "T_FR", "T_BL", "T_BR") if n in self.input_names)
         self.speed_loop = SpeedController(self.geometry.mass, self.geometry.wheel_radius, wheels=driven)
         self.last = {n: 0.0 for n in self.input_names}
+        self.stall = StallWatch(self.speed_loop.force_max)
 
     @property
     def dt(self) -> float:
@@ -124,6 +126,7 @@ class Driver:
         gamma_ref, delta_ref = self.follower.steering(pr, pose.v)
         v_set = set_speed(self.path, self.speed, pr.s, pr.direction)
         torque = self.speed_loop.torque(v_set, pose.v, self.dt)
+        self.stall.sample(float(t), pr.s, pose.v, v_set, self.speed_loop.saturated)
         new = {}
         for n in ("T_FL", "T_FR", "T_BL", "T_BR"):
             if n in self.input_names:

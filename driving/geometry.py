@@ -86,6 +86,7 @@ class Geometry:
     steer_per_wheel: float = 0.0
     follow_ratio: float = 1.0
     wheel_rate_max: float = 2 * math.pi
+    body_mass: float = 0.0           # [kg] the bodies' masses (``mass`` adds the wheels' spin inertia over r^2)
 
     @property
     def delta_max(self) -> float:
@@ -223,7 +224,7 @@ class Geometry:
             wheel_rate = min(2 * math.pi, pump / displacement)     # a driver's 1 turn/s, or the pump
         return cls(a, b, 2 * float(rear[1]), radius, float(gamma_max), float(inner), float(outer),
                    float(gamma_rate), float(delta_rate),
-                   mass_eff, steer_per_wheel, follow, wheel_rate)
+                   mass_eff, steer_per_wheel, follow, wheel_rate, mass)
 
 
 def _has(params, key: str) -> bool:

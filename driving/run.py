@@ -14,6 +14,7 @@ from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters, tip_over_event
 from dualsteer.runtime.solvers import prepare
 
+from .drive import check_drivable, check_drive
 from .driver import Driver, set_speed
 from .follower import Pose, rear_axle
 from .geometry import Geometry
@@ -96,9 +97,11 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
     model = Model.load(scenario.model)
     if not isinstance(params, ParameterSet):
         params = load_parameters(params or scenario.params or default_parameters(model), model)
+    drivetrain = check_drivable(driven, model)
     geometry = Geometry.of(params)
     joint_x = float(params.get("points.articulation")[0])
     path = check_feasible(driven, geometry, model)
+    check_drive(driven, path, drivetrain, params, geometry)
     if driven.placed:
         position, heading = start_pose(path, geometry, joint_x)
         scenario = replace(scenario, initial=replace(scenario.initial, position=position, heading=heading))
@@ -111,7 +114,7 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
     circuit = "orbitrol" if "steering_wheel" in model.input_names else "simple"
     driver = Driver(path, geometry, driven.speed, joint_x, model.state_index, tuple(model.input_names),
                     circuit=circuit, mode=driven.mode, rate=driven.rate)
-    events = [e for e in (tip_over_event(model, problem.params),) if e is not None]
+    events = [e for e in (tip_over_event(model, problem.params), driver.stall.event()) if e is not None]
     loop = drive(problem, driver, scenario.duration, method=driven.method, events=events)
     solution = loop.solution
     outputs = solution.outputs()

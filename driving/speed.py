@@ -29,6 +29,7 @@ class SpeedController:
     tau: float = 0.5            # [s]
     force_max: float | None = None
     integral: float = field(default=0.0)
+    saturated: bool = field(default=False)      # the last torque: at the force limit, pushing toward the set speed
 
     def __post_init__(self):
         if self.force_max is None:
@@ -41,5 +42,6 @@ class SpeedController:
         limit = self.force_max
         if abs(force) < limit:          # anti-windup: integrate only while not saturated
             self.integral += self.mass * error / (4 * self.tau) * dt
+        self.saturated = abs(force) >= limit and force * error > 0
         force = max(-limit, min(limit, force))
         return force * self.wheel_radius / self.wheels

@@ -13,7 +13,6 @@ from dualsteer.driving.geometry import Geometry
 from dualsteer.driving.headland import HeadlandCase, HeadlandRun, radius_range, search, turn_run
 from dualsteer.driving.headland_spec import HeadlandError, load_headland
 from dualsteer.driving.outline import Implement
-from fuzzing import fuzz_loader
 
 import dualsteer as ds
 
@@ -116,10 +115,6 @@ def test_a_bad_study_file_is_one_line_naming_the_key(tmp_path, text, message):
         load_headland(tmp_path / "h.toml")
     assert "\n" not in str(exc.value) and str(exc.value).startswith(str(tmp_path / "h.toml"))
     assert message in str(exc.value)
-
-
-def test_fuzz_headland_study_file(root):
-    fuzz_loader(lambda folder: load_headland(folder / "h.toml"), {"h.toml": STUDY}, "h.toml", name="headland")
 
 
 @pytest.mark.slow

@@ -149,3 +149,24 @@ def test_fuzz_run_folder(run_files):
     import re
     fuzz_loader(load_run, run_files, sorted(run_files), check=valid_run, locator=re.compile(locator),
                 name="run-folder")
+
+
+HEADLAND_STUDY = b'''spacing = 2.5
+skip = 1
+speed = 1.0
+modes = ["both", "front"]
+patterns = ["U", "three_point"]
+tolerance = 0.05
+[implement]
+length = 1.0
+width = 1.2
+[targets]
+heading = 2.0
+'''
+
+
+def test_fuzz_headland_study_file():
+    """dualsteer headland's study file (driving/headland_spec.py)."""
+    from dualsteer.driving.headland_spec import load_headland
+    fuzz_loader(lambda folder: load_headland(folder / "h.toml"), {"h.toml": HEADLAND_STUDY}, "h.toml",
+                name="headland")

@@ -21,7 +21,13 @@ def f(toy_calibration, root):
     tight.write_text(f'model = "tractor"\nparams = "{(root / "params" / "vega85.toml").as_posix()}"\n'
                      'duration = 5.0\n[path]\nsegments = [{ kind = "arc", radius = 1.2, angle = 3.0 }]\n'
                      '[speed]\nset = 1.0\n[driver]\nmode = "front"\n')
-    return {"tight": str(tight), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
+    toy_path = t / "toy_path.toml"      # a path for a model that cannot drive one
+    toy_path.write_text('model = "toy"\nduration = 5.0\n[path]\nsegments = [{ kind = "line", length = 5.0 }]\n'
+                        '[speed]\nset = 1.0\n')
+    study = t / "headland.toml"
+    study.write_text('spacing = 2.5\nspeed = 1.0\nmodes = ["both"]\npatterns = ["U"]\n[implement]\nlength = 1.0\n'
+                     'width = 1.2\n')
+    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
             "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
@@ -31,7 +37,7 @@ def f(toy_calibration, root):
 
 def _lines(name, f):
     """(positionals, options) of each command."""
-    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"]]
+    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"], f["toy_path"]]
     keys = ["bodies.V2.mass", "cylinders.P1.friction+cylinders.P2.friction", "bodies.V2.cm[0]", "bodies.V2.mas"]
     return {
         "simulate": ([scenarios], {"--params": [f["toy"], "toy", f["vega85"]], "--backend": ["numba", "casadi"],
@@ -61,6 +67,9 @@ def _lines(name, f):
                                                           "--speed": NUMBERS + ["2", "3"],
                                                           "--backend": ["numba", "casadi"], "--out": OUT,
                                                           "--force": None}),
+        "headland": ([[f["study"], f["scenario"], f["vega85"], "nosuch.toml"]],
+                     {"--workers": ["1", "2", "0", "65", "x"], "--out": OUT + [f["run"]], "--force": None,
+                      "--no-plots": None}),
         "tipover": ([["vega85", f["vega85"], f["toy"]]], {"--gamma": ["0", "-30:30:10", "40", "0:1:1e-320"],
                                                           "--grip": NUMBERS + ["4"], "--out": OUT, "--force": None}),
         "tyre-fit": ([[f["rig"], f["csv"], f["tir"]]], {"--out": ["{tmp}/t.tir", "{tmp}", "{tmp}/afile/t.tir",
@@ -85,6 +94,7 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate"])
+                                  "stability", "tipover", "turning", "headland", "tyre-fit", "plot",
+                                  "animate"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))
