@@ -118,16 +118,14 @@ def test_figure8_as_a_path_holds_the_speed_and_reports_the_path_error(root):
 
 
 @pytest.mark.slow
-def test_a_three_point_turn_reverses_through_its_cusps_into_the_next_row(root):
-    """Forward quarter arc, 1.5 m straight back, forward quarter arc (radius 2 m,
-    rows 2.5 m apart): the driver stops at each change of direction, drives the
-    reversing leg and ends on the next row."""
-    table = {"model": "tractor", "params": str(root / "params" / "vega85.toml"), "duration": 26.0,
-             "initial": {"speed": 1.0, "position": [7.495, 0.0]},
-             "vineyard": {"spacing": 2.5, "length": 10.0, "headland": 4.0, "turn": "three_point", "radius": 2.0},
-             "speed": {"set": 1.0}}
-    run = simulate_driven(load_driven_scenario(table), backend="numba")
-    assert run.complete
+def test_a_three_point_turn_reverses_through_its_cusps_into_the_next_row():
+    """The bundled three_point_turn: forward quarter arc, 1.5 m straight back, forward
+    quarter arc (radius 2 m, rows 2.5 m apart): the driver stops at each change of
+    direction, drives the reversing leg and ends on the next row (0.1 m, 2 deg, 0.1 m/s),
+    its front frame too, inside its headland."""
+    run = simulate_driven("three_point_turn", backend="numba")
+    _on_the_next_row(run)
+    assert run.driving["swept_outline"]["far_end_m"] < run.vineyard.headland
     v = run.channel("V1_vx")
     assert np.min(v) < -0.3                                  # it reversed
     s = run.channel("path_s")
