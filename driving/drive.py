@@ -128,7 +128,7 @@ class StallWatch:
             self.at = t
             self.message = (f"the set speed {abs(v_set):.3g} m/s is not reached: at s = {station:.4g} m (t = {t:.4g} s) "
                             f"the speed is {v:.3g} m/s after {t - self.since:.3g} s at the drive-force limit "
-                            f"({self.force_max / 1e3:.3g} kN: {FORCE_SHARE:g} x the weight)")
+                            f"({self.force_max / 1e3:.3g} kN)")
 
     def event(self):
         from dualsteer.runtime.solvers import Event

@@ -73,3 +73,20 @@ def test_a_closed_loop_turn_sweeps_the_outline_its_plan_foresees(root):
     assert abs(swept["far_end_m"] - plan) < run.driving["max_abs_lateral_error_m"] + 0.05
     assert swept["far_end_m"] > np.max(run.channel("rear_x")) - 10.0 + geometry.track / 2
     assert swept["near_end_m"] is None and swept["headland_m"] == 4.0
+
+
+@pytest.mark.slow
+def test_the_animation_of_a_run_by_path_shows_the_swept_outline_summary_json_reports(root, tmp_path):
+    """The scene of a run folder by path carries the tyres' outboard corner traces;
+    their furthest point beyond the rows is summary.json's far_end_m (the same
+    rectangles, drawn by runtime/viewing, measured by driving/outline.py)."""
+    import dualsteer as ds
+    from dualsteer.runtime.viewing.scene import scene
+    run = ds.simulate(root / "scenarios" / "headland_closed_loop.toml")
+    folder = run.write(tmp_path / "run", plots=False)
+    loaded = ds.load_run(folder)
+    tracks = scene(loaded, fps=None)["tracks"]
+    swept = {k: np.reshape(v, (-1, 2)) for k, v in tracks.items() if k.startswith("swept ")}
+    assert len(swept) == 8 and all(len(v) == len(run.t) for v in swept.values())
+    far = max(float(v[:, 0].max()) for v in swept.values()) - run.vineyard.length
+    assert far == pytest.approx(loaded.summary["driving"]["swept_outline"]["far_end_m"], abs=2e-4)

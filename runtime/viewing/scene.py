@@ -147,6 +147,34 @@ def wheel_tracks(run) -> dict[str, np.ndarray]:
     return {w.name: contact_point(run, w.body, run.param(w.tyre["radius"])) for w in run_vehicle(run).wheels}
 
 
+def is_driven_run(run) -> bool:
+    """A run by path (its summary has a "driving" section: docs/driving.md)."""
+    driving = getattr(run, "driving", None)
+    if driving is None:
+        driving = (getattr(run, "summary", None) or {}).get("driving") if isinstance(getattr(run, "summary", None),
+                                                                                   dict) else None
+    return bool(driving)
+
+
+def swept_tracks(run) -> dict[str, np.ndarray]:
+    """The swept outline of a run by path: the traces (N, 2) of each tyre's two
+    outboard corners (ahead and behind; the tyre's plan rectangle: its diameter
+    along the carrier's heading, TYRE_WIDTH across), by name ``swept <wheel> ahead``
+    / ``behind``; empty for other runs.  The same outline as driving/outline.py."""
+    if not is_driven_run(run):
+        return {}
+    out = {}
+    for w in run_vehicle(run).wheels:
+        if not all(run.has(n) for n in (f"{w.body}.x", f"{w.body}.y", f"{w.carrier}.yaw")):
+            continue
+        x, y, yaw = run.channel(f"{w.body}.x"), run.channel(f"{w.body}.y"), run.channel(f"{w.carrier}.yaw")
+        r, half = run.param(w.tyre["radius"]), w.side * TYRE_WIDTH / 2
+        c, s = np.cos(yaw), np.sin(yaw)
+        for name, along in (("ahead", r), ("behind", -r)):
+            out[f"swept {w.name} {name}"] = np.column_stack([x + along * c - half * s, y + along * s + half * c])
+    return out
+
+
 def sample(run, fps: float | None, start: float = 0.0, end: float | None = None) -> np.ndarray:
     """Indices of the run's output points used as animation frames."""
     t = run.t
@@ -170,7 +198,8 @@ def scene(run, fps: float | None = 20.0, start: float = 0.0, end: float | None =
         q = quaternion(run.channel(f"{body}.yaw"), run.channel(f"{body}.pitch"), run.channel(f"{body}.roll"))
         bodies[body] = {"p": np.round(pos[idx], 5).ravel().tolist(),
                         "q": np.round(q[idx], 6).ravel().tolist()}
-    tracks = {name: np.round(c[idx, :2], 4).ravel().tolist() for name, c in wheel_tracks(run).items()}
+    tracks = {name: np.round(c[idx, :2], 4).ravel().tolist()
+              for name, c in {**wheel_tracks(run), **swept_tracks(run)}.items()}
     hud = {}
     vehicle = run_vehicle(run)
     angles = [sub.angle for sub in (vehicle.articulation, vehicle.steering) if sub]
