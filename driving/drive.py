@@ -100,7 +100,8 @@ def check_drive(driven, path, drive: Drive, params, geometry) -> None:
         if math.sin(worst) > share:
             raise ScenarioError(
                 f"{driven.where}: key '{key}': {path.describe(j)} climbs {math.degrees(worst):.3g} deg (terrain.slope "
-                f"{math.degrees(slope):.3g} deg); the drive force is limited to {force / 1e3:.3g} kN ({FORCE_SHARE:g} x "
+                f"{math.degrees(slope):.3g} deg); the drive force is limited to {force / 1e3:.3g} kN "
+                f"({FORCE_SHARE:g} x "
                 f"the weight with the wheels' spin inertia), which holds no more than {limit:.3g} deg "
                 f"(the model has no rolling resistance)")
 
@@ -126,7 +127,8 @@ class StallWatch:
             self.since = t
         if t - self.since >= self.seconds - 1e-9 and self.message is None:
             self.at = t
-            self.message = (f"the set speed {abs(v_set):.3g} m/s is not reached: at s = {station:.4g} m (t = {t:.4g} s) "
+            self.message = (f"the set speed {abs(v_set):.3g} m/s is not reached: at s = {station:.4g} m "
+                            f"(t = {t:.4g} s) "
                             f"the speed is {v:.3g} m/s after {t - self.since:.3g} s at the drive-force limit "
                             f"({self.force_max / 1e3:.3g} kN)")
 

@@ -145,7 +145,8 @@ def _duration(case: HeadlandCase, path) -> float:
     cusps = len(path.cusps())
     turn = path.length - 2 * case.settle       # the rows are settle long; the run starts 3 m before the end
     distance = START_BEFORE_END + turn + case.settle
-    return round(distance / case.speed + cusps * (2.0 * case.speed / 0.5 + 3.0) + 2.0, 2)
+    # a stop and a start at each change of direction (braking at 0.5 m/s^2 from the set speed: v / 0.5 s more)
+    return round(distance / case.speed + cusps * (case.speed / 0.5 + 0.5) + 2.0, 2)
 
 
 def turn_run(case: HeadlandCase, radius: float) -> HeadlandRun:
@@ -167,8 +168,8 @@ def turn_run(case: HeadlandCase, radius: float) -> HeadlandRun:
     path = vineyard.path()
     planned = beyond_rows(planned_outline(path, geometry, case.mode, case.implement, case.tyre_width),
                           vineyard)["far_end_m"]
-    table = {"name": f"headland_{case.mode}_{case.pattern}", "model": params.model.name, "duration": _duration(case, path),
-             "output_rate": 20.0,
+    table = {"name": f"headland_{case.mode}_{case.pattern}", "model": params.model.name,
+             "duration": _duration(case, path), "output_rate": 20.0,
              "initial": {"speed": case.speed, "position": [length - START_BEFORE_END + reach, 0.0]},
              "vineyard": {"spacing": case.spacing, "length": length, "rows": 2, "headland": 1e3,
                           "turn": case.pattern, "radius": radius, "skip": case.skip},

@@ -15,7 +15,7 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from .headland import HeadlandResult, search
+from .headland import START_BEFORE_END, HeadlandResult, search
 from .headland_spec import HeadlandSpec, load_headland
 
 __all__ = ["HeadlandStudy", "headland", "run_cases"]
@@ -162,12 +162,13 @@ def draw_outline(ax, outline: dict, path_xy, row_length: float, width: float, he
     ax.axvline(row_length + headland, color="C3", lw=1.0, ls="--")
     if path_xy is not None:
         ax.plot(path_xy[:, 0], path_xy[:, 1], "k--", lw=0.8)
-    for k, (name, corners) in enumerate(outline.items()):
+    for name, corners in outline.items():
         colour = "C1" if name == "implement" else "C0"
         closed = np.concatenate([corners, corners[:, :1]], axis=1)
         for c in closed:
             ax.plot(c[:, 0], c[:, 1], color=colour, lw=0.3, alpha=0.35)
-    ax.set_aspect("equal")
+    ax.set_xlim(row_length - START_BEFORE_END - 2.0, row_length + headland + 1.0)
+    ax.set_aspect("equal", adjustable="box")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
 

@@ -33,7 +33,7 @@ def test_the_docs_show_their_commands():
     assert {c.split()[1] for c in commands(DOCS["hydraulics.md"])} == {"simulate", "-m"}
     assert {c.split()[1] for c in commands(DOCS["fmu.md"])} == {"export-fmu", "validate", "info"}
     assert {c.split()[1] for c in commands(DOCS["tyres.md"])} == {"tyre-fit"}
-    assert {c.split()[1] for c in commands(DOCS["driving.md"])} == {"simulate", "turning"}
+    assert {c.split()[1] for c in commands(DOCS["driving.md"])} == {"simulate", "turning", "headland"}
 
 
 def test_the_circuit_diagrams_in_the_docs_are_current():

@@ -11,7 +11,6 @@ from dualsteer.driving.geometry import Geometry
 from dualsteer.driving.loop import drive
 from dualsteer.driving.path import Path, line
 from dualsteer.driving.run import simulate_driven
-from dualsteer.driving.scenario import load_driven_scenario
 from dualsteer.runtime.solvers import prepare
 
 import dualsteer as ds

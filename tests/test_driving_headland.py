@@ -104,7 +104,8 @@ def test_the_study_file_is_read_into_cases(tmp_path):
 
 @pytest.mark.parametrize("text, message", [
     (b"speed = 1.0\n", "key 'spacing': required"),
-    (STUDY.replace(b'"front"]', b'"rear"]'), "key 'modes': must be a list of both, front, articulation, got ['both', 'rear']"),
+    (STUDY.replace(b'"front"]', b'"rear"]'),
+     "key 'modes': must be a list of both, front, articulation, got ['both', 'rear']"),
     (STUDY.replace(b'"both", "front"', b'"both", "both"'), "key 'modes': must not repeat a value"),
     (STUDY.replace(b"width = 1.2", b"width = -1"), "key 'implement.width': must be > 0 [m]"),
     (b'params = "nosuch"\n' + STUDY, "key 'params': "),
@@ -128,13 +129,21 @@ def test_the_command_writes_the_table_summary_and_figures(tmp_path, monkeypatch)
     summary = json.loads((out / "summary.json").read_text())
     case = summary["cases"][0]
     assert (case["mode"], case["pattern"]) == ("both", "U") and 1.5 < case["headland_m"] < 3.0
-    assert {"headland.csv", "runs.csv", "headland.png", "outlines.png", "headland.txt"} <= {p.name for p in out.iterdir()}
+    written = {p.name for p in out.iterdir()}
+    assert {"headland.csv", "runs.csv", "headland.png", "outlines.png", "headland.txt"} <= written
     rows = (out / "runs.csv").read_text().splitlines()
     assert rows[0].startswith("mode,pattern,radius,succeeded,needed_m") and len(rows) - 1 == case["runs"]
     # an earlier output folder of headland is replaced; another command's is refused
     assert main(["headland", str(tmp_path / "h.toml"), "--out", str(out), "--no-plots"]) == 0
     assert not (out / "headland.png").exists()
-    assert isinstance(ds.headland, object)
+
+
+def test_ds_headland_takes_a_table_and_says_why_a_pattern_cannot_turn():
+    study = ds.headland({"spacing": 2.5, "speed": 1.0, "modes": ["front"], "patterns": ["U"]})
+    (row,) = study.rows()
+    assert math.isnan(row["headland_m"]) and row["runs"] == 0
+    assert row["why"].endswith("front steering turns no tighter than 2.04 m")
+    assert "none" in study.text() and study.as_dict()["cases"][0]["headland_m"] is None
 
 
 def test_the_command_refuses_bad_input_in_one_line_before_any_run(tmp_path, capsys):

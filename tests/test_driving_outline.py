@@ -80,8 +80,9 @@ def test_the_animation_of_a_run_by_path_shows_the_swept_outline_summary_json_rep
     """The scene of a run folder by path carries the tyres' outboard corner traces;
     their furthest point beyond the rows is summary.json's far_end_m (the same
     rectangles, drawn by runtime/viewing, measured by driving/outline.py)."""
-    import dualsteer as ds
     from dualsteer.runtime.viewing.scene import scene
+
+    import dualsteer as ds
     run = ds.simulate(root / "scenarios" / "headland_closed_loop.toml")
     folder = run.write(tmp_path / "run", plots=False)
     loaded = ds.load_run(folder)
