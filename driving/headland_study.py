@@ -180,5 +180,9 @@ def _jsonable(row: dict) -> dict:
 def headland(study, workers: int | None = None) -> HeadlandStudy:
     """The narrowest headland per steering mode and turn pattern of a study
     (a TOML file, or a table; docs/driving.md); ``workers`` overrides the file's."""
+    from .headland_spec import HeadlandError
+
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or not 1 <= workers <= 64):
+        raise HeadlandError(f"headland: workers must be a whole number from 1 to 64, got {workers!r}")
     spec = load_headland(study)
     return HeadlandStudy(spec, run_cases(spec.cases, spec.workers if workers is None else workers))

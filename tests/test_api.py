@@ -90,7 +90,8 @@ def test_bad_argument_types_of_the_public_functions_are_one_line_input_errors(tm
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", out=5),
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", resume="yes"),
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", scheduler=8786),
-             lambda: ds.stability(3.5), lambda: ds.tipover(gammas=None)]
+             lambda: ds.stability(3.5), lambda: ds.tipover(gammas=None), lambda: ds.headland(3),
+             lambda: ds.headland({"spacing": 2.5, "speed": 1.0}, workers="2"), lambda: ds.headland({"speed": 1})]
     for k, call in enumerate(calls):
         with pytest.raises(ds.InputError) as err:
             call()

@@ -154,3 +154,13 @@ def test_the_command_refuses_bad_input_in_one_line_before_any_run(tmp_path, caps
     assert err.count("\n") == 0 and "key 'speed': must be > 0 [m/s]" in err
     assert not (tmp_path / "out").exists()
     np.testing.assert_equal(main(["headland", str(tmp_path / "nosuch.toml")]), 2)
+
+
+@pytest.mark.slow
+def test_the_cases_run_as_tasks_on_a_local_dask_cluster_in_their_order():
+    """workers > 1: one task per case on the sweep machinery's local cluster; the
+    results come back in the order of the cases (here two that need no run)."""
+    study = ds.headland({"spacing": 2.5, "speed": 1.0, "modes": ["front", "articulation"], "patterns": ["U"],
+                         "workers": 2})
+    assert [(r["mode"], r["runs"]) for r in study.rows()] == [("front", 0), ("articulation", 0)]
+    assert study.rows()[1]["why"].endswith("articulation steering turns no tighter than 2.4 m")
