@@ -190,6 +190,17 @@ def test_tipover_stops(tmp_path):
     assert not out.exists()
 
 
+def test_headland_stops(tmp_path):
+    """dualsteer headland (driving/headland_cli.py), interrupted in its second closed-loop turn."""
+    study = tmp_path / "h.toml"
+    study.write_text('spacing = 2.5\nspeed = 1.0\nmodes = ["both"]\npatterns = ["U"]\n')
+    out = tmp_path / "headland"
+    code, lines, seconds = interrupt(tmp_path, ["headland", study, "--out", out],
+                                     "dualsteer.driving.headland:turn_run", calls=2, after=0.3)
+    assert_stopped(code, lines, seconds, "headland")
+    assert not out.exists()
+
+
 SWEEP = """
 name = "signals"
 params = "toy"
