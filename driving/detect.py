@@ -1,5 +1,5 @@
-"""Whether a scenario is one by path (``[path]``, ``[vineyard]``, ``[speed]`` or
-``[driver]``, docs/driving.md): the question ``dualsteer simulate`` asks of every
+"""Whether a scenario is one by path (``[path]``, ``[vineyard]``, ``[speed]``,
+``[driver]`` or ``[implement]``, docs/driving.md): the question ``dualsteer simulate`` asks of every
 scenario before it runs, so it reads the file's keys and imports nothing of the
 driver (a scenario with inputs runs without loading :mod:`dualsteer.driving`'s
 paths and loop)."""
@@ -12,7 +12,7 @@ from dualsteer.runtime.files import ScenarioError, read_toml, resolve
 
 __all__ = ["DRIVING_KEYS", "is_driven"]
 
-DRIVING_KEYS = ("path", "vineyard", "speed", "driver")
+DRIVING_KEYS = ("path", "vineyard", "speed", "driver", "implement")
 
 
 def is_driven(source) -> bool:

@@ -16,7 +16,8 @@ from dualsteer.runtime.files import Fault, Table, integer, number, read_toml, re
 
 from .geometry import MODES
 from .headland import HeadlandCase, Targets
-from .outline import TYRE_WIDTH, Implement
+from .outline import TYRE_WIDTH
+from .scenario import ImplementTable
 from .vineyard import TURNS
 
 __all__ = ["HeadlandError", "HeadlandSpec", "load_headland", "headland_from_table"]
@@ -24,14 +25,6 @@ __all__ = ["HeadlandError", "HeadlandSpec", "load_headland", "headland_from_tabl
 
 class HeadlandError(InputError):
     pass
-
-
-class ImplementTable(Table):
-    """``[implement]``: a rigidly mounted implement behind the rear frame."""
-    length: Annotated[float, number(gt=0, le=20, unit="m", doc="length along the rear frame")]
-    width: Annotated[float, number(gt=0, le=20, unit="m", doc="width, centred on the rear frame's axis")]
-    hitch: Annotated[float, number(ge=0, le=10, unit="m", doc="rear axle's centre to the implement's front "
-                                                              "edge")] = 0.7
 
 
 class TargetsTable(Table):
@@ -111,8 +104,7 @@ def headland_from_table(table: dict, file: FilePath | None = None) -> HeadlandSp
         params = load_parameters(source, Model.load("tractor"))
     except InputError as exc:
         raise HeadlandError(f"{where}: key 'params': {exc}") from None
-    implement = None if spec.implement is msgspec.UNSET else Implement(spec.implement.length, spec.implement.width,
-                                                                        spec.implement.hitch)
+    implement = None if spec.implement is msgspec.UNSET else spec.implement.implement()
     targets = Targets(spec.targets.lateral, math.radians(spec.targets.heading), spec.targets.speed)
     cases = [HeadlandCase(mode, pattern, params, spec.spacing, spec.skip, spec.speed, implement, spec.tyre_width,
                           spec.settle, spec.tolerance, spec.scan, targets, spec.backend, spec.rate)

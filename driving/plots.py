@@ -15,13 +15,13 @@ def _swept(ax, run) -> None:
     vineyard, the headland's edge and the outline's furthest point beyond the rows."""
     from .outline import beyond_rows, run_outline
 
-    outline = run_outline(run)
+    outline = run_outline(run, run.driven.implement if run.driven is not None else None)
     every = max(1, int(round(0.25 / max(float(np.median(np.diff(run.t))), 1e-9)))) if len(run.t) > 1 else 1
     first = True
     for corners in outline.parts.values():
         closed = np.concatenate([corners[::every], corners[::every, :1]], axis=1)
         for c in closed:
-            ax.plot(c[:, 0], c[:, 1], color="C2", lw=0.3, alpha=0.4, label="swept outline (tyres)" if first else None)
+            ax.plot(c[:, 0], c[:, 1], color="C2", lw=0.3, alpha=0.4, label="swept outline" if first else None)
             first = False
     if run.vineyard is not None:
         v = run.vineyard

@@ -152,9 +152,12 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
 def swept_summary(run) -> dict:
     """summary.json "driving" "swept_outline": the bounding box of the tyres' swept
     outline (driving/outline.py) and, in a vineyard, how far it reaches beyond the rows' ends."""
-    outline = run_outline(run)
-    out = {"parts": "the four tyres (diameter x tyre width)", "tyre_width_m": TYRE_WIDTH,
-           "extent_m": outline.extent()}
+    implement = run.driven.implement if run.driven is not None else None
+    outline = run_outline(run, implement)
+    out = {"parts": "the four tyres (diameter x tyre width)" + (" and the implement" if implement else ""),
+           "tyre_width_m": TYRE_WIDTH, "extent_m": outline.extent(),
+           "implement": None if implement is None else {"length_m": implement.length, "width_m": implement.width,
+                                                        "hitch_m": implement.hitch}}
     if run.vineyard is not None:
         out.update(beyond_rows(outline, run.vineyard))
         out["headland_m"] = run.vineyard.headland

@@ -35,11 +35,12 @@ from .detect import DRIVING_KEYS, is_driven
 from .driver import SpeedProfile
 from .geometry import MODES, Geometry
 from .loop import METHODS
+from .outline import Implement
 from .path import Path, arc, clothoid, line
 from .vineyard import TURNS, Vineyard
 from .waypoints import fillet_path, read_waypoints
 
-__all__ = ["DRIVING_KEYS", "DrivenScenario", "is_driven", "load_driven_scenario", "driven_from_table",
+__all__ = ["DRIVING_KEYS", "ImplementTable", "DrivenScenario", "is_driven", "load_driven_scenario", "driven_from_table",
            "check_feasible", "CONTROLLED"]
 
 CONTROLLED = ("T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel")
@@ -168,12 +169,24 @@ class DriverTable(Table):
         extra={"allowed": "must be one of auto, restart, stepping"})] = "auto"
 
 
+class ImplementTable(Table):
+    """``[implement]``: a rigidly mounted implement behind the rear frame."""
+    length: Annotated[float, number(gt=0, le=20, unit="m", doc="length along the rear frame")]
+    width: Annotated[float, number(gt=0, le=20, unit="m", doc="width, centred on the rear frame's axis")]
+    hitch: Annotated[float, number(ge=0, le=10, unit="m", doc="rear axle's centre to the implement's front "
+                                                              "edge")] = 0.7
+
+    def implement(self) -> Implement:
+        return Implement(self.length, self.width, self.hitch)
+
+
 class DrivenTable(Table, kw_only=True):
     """The keys a scenario by path adds to a scenario (docs/driving.md)."""
     path: PathTable | msgspec.UnsetType = msgspec.UNSET
     vineyard: VineyardTable | msgspec.UnsetType = msgspec.UNSET
     speed: SpeedTable
     driver: DriverTable = DriverTable()
+    implement: ImplementTable | msgspec.UnsetType = msgspec.UNSET
 
     def check(self, context):
         if (self.path is msgspec.UNSET) == (self.vineyard is msgspec.UNSET):
@@ -201,6 +214,7 @@ class DrivenScenario:
     where: str
     placed: bool
     csv: FilePath | None = None
+    implement: Implement | None = None        # a mounted implement: in the swept outline only
 
     @property
     def name(self) -> str:
@@ -253,7 +267,8 @@ def driven_from_table(table: dict, file: FilePath | None = None) -> DrivenScenar
     placed = not (isinstance(rest.get("initial"), dict) and ("position" in rest["initial"]
                                                              or "heading" in rest["initial"]))
     driven = DrivenScenario(scenario, path if vineyard is None else None, vineyard, keys.speed.profile(),
-                            driver.rate, driver.mode, driver.method, where, placed, csv_file)
+                            driver.rate, driver.mode, driver.method, where, placed, csv_file,
+                            None if keys.implement is msgspec.UNSET else keys.implement.implement())
     return driven
 
 

@@ -91,3 +91,26 @@ def test_the_animation_of_a_run_by_path_shows_the_swept_outline_summary_json_rep
     assert len(swept) == 8 and all(len(v) == len(run.t) for v in swept.values())
     far = max(float(v[:, 0].max()) for v in swept.values()) - run.vineyard.length
     assert far == pytest.approx(loaded.summary["driving"]["swept_outline"]["far_end_m"], abs=2e-4)
+
+
+@pytest.mark.slow
+def test_a_scenario_s_implement_joins_the_swept_outline_in_the_summary_and_the_animation(root, tmp_path):
+    """The bundled three-point turn with [implement] (1 m x 1.2 m, 0.7 m behind): the
+    outline reaches further than the tyres' alone, the implement is what reaches
+    furthest (it swings out when the tractor heads across the headland), and the
+    animation's implement corners reach as far as summary.json says."""
+    import tomllib
+
+    import dualsteer as ds
+    from dualsteer.runtime.viewing.scene import scene
+    table = tomllib.loads((root / "scenarios" / "three_point_turn.toml").read_text())
+    table["params"] = str(root / "params" / "vega85.toml")
+    bare = ds.simulate(dict(table)).driving["swept_outline"]
+    run = ds.simulate({**table, "implement": {"length": 1.0, "width": 1.2}})
+    swept = run.driving["swept_outline"]
+    assert swept["implement"] == {"length_m": 1.0, "width_m": 1.2, "hitch_m": 0.7}
+    assert swept["far_end_at"]["part"] == "implement" and swept["far_end_m"] > bare["far_end_m"] + 0.1
+    tracks = scene(ds.load_run(run.write(tmp_path / "run", plots=False)), fps=None)["tracks"]
+    corners = [np.reshape(v, (-1, 2)) for k, v in tracks.items() if k.startswith("swept implement")]
+    assert len(corners) == 4
+    assert max(float(c[:, 0].max()) for c in corners) - 10.0 == pytest.approx(swept["far_end_m"], abs=2e-4)

@@ -147,20 +147,28 @@ def wheel_tracks(run) -> dict[str, np.ndarray]:
     return {w.name: contact_point(run, w.body, run.param(w.tyre["radius"])) for w in run_vehicle(run).wheels}
 
 
-def is_driven_run(run) -> bool:
-    """A run by path (its summary has a "driving" section: docs/driving.md)."""
+def driving_summary(run) -> dict:
+    """The "driving" section of a run by path (docs/driving.md), or {}."""
     driving = getattr(run, "driving", None)
     if driving is None:
-        driving = (getattr(run, "summary", None) or {}).get("driving") if isinstance(getattr(run, "summary", None),
-                                                                                   dict) else None
-    return bool(driving)
+        summary = getattr(run, "summary", None)
+        driving = summary.get("driving") if isinstance(summary, dict) else None
+    return driving if isinstance(driving, dict) else {}
+
+
+def is_driven_run(run) -> bool:
+    """A run by path (its summary has a "driving" section)."""
+    return bool(driving_summary(run))
 
 
 def swept_tracks(run) -> dict[str, np.ndarray]:
     """The swept outline of a run by path: the traces (N, 2) of each tyre's two
     outboard corners (ahead and behind; the tyre's plan rectangle: its diameter
     along the carrier's heading, TYRE_WIDTH across), by name ``swept <wheel> ahead``
-    / ``behind``; empty for other runs.  The same outline as driving/outline.py."""
+    / ``behind``, and the four corners of a mounted implement the summary names
+    (``swept implement left ahead`` ...: ``hitch_m`` behind the rear axle's centre
+    ``rear_x``, ``rear_y``, ``length_m`` long, ``width_m`` wide); empty for other
+    runs.  The same outline as driving/outline.py."""
     if not is_driven_run(run):
         return {}
     out = {}
@@ -172,6 +180,14 @@ def swept_tracks(run) -> dict[str, np.ndarray]:
         c, s = np.cos(yaw), np.sin(yaw)
         for name, along in (("ahead", r), ("behind", -r)):
             out[f"swept {w.name} {name}"] = np.column_stack([x + along * c - half * s, y + along * s + half * c])
+    implement = (driving_summary(run).get("swept_outline") or {}).get("implement")
+    if implement and all(run.has(n) for n in ("rear_x", "rear_y", "V2.yaw")):
+        bx, by, yaw = run.channel("rear_x"), run.channel("rear_y"), run.channel("V2.yaw")
+        c, s = np.cos(yaw), np.sin(yaw)
+        for end, back in (("ahead", implement["hitch_m"]), ("behind", implement["hitch_m"] + implement["length_m"])):
+            for side, half in (("left", implement["width_m"] / 2), ("right", -implement["width_m"] / 2)):
+                out[f"swept implement {side} {end}"] = np.column_stack([bx - back * c - half * s,
+                                                                        by - back * s + half * c])
     return out
 
 
