@@ -101,8 +101,9 @@ def test_a_scenario_s_implement_joins_the_swept_outline_in_the_summary_and_the_a
     animation's implement corners reach as far as summary.json says."""
     import tomllib
 
-    import dualsteer as ds
     from dualsteer.runtime.viewing.scene import scene
+
+    import dualsteer as ds
     table = tomllib.loads((root / "scenarios" / "three_point_turn.toml").read_text())
     table["params"] = str(root / "params" / "vega85.toml")
     bare = ds.simulate(dict(table)).driving["swept_outline"]
