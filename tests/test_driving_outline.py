@@ -115,3 +115,10 @@ def test_a_scenario_s_implement_joins_the_swept_outline_in_the_summary_and_the_a
     corners = [np.reshape(v, (-1, 2)) for k, v in tracks.items() if k.startswith("swept implement")]
     assert len(corners) == 4
     assert max(float(c[:, 0].max()) for c in corners) - 10.0 == pytest.approx(swept["far_end_m"], abs=2e-4)
+
+
+def test_a_run_that_is_not_by_path_has_no_swept_outline_in_its_animation():
+    import dualsteer as ds
+    from dualsteer.runtime.viewing.scene import is_driven_run, swept_tracks
+    run = ds.simulate("step_steer")
+    assert not is_driven_run(run) and swept_tracks(run) == {}

@@ -24,10 +24,16 @@ def f(toy_calibration, root):
     toy_path = t / "toy_path.toml"      # a path for a model that cannot drive one
     toy_path.write_text('model = "toy"\nduration = 5.0\n[path]\nsegments = [{ kind = "line", length = 5.0 }]\n'
                         '[speed]\nset = 1.0\n')
+    steep_params = t / "steep_params.toml"     # a 45 deg plane: steeper than the drive-force limit holds
+    steep_params.write_text(f'extends = "{(root / "params" / "vega85.toml").as_posix()}"\n[terrain]\n'
+                            'slope = 0.7854\nslope_heading = 0.0\n')
+    steep = t / "steep.toml"
+    steep.write_text('model = "tractor_terrain"\nparams = "steep_params.toml"\nduration = 5.0\n[path]\n'
+                     'segments = [{ kind = "line", length = 5.0 }]\n[speed]\nset = 1.0\n')
     study = t / "headland.toml"
     study.write_text('spacing = 2.5\nspeed = 1.0\nmodes = ["both"]\npatterns = ["U"]\n[implement]\nlength = 1.0\n'
                      'width = 1.2\n')
-    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "calib": str(t / "calib.toml"),
+    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "steep": str(steep), "calib": str(t / "calib.toml"),
             "scenario": str(t / "lift.toml"),
             "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
@@ -38,7 +44,7 @@ def f(toy_calibration, root):
 
 def _lines(name, f):
     """(positionals, options) of each command."""
-    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"], f["toy_path"]]
+    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"], f["toy_path"], f["steep"]]
     keys = ["bodies.V2.mass", "cylinders.P1.friction+cylinders.P2.friction", "bodies.V2.cm[0]", "bodies.V2.mas"]
     return {
         "simulate": ([scenarios], {"--params": [f["toy"], "toy", f["vega85"]], "--backend": ["numba", "casadi"],
