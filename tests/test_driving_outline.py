@@ -118,7 +118,8 @@ def test_a_scenario_s_implement_joins_the_swept_outline_in_the_summary_and_the_a
 
 
 def test_a_run_that_is_not_by_path_has_no_swept_outline_in_its_animation():
-    import dualsteer as ds
     from dualsteer.runtime.viewing.scene import is_driven_run, swept_tracks
+
+    import dualsteer as ds
     run = ds.simulate("step_steer")
     assert not is_driven_run(run) and swept_tracks(run) == {}
