@@ -33,8 +33,8 @@ def f(toy_calibration, root):
     study = t / "headland.toml"
     study.write_text('spacing = 2.5\nspeed = 1.0\nmodes = ["both"]\npatterns = ["U"]\n[implement]\nlength = 1.0\n'
                      'width = 1.2\n')
-    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "steep": str(steep), "calib": str(t / "calib.toml"),
-            "scenario": str(t / "lift.toml"),
+    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "steep": str(steep),
+            "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
             "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
