@@ -147,6 +147,50 @@ def wheel_tracks(run) -> dict[str, np.ndarray]:
     return {w.name: contact_point(run, w.body, run.param(w.tyre["radius"])) for w in run_vehicle(run).wheels}
 
 
+def driving_summary(run) -> dict:
+    """The "driving" section of a run by path (docs/driving.md), or {}."""
+    driving = getattr(run, "driving", None)
+    if driving is None:
+        summary = getattr(run, "summary", None)
+        driving = summary.get("driving") if isinstance(summary, dict) else None
+    return driving if isinstance(driving, dict) else {}
+
+
+def is_driven_run(run) -> bool:
+    """A run by path (its summary has a "driving" section)."""
+    return bool(driving_summary(run))
+
+
+def swept_tracks(run) -> dict[str, np.ndarray]:
+    """The swept outline of a run by path: the traces (N, 2) of each tyre's two
+    outboard corners (ahead and behind; the tyre's plan rectangle: its diameter
+    along the carrier's heading, TYRE_WIDTH across), by name ``swept <wheel> ahead``
+    / ``behind``, and the four corners of a mounted implement the summary names
+    (``swept implement left ahead`` ...: ``hitch_m`` behind the rear axle's centre
+    ``rear_x``, ``rear_y``, ``length_m`` long, ``width_m`` wide); empty for other
+    runs.  The same outline as driving/outline.py."""
+    if not is_driven_run(run):
+        return {}
+    out = {}
+    for w in run_vehicle(run).wheels:
+        if not all(run.has(n) for n in (f"{w.body}.x", f"{w.body}.y", f"{w.carrier}.yaw")):
+            continue
+        x, y, yaw = run.channel(f"{w.body}.x"), run.channel(f"{w.body}.y"), run.channel(f"{w.carrier}.yaw")
+        r, half = run.param(w.tyre["radius"]), w.side * TYRE_WIDTH / 2
+        c, s = np.cos(yaw), np.sin(yaw)
+        for name, along in (("ahead", r), ("behind", -r)):
+            out[f"swept {w.name} {name}"] = np.column_stack([x + along * c - half * s, y + along * s + half * c])
+    implement = (driving_summary(run).get("swept_outline") or {}).get("implement")
+    if implement and all(run.has(n) for n in ("rear_x", "rear_y", "V2.yaw")):
+        bx, by, yaw = run.channel("rear_x"), run.channel("rear_y"), run.channel("V2.yaw")
+        c, s = np.cos(yaw), np.sin(yaw)
+        for end, back in (("ahead", implement["hitch_m"]), ("behind", implement["hitch_m"] + implement["length_m"])):
+            for side, half in (("left", implement["width_m"] / 2), ("right", -implement["width_m"] / 2)):
+                out[f"swept implement {side} {end}"] = np.column_stack([bx - back * c - half * s,
+                                                                        by - back * s + half * c])
+    return out
+
+
 def sample(run, fps: float | None, start: float = 0.0, end: float | None = None) -> np.ndarray:
     """Indices of the run's output points used as animation frames."""
     t = run.t
@@ -170,7 +214,8 @@ def scene(run, fps: float | None = 20.0, start: float = 0.0, end: float | None =
         q = quaternion(run.channel(f"{body}.yaw"), run.channel(f"{body}.pitch"), run.channel(f"{body}.roll"))
         bodies[body] = {"p": np.round(pos[idx], 5).ravel().tolist(),
                         "q": np.round(q[idx], 6).ravel().tolist()}
-    tracks = {name: np.round(c[idx, :2], 4).ravel().tolist() for name, c in wheel_tracks(run).items()}
+    tracks = {name: np.round(c[idx, :2], 4).ravel().tolist()
+              for name, c in {**wheel_tracks(run), **swept_tracks(run)}.items()}
     hud = {}
     vehicle = run_vehicle(run)
     angles = [sub.angle for sub in (vehicle.articulation, vehicle.steering) if sub]
