@@ -36,10 +36,11 @@ fuzz: install
 derive: install
 	$(BIN)/dualsteer derive
 
-## fail when generated/ is stale, ruff finds a fault ([tool.ruff] in pyproject.toml) or the
+## fail when generated/ or docs/equations.md is stale, ruff finds a fault ([tool.ruff] in pyproject.toml) or the
 ## public API does not type-check (mypy: tools/typecheck.py)
 check: install
 	$(BIN)/dualsteer derive --check
+	$(BIN)/dualsteer describe tractor --check docs/equations.md
 	$(BIN)/ruff check .
 	$(BIN)/python tools/typecheck.py
 

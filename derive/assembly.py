@@ -38,6 +38,20 @@ class StateEquation:
 
 
 @dataclass
+class Law:
+    """A force element's law as derive builds it (``expr``: the very expression the
+    model uses, in dynamicsymbols, parameters, inputs and definitions), recorded for
+    the model's description (derive/equations.py, generated/<model>/equations.json)."""
+
+    element: str           # the element: a cylinder, a wheel, a circuit element
+    kind: str              # what law: "end stops", "tyre vertical", "relief", ...
+    quantity: str          # what it gives, e.g. "F_P1" (an output's name where there is one)
+    expr: sm.Expr
+    unit: str
+    doc: str
+
+
+@dataclass
 class Constraint:
     """A holonomic constraint g(q) = 0 closing a kinematic loop."""
 
@@ -77,6 +91,8 @@ class Assembly:
         self.bodies: dict[str, Body] = {}
         self.dependent: list = []              # dependent coordinates (dynamicsymbols)
         self.constraints: list[Constraint] = []
+        self.laws: list[Law] = []              # force elements' laws, for the description
+        self.free_bodies: list = []            # joints.FreeJoint of the bodies free in space
         self.states: list[StateEquation] = []
         self.inputs: dict[str, sm.Symbol] = {}
         self.input_docs: dict[str, tuple[str, str]] = {}
@@ -115,6 +131,7 @@ class Assembly:
         the vehicle's base, whose pose and speed start a run."""
         self.add_body(body)
         fj = free_joint(self.ground, body)
+        self.free_bodies.append(fj)
         self.system.add_coordinates(*fj.coordinates)
         self.system.add_speeds(*fj.speeds)
         self.system.add_kdes(*fj.kdes)
@@ -154,6 +171,13 @@ class Assembly:
             raise ValueError(f"definition {name} given twice")
         self.definitions.append((symbol, sm.sympify(expr)))
         return symbol
+
+    def law(self, element: str, kind: str, quantity: str, expr, unit: str, doc: str):
+        """Record ``expr`` as the law of a force element (for the description) and
+        return it unchanged: ``force = asm.law("P1", "end stops", "stop_P1", ...)``."""
+        expr = sm.sympify(expr)
+        self.laws.append(Law(element, kind, quantity, expr, unit, doc))
+        return expr
 
     def add_input(self, name: str, unit: str, doc: str) -> sm.Symbol:
         symbol = sm.Symbol(name, real=True)

@@ -25,6 +25,7 @@ from .emit.casadi_module import casadi_helpers, casadi_printer
 from .emit.numba_module import _program_exprs, numba_helpers, numba_printer
 from .emit.printed import PrintedJacobian, PrintedProgram, jacobian_expressions, print_jacobian, print_program
 from .emit.program import Program, cse_program, dependencies, sparse_jacobian, tangent_program
+from .equations import Symbols, operation_count, program_operations, render_law
 from .formulation import State
 from .mechanics_part import ENERGY, MechanicsPart
 from .parameters import Parameters
@@ -100,6 +101,7 @@ class CircuitPart:
     numba_output_helpers: dict[str, list[str]]
     casadi_helpers: dict[str, list[str]]
     output_units: dict
+    description: dict                           # the circuit's laws (derive/equations.py)
 
 
 def circuit_options(part: MechanicsPart, options: dict) -> dict:
@@ -154,7 +156,15 @@ def _circuit_part(part: MechanicsPart, shell: CircuitShell) -> CircuitPart:
     y = [sm.Symbol(s.name, real=True) for s in part.states] + y_x
     yp = [sm.Symbol(f"{s.name}__dot", real=True) for s in part.states] + yp_x
     layout = _Layout(plain_t, y, yp, shell.params.symbols, list(shell.inputs.values()))
+    states = [State(s.state.name, "x", s.unit, s.doc, False, s.scale, s.atol) for s in shell.states]
+    definition_names = list(part.definitions) + [s.name for s, _ in shell.definitions]
+    symbols = Symbols(shell.params.infos(), part.states + states, list(shell.inputs), definition_names,
+                      {e.name: (k, shell.output_units[k]) for k, e in shell.outputs.items()
+                       if isinstance(e, sm.Symbol) and e.name in definition_names})
+    description = {"laws": [render_law(law, to_plain, symbols) for law in shell.laws],
+                   "residual_before_cse": operation_count(rows + [e for _, e in definitions + forces])}
     residual = cse_program(rows, definitions + forces, prefix="h")
+    description["residual_after_cse"] = program_operations(residual)
     read = _free_symbols(residual) & {sm.Symbol(n, real=True) for n in part.definitions}
     mechanics_definitions = sorted(read, key=lambda s: s.name)
     active = y + yp + mechanics_definitions
@@ -173,8 +183,7 @@ def _circuit_part(part: MechanicsPart, shell: CircuitShell) -> CircuitPart:
     printer, casadi = numba_printer(layout), casadi_printer(layout)
     units = {**shell.output_units}
     return CircuitPart(
-        states=[State(s.state.name, "x", s.unit, s.doc, False, s.scale, s.atol) for s in shell.states],
-        row_kinds=["state"] * len(rows), shell=shell, y=y, yp=yp,
+        states=states, row_kinds=["state"] * len(rows), shell=shell, y=y, yp=yp,
         residual_numba=print_program(printer, residual), residual_casadi=print_program(casadi, residual),
         residual_operations=residual.operation_count,
         row_dependencies=[tuple(sorted({j % n for j in d})) for d in row_deps],
@@ -186,7 +195,7 @@ def _circuit_part(part: MechanicsPart, shell: CircuitShell) -> CircuitPart:
         numba_residual_helpers=numba_helpers(_program_exprs(residual) + jacobian_expressions(jacobian)),
         numba_output_helpers=numba_helpers(_program_exprs(output_program)),
         casadi_helpers=casadi_helpers(_program_exprs(residual) + _program_exprs(output_program)),
-        output_units=units)
+        output_units=units, description=description)
 
 
 def _free_symbols(program: Program) -> set:

@@ -33,10 +33,13 @@ def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:
 def run(command: str, args: argparse.Namespace) -> int:
     if args.check:
         problems = generate.stale(args.out, args.model)
+        if args.out == DEFAULT_OUT and (not args.model or generate.EQUATIONS_DOC_MODEL in args.model):
+            problems += generate.stale_equations_doc()
         for p in problems:
             print(f"stale: {p}", file=sys.stderr)
         if problems:
-            print("generated/ is stale: run `dualsteer derive`", file=sys.stderr)
+            print("generated/ (or docs/equations.md) is stale: run `dualsteer derive` "
+                  "(and `dualsteer describe tractor --out docs/equations.md`)", file=sys.stderr)
             return 1
         print(f"generated/ is up to date ({len(args.model or MODELS)} models)")
         return 0

@@ -113,7 +113,9 @@ def hydraulic_cylinder(asm: Assembly, name: str, body_a: Body, mount_a: sm.Matri
     cp = cylinder_parameters(asm, name, doc)
     stops = stop_parameters(asm)
     x = length - cp["closed_length"]           # piston position from fully retracted [m]
-    stop_force = end_stop_force(x, rate, cp["stroke"], stops["k"], stops["c"], stops["w"])
+    stop_force = asm.law(name, "end stops", f"stop_{name}",
+                         end_stop_force(x, rate, cp["stroke"], stops["k"], stops["c"], stops["w"]), "N",
+                         f"axial force of the end stops of cylinder {name} (+: extends)")
     asm.potential_energy.append(end_stop_energy(x, cp["stroke"], stops["k"], stops["w"]))
     force = sm.Symbol(f"F_{name}", real=True)   # axial force from the circuit, replaced later
     asm.add_actuator(me.ForceActuator(force + stop_force, me.LinearPathway(barrel_pin, rod_pin)))

@@ -22,6 +22,7 @@ from . import sources
 from .builder import StagedBuilder
 from .circuit_part import derive_circuit
 from .compose import compose
+from .equations import equations
 from .hydraulics.circuit_data import check_plots
 from .mechanics_cache import MechanicsCache, decode, mechanics_key
 from .mechanics_part import derive_mechanics
@@ -29,7 +30,11 @@ from .models import DEFAULT, MODELS, ModelSpec
 from .sources import DERIVE_DIR, function_file, used
 from .vehicle import section
 
-FILES = ("numba_model.py", "casadi_model.py", "manifest.json")
+FILES = ("numba_model.py", "casadi_model.py", "manifest.json", "equations.json")
+JSON_FILES = ("manifest.json", "equations.json")    # stamped by a "source_hash" key, not a header line
+# what `dualsteer describe tractor --out docs/equations.md` writes (by the runtime; checked here by its stamp)
+EQUATIONS_DOC = DERIVE_DIR.parent / "docs" / "equations.md"
+EQUATIONS_DOC_MODEL = "tractor"
 MARKER = "# dualsteer-generated"
 
 
@@ -160,6 +165,8 @@ def derive_model(model: str | ModelSpec, out_root: Path, progress=None, parallel
         "casadi_model.py": composed.casadi,
         "manifest.json": json.dumps(manifest(spec, composed.layout, digest, composed.pattern, report.counts),
                                     indent=1) + "\n",
+        "equations.json": json.dumps(equations(spec.name, composed.layout, digest, mech, circuit, composed.pattern,
+                                               report.counts), indent=1, sort_keys=True) + "\n",
     }
     out_dir = out_root / spec.name
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -201,10 +208,27 @@ def stale(out_root: Path, models=None) -> list[str]:
             if not path.exists():
                 problems.append(f"{path}: missing")
                 continue
-            first = path.open().readline()
-            if f"source-hash={digest}" not in first and not (name == "manifest.json"):
-                problems.append(f"{path}: made from other sources (expected hash {digest})")
-            if name == "manifest.json" and json.loads(path.read_text()).get("source_hash") != digest:
+            if name in JSON_FILES:
+                made_from = json.loads(path.read_text()).get("source_hash")
+            else:
+                made_from = digest if f"source-hash={digest}" in path.open().readline() else None
+            if made_from != digest:
                 problems.append(f"{path}: made from other sources (expected hash {digest})")
     return problems
+
+
+def stale_equations_doc(path: Path = EQUATIONS_DOC, model: str = EQUATIONS_DOC_MODEL) -> list[str]:
+    """Problems of docs/equations.md (``dualsteer describe tractor --out docs/equations.md``
+    writes it): missing, or stamped with another source hash than the model's.  Only in a
+    repository checkout (a folder docs/ beside derive/); the test suite also compares it
+    byte for byte with what describe writes."""
+    if not path.parent.is_dir():
+        return []
+    if not path.exists():
+        return [f"{path}: missing (run `dualsteer describe {model} --out {path}`)"]
+    digest = source_hash(model)
+    if f"source-hash={digest}" not in path.open().readline():
+        return [f"{path}: made from other sources (expected hash {digest}); run "
+                f"`dualsteer describe {model} --out {path}`"]
+    return []
 

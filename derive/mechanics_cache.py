@@ -39,7 +39,7 @@ from .sources import DERIVE_DIR, function_file, used
 
 DEFAULT_FOLDER = DERIVE_DIR.parent / ".derive-cache"
 ENV = "DUALSTEER_DERIVE_CACHE"
-FORMAT = 2                                  # 2: the mechanics part keeps the vehicle's record
+FORMAT = 3                                  # 2: the vehicle's record; 3: the description
 MAGIC = b"dualsteer-mechanics"
 KEEP = 24                                   # entries kept (least recently used deleted)
 EXCLUDED = ("hydraulics", "circuits")       # folders of derive/ that are the circuits'

@@ -29,9 +29,11 @@ from .emit.casadi_module import casadi_helpers, casadi_printer
 from .emit.numba_module import _program_exprs, numba_helpers, numba_printer
 from .emit.printed import PrintedJacobian, PrintedProgram, jacobian_expressions, print_jacobian, print_program
 from .emit.program import cse_program, dependencies, sparse_jacobian, tangent_program
+from .equations import Symbols, mechanics_tables, operation_count, program_operations, render_law
 from .formulation import DAE, State, formulate
 from .parameters import ParameterInfo
 from .side_job import SideJob
+from .substitution import Substitution
 from .vehicle import record
 
 ENERGY = sm.Symbol("E_mech", real=True)    # kinetic + gravity + mechanical stored energy [J]
@@ -77,6 +79,8 @@ class MechanicsPart:
     numba_residual_helpers: dict[str, list[str]]
     numba_output_helpers: dict[str, list[str]]
     casadi_helpers: dict[str, list[str]]
+    # the mechanics' part of generated/<model>/equations.json (derive/equations.py)
+    description: dict
 
     @property
     def forces(self) -> list[sm.Symbol]:
@@ -121,7 +125,9 @@ def derive_mechanics(builder: StagedBuilder, options: dict, key: str, timed, par
     for k, v in dae.timings.items():
         if k != "formulate":
             timed.note(f"  {k}", v)
+    description = timed("describe mechanics", describe_mechanics, asm, dae)
     residual = timed("CSE residual", cse_program, dae.residual, dae.definitions)
+    description["residual_after_cse"] = program_operations(residual)
     side = SideJob(_outputs_and_casadi, dae, residual, parallel=parallel)
     forces = [c.force for c in asm.cylinders.values()]
     active = dae.y + dae.yp + forces
@@ -167,4 +173,16 @@ def derive_mechanics(builder: StagedBuilder, options: dict, key: str, timed, par
         row_dependencies=[split(d) for d in row_deps], definition_dependencies=definition_dependencies,
         jacobian=jacobian_numba, definition_derivatives=definition_derivatives,
         tangent_terms=sum(len(t) for _, t in tangent.steps) + sum(len(r) for r in tangent.results),
-        numba_residual_helpers=residual_helpers, **second)
+        numba_residual_helpers=residual_helpers, description=description, **second)
+
+
+def describe_mechanics(asm, dae: DAE) -> dict:
+    """The mechanics' part of the description: bodies, joints, loops, the laws of the
+    end stops and tyres, the residual's size before CSE (derive/equations.py)."""
+    definitions = [s.name for s, _ in dae.definitions]
+    outputs = {e.name: (k, asm.output_units[k]) for k, e in asm.outputs.items()
+               if isinstance(e, sm.Symbol) and e.name in definitions}
+    symbols = Symbols(dae.parameter_infos, dae.states, [s.name for s in dae.inputs], definitions, outputs)
+    plain = Substitution(dae.plain_map)
+    return {**mechanics_tables(asm), "laws": [render_law(law, plain, symbols) for law in asm.laws],
+            "residual_before_cse": operation_count(list(dae.residual) + [e for _, e in dae.definitions])}

@@ -182,7 +182,9 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
     v_cx = d(f"{name}_v_cx", v_c.dot(heading))
     v_sx = d(f"{name}_v_sx", v_patch.dot(heading))
     v_sy = d(f"{name}_v_sy", v_patch.dot(lateral))
-    fz = d(f"{name}_Fz", vertical_force(pen, pen_rate, tyre["k"], tyre["c"], tyre["w"]))
+    fz = d(f"{name}_Fz", asm.law(name, "tyre vertical force", f"{name}.Fz",
+                                 vertical_force(pen, pen_rate, tyre["k"], tyre["c"], tyre["w"]), "N",
+                                 f"vertical (normal) force of the tyre of wheel {name}"))
     speed = smooth.smooth_abs(v_cx, tyre["v_eps"])
 
     ux = me.dynamicsymbols(f"tyre_{name}_ux")
@@ -193,7 +195,9 @@ def wheel(asm: Assembly, name: str, body_name: str, carrier: Body, doc: str,
     contact = d(f"{name}_contact", smooth.fade(pen, tyre["w"]))     # 0 in the air, 1 in contact (C2)
     kappa = ux / tyre["sigma_x"]
     fx_slip, fy, mz, deflections = _lateral(asm, name, v_sy, speed, pen, fz, kappa, contact, a_z, tyre, pac)
-    fx = d(f"{name}_Fx", fx_slip + carcass_damper_force(ux_rate, tyre["c_x"], contact))
+    fx = d(f"{name}_Fx", asm.law(name, "tyre longitudinal force", f"{name}.Fx",
+                                 fx_slip + carcass_damper_force(ux_rate, tyre["c_x"], contact), "N",
+                                 f"longitudinal force of the tyre of wheel {name} (slip and carcass damping)"))
     force = fx * heading + fy * lateral + fz * n
     asm.add_load((c, force), (w.frame, r_cp.cross(force) + mz * n))
     asm.potential_energy.append(smooth.unilateral_energy(pen, tyre["k"], tyre["w"]))
@@ -234,7 +238,9 @@ def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, kappa, contact, a_z
     deflection state (if any) of the tyre model of ``asm.options["tyre"]``:
     Pacejka '87 or MF 6.1 with relaxation, or the seed's Fx and damper."""
     if asm.options["tyre"] == "seed":
-        fy = asm.define(f"{name}_Fy", seed_lateral_force(v_sy, pen, tyre["c_lat"], tyre["w"]))
+        fy = asm.define(f"{name}_Fy", asm.law(name, "tyre lateral force", f"{name}.Fy",
+                                              seed_lateral_force(v_sy, pen, tyre["c_lat"], tyre["w"]), "N",
+                                              f"lateral force of the tyre of wheel {name} (the seed's damper)"))
         return pacejka.longitudinal(100 * kappa, fz / 1000, pac["Fx"]), fy, sm.S.Zero, []
     t = me.dynamicsymbols._t
     d = asm.define
@@ -246,7 +252,11 @@ def _lateral(asm: Assembly, name: str, v_sy, speed, pen, fz, kappa, contact, a_z
     tan_alpha = uy / tyre["sigma_y"]
     asm.add_output(f"{name}.alpha", sm.atan(tan_alpha), "rad")
     fx, fy, mz = _slip_forces(asm, name, kappa, tan_alpha, a_z, fz, tyre, pac)
-    fy = d(f"{name}_Fy", fy + carcass_damper_force(uy_rate, tyre["c_y"], contact))
+    fy = d(f"{name}_Fy", asm.law(name, "tyre lateral force", f"{name}.Fy",
+                                 fy + carcass_damper_force(uy_rate, tyre["c_y"], contact), "N",
+                                 f"lateral force of the tyre of wheel {name} (slip and carcass damping)"))
+    mz = asm.law(name, "tyre aligning moment", f"{name}.Mz", mz, "N m",
+                 f"aligning moment of the tyre of wheel {name}")
     return fx, fy, d(f"{name}_Mz", mz), [uy]
 
 

@@ -28,6 +28,8 @@ COMMANDS = {
                                           "scenario by path: the driver closes the loop)"),
     "plot": ("dualsteer.runtime.cli", "plot one run, or overlay several (PNG files)"),
     "animate": ("dualsteer.runtime.cli", "3D animation of a run: HTML player, MP4 or GIF"),
+    "describe": ("dualsteer.runtime.cli", "a model's equations: bodies, joints, loops, force-element laws "
+                                          "(LaTeX), states, sparsity, operation counts (Markdown)"),
     "sensitivity": ("dualsteer.calibration.cli", "forward sensitivities of every channel to named parameters "
                                                  "(IDAS): sensitivity.csv, plot"),
     "identifiability": ("dualsteer.calibration.cli", "which parameters given scenarios and sensors can "

@@ -4,6 +4,7 @@
                        [--max-wall-time S] [--min-step-ratio R]
     dualsteer plot RUN_DIR [RUN_DIR ...] [--channels NAME ...] [--out DIR]
     dualsteer animate RUN_DIR -o FILE.html|FILE.mp4|FILE.gif [--fps F] [--start T] [--end T]
+    dualsteer describe MODEL [--out FILE.md] [--sparsity FILE.png] [--check FILE.md]
 """
 from __future__ import annotations
 
@@ -197,6 +198,77 @@ def _animate_arguments(anim: argparse.ArgumentParser) -> None:
     anim.add_argument("--height", type=int, default=600, help="MP4/GIF height [px]")
 
 
+def _describe_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("model", help="a generated model, e.g. tractor, toy (`dualsteer describe` of any of "
+                                      "generated/)")
+    parser.add_argument("--out", metavar="FILE", help="write the Markdown to FILE (default: print it)")
+    parser.add_argument("--sparsity", metavar="FILE.png",
+                        help="also draw the sparsity of the iteration matrix as a PNG picture")
+    parser.add_argument("--check", metavar="FILE",
+                        help="write nothing; exit 1 when FILE differs from what describe writes "
+                             "(docs/equations.md: `dualsteer describe tractor --check docs/equations.md`)")
+
+
+def prepare_describe(args):
+    """The model's description and the checked output files (raises InputError)."""
+    from .files import check_output_file
+    from .model import Model
+
+    description = Model.load(args.model).describe()
+    if args.out is not None:
+        check_output_file(args.out, what="--out")
+    if args.sparsity is not None:
+        if not str(args.sparsity).lower().endswith(".png"):
+            raise InputError(f"{args.sparsity}: --sparsity: a .png file, got another name")
+        check_output_file(args.sparsity, what="--sparsity")
+    if args.check is not None and not Path(args.check).is_file():
+        raise InputError(f"{args.check}: --check: no such file")
+    return description
+
+
+def _describe(args) -> int:
+    from .files import write_output_file
+
+    try:
+        description = prepare_describe(args)
+        text = description.to_markdown()
+        if args.check is not None:
+            try:
+                same = Path(args.check).read_text() == text
+            except (OSError, UnicodeDecodeError) as exc:
+                raise InputError(f"{args.check}: --check: cannot read it ({exc})") from None
+            if not same:
+                print(f"{args.check} is stale: run `dualsteer describe {args.model} --out {args.check}`",
+                      file=sys.stderr)
+                return 1
+            print(f"{args.check} is up to date")
+            return 0
+        if args.sparsity is not None:
+            print(_write_bytes(Path(args.sparsity), description.sparsity_png()))
+        if args.out is None:
+            print(text, end="")                 # the same bytes as --out writes
+        else:
+            print(write_output_file(args.out, text, what="--out"))
+    except InputError as exc:
+        return _bad_input(exc)
+    return 0
+
+
+def _write_bytes(path: Path, data: bytes) -> Path:
+    """A binary output file all or nothing (its name checked before)."""
+    import os
+
+    from .files import OutputFolderError
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputFolderError(f"{path}: --sparsity: cannot write it ({exc.strerror or exc})") from None
+    return path
+
+
 def _prepare_runs(args):
     from .files import load_run
     return [load_run(d) for d in ([args.run] if hasattr(args, "run") else args.runs)]
@@ -204,7 +276,8 @@ def _prepare_runs(args):
 
 COMMANDS = {"simulate": (_simulate_arguments, _simulate, prepare_simulate),
             "plot": (_plot_arguments, _plot, _prepare_runs),
-            "animate": (_animate_arguments, _animate, _prepare_runs)}
+            "animate": (_animate_arguments, _animate, _prepare_runs),
+            "describe": (_describe_arguments, _describe, prepare_describe)}
 
 
 def add_arguments(command: str, parser: argparse.ArgumentParser) -> None:

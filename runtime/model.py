@@ -15,7 +15,7 @@ import os
 import py_compile
 import subprocess
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 from importlib import resources
 from pathlib import Path
@@ -24,6 +24,7 @@ import numpy as np
 
 from dualsteer import generated
 
+from .description import Description, read_description
 from .errors import InputError
 from .numba_cache import is_cached, load_or_compile
 from .vehicle import Vehicle, vehicle_of
@@ -73,8 +74,22 @@ def _stamp(path) -> tuple | None:
 
 @dataclass(frozen=True)
 class Model:
+    """A generated model: ``Model("tractor")`` (or ``Model.load("tractor")``, the same
+    model read once per process); ``manifest``: its manifest, read when not given."""
+
     name: str
-    manifest: dict
+    manifest: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if not self.manifest:
+            object.__setattr__(self, "manifest", Model.load(self.name).manifest)
+
+    def describe(self) -> Description:
+        """The model's equations as derive recorded them (generated/<model>/equations.json):
+        bodies, joints, loops, each force element's law in LaTeX with its parameters and
+        units, the states, the iteration matrix's sparsity, operation counts; renders in
+        Jupyter and as Markdown (runtime/description.py)."""
+        return read_description(self.name, self.folder, self.manifest)
 
     @staticmethod
     def available() -> tuple[str, ...]:

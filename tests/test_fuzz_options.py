@@ -68,6 +68,10 @@ def _lines(name, f):
                                                          "--base": [f["tir"], f["vega85"], f["rig"]],
                                                          "--radius": NUMBERS, "--free": ["PKY1", "PKY1,NOPE", ""]}),
         "plot": ([[f["run"], f["data"]], [f["run"]]], {"--channels": ["theta", "nosuch"], "--out": OUT}),
+        "describe": ([["toy", "tractor", "nosuch", "", f["toy"]]],
+                     {"--out": ["{tmp}/e.md", "{tmp}/afile/e.md", "{tmp}", "{tmp}/afile", f["toy"]],
+                      "--sparsity": ["{tmp}/s.png", "{tmp}/s.txt", "{tmp}/afile/s.png", "{tmp}"],
+                      "--check": ["{tmp}/afile", "{tmp}/none.md", "{tmp}"]}),
         "animate": ([[f["run"], f["data"]]], {"-o": ["{tmp}/a.html", "{tmp}/a.gif"], "--fps": NUMBERS,
                                               "--start": NUMBERS, "--end": NUMBERS, "--width": ["800", "-1"],
                                               "--height": ["600", "0"]}),
@@ -85,6 +89,6 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate"])
+                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate", "describe"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))

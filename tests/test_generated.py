@@ -180,7 +180,7 @@ def test_regeneration_is_deterministic(tmp_path):
     for out in ("a", "b"):
         subprocess.run([sys.executable, "-m", "dualsteer", "derive", "--model", "toy",
                         "--out", str(tmp_path / out)], cwd=ROOT, check=True, capture_output=True)
-    for name in ("numba_model.py", "casadi_model.py", "manifest.json", "__init__.py"):
+    for name in ("numba_model.py", "casadi_model.py", "manifest.json", "equations.json", "__init__.py"):
         a = (tmp_path / "a" / "toy" / name).read_bytes()
         assert a == (tmp_path / "b" / "toy" / name).read_bytes(), name
         assert a == (ROOT / "generated" / "toy" / name).read_bytes(), name
@@ -191,7 +191,7 @@ def test_derivation_in_one_process_gives_the_same_files(tmp_path):
     the child (one process) the files are the same."""
     from dualsteer.derive.generate import derive_model
     derive_model("toy", tmp_path, parallel=False)
-    for name in ("numba_model.py", "casadi_model.py", "manifest.json"):
+    for name in ("numba_model.py", "casadi_model.py", "manifest.json", "equations.json"):
         assert (tmp_path / "toy" / name).read_bytes() == (ROOT / "generated" / "toy" / name).read_bytes(), name
 
 

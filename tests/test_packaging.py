@@ -88,7 +88,7 @@ def test_a_wheel_installs_alone_and_runs_the_three_lines(tmp_path):
                    "dualsteer/runtime/viewing/assets/three.min.js", "dualsteer/export/c/fmu.c",
                    "dualsteer/export/c/fmi2/fmi2Functions.h", "dualsteer/export/c/fmi2/LICENSE.txt",
                    *(f"dualsteer/generated/{m}/{f}" for m in generated.MODELS
-                     for f in ("manifest.json", "numba_model.py", "casadi_model.py"))):
+                     for f in ("manifest.json", "equations.json", "numba_model.py", "casadi_model.py"))):
         assert needed in names, needed
 
     venv = tmp_path / "venv"
@@ -114,3 +114,6 @@ def test_a_wheel_installs_alone_and_runs_the_three_lines(tmp_path):
                        timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     assert (away / "toy" / "trajectory.csv").is_file()
+    r = subprocess.run([str(venv / "bin" / "dualsteer"), "describe", "toy"], cwd=away, capture_output=True,
+                       text=True, env=env, timeout=600)          # what derive recorded, without the repository
+    assert r.returncode == 0 and "# The equations of model `toy`" in r.stdout, r.stderr[-3000:]

@@ -27,6 +27,10 @@ def files(folder: Path) -> None:
     ds.plots.figures([run], ["gamma"]).save(folder)
     path: Path = ds.data_path("vega85")
     assert params.path is None or path.exists() and model.n > 0
+    described = ds.Model("tractor").describe()
+    markdown: str = described.to_markdown()
+    png: bytes = described.sparsity_png()
+    assert markdown and png and described.sparsity.shape == (model.n, model.n)
     try:
         ds.load_scenario(folder / "missing.toml")
     except ds.InputError as exc:

@@ -107,6 +107,8 @@ class Network:
         """Add a flow from node ``source`` to node ``target``; returns its rate."""
         self.pressure(source), self.pressure(target)        # both must exist
         self.flows.append(Flow(source, target, sm.sympify(rate), kind, element))
+        self.asm.law(element, f"{kind} flow", f"Q_{element}[{source}->{target}]", rate, "m^3/s",
+                     f"{kind} flow of {element} from {source} to {target}")
         return self.flows[-1].rate
 
     def orifice(self, source: str, target: str, conductance, element: str, kind: str = "valve",
@@ -166,7 +168,9 @@ class Network:
             p_rod = self.pressure(self.chamber_node[(name, "rod")])
             asm.add_output(f"p_{name}_A", p_cap, "Pa")
             asm.add_output(f"p_{name}_B", p_rod, "Pa")
-            forces[name] = h.force(p_cap, p_rod)
+            forces[name] = asm.law(name, "cylinder force", f"F_{name}", h.force(p_cap, p_rod), "N",
+                                   f"axial force of cylinder {name} from its chamber pressures, less "
+                                   "seal friction (+: extends)")
             asm.add_output(f"F_{name}", forces[name], "N")
         return forces
 
