@@ -222,7 +222,7 @@ def prepare_describe(args):
             raise InputError(f"{args.sparsity}: --sparsity: a .png file, got another name")
         check_output_file(args.sparsity, what="--sparsity")
     if args.check is not None and not Path(args.check).is_file():
-        raise InputError(f"{args.check}: --check: no such file")
+        raise InputError(f"{args.check}: --check: not an existing file")
     return description
 
 

@@ -114,7 +114,7 @@ def test_describe_check_fails_on_a_stale_file(tmp_path):
     (["toy", "--out", "{tmp}/afile/x.md"], "is a file, not a folder"),
     (["toy", "--out", "{tmp}"], "is a folder, not a file"),
     (["toy", "--sparsity", "{tmp}/x.txt"], "a .png file"),
-    (["toy", "--check", "{tmp}/none.md"], "no such file"),
+    (["toy", "--check", "{tmp}/none.md"], "not an existing file"),
 ])
 def test_bad_input_is_one_line(tmp_path, argv, fragment):
     (tmp_path / "afile").write_text("a file\n")

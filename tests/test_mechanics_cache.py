@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 from dualsteer.derive.generate import derive_model
-from dualsteer.derive.mechanics_cache import MechanicsCache, mechanics_key
+from dualsteer.derive.mechanics_cache import FORMAT, MechanicsCache, mechanics_key
 from dualsteer.derive.toy import build_toy
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -83,7 +83,7 @@ def warm(tmp_path_factory):
     (lambda b: b[:len(b) // 2], "checksum"),                                   # truncated
     (lambda b: b[:-100] + bytes(100), "checksum"),                             # overwritten
     (lambda b: b"x" + b, "not a mechanics cache entry"),
-    (lambda b: b.replace(b"mechanics 2 ", b"mechanics 0 ", 1), "format"),
+    (lambda b: b.replace(f"mechanics {FORMAT} ".encode(), b"mechanics 0 ", 1), "format"),
 ])
 def test_a_damaged_entry_is_derived_again_not_used(warm, tmp_path, damage, why):
     cache = tmp_path / "cache"
