@@ -170,7 +170,7 @@ class Network:
             asm.add_output(f"p_{name}_B", p_rod, "Pa")
             forces[name] = asm.law(name, "cylinder force", f"F_{name}", h.force(p_cap, p_rod), "N",
                                    f"axial force of cylinder {name} from its chamber pressures, less "
-                                   "seal friction (+: extends)")
+                                   f"seal friction (+: extends); its end stops add stop_{name}")
             asm.add_output(f"F_{name}", forces[name], "N")
         return forces
 

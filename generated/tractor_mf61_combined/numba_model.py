@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_mf61_combined source-hash=2cf27a7cd36e2c7e442c sympy=1.14.0
+# dualsteer-generated model=tractor_mf61_combined source-hash=3f01a0f98621d7652469 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor_mf61, with MF 6.1's combined slip).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_mf61_orbitrol source-hash=df091d3c560789a2dcce sympy=1.14.0
+# dualsteer-generated model=tractor_mf61_orbitrol source-hash=e5fb88468331ad5948ec sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor_orbitrol, with Magic Formula 6.1 tyres (a .tir file)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

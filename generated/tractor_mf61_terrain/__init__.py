@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_mf61_terrain source-hash=19871247568e620a588b sympy=1.14.0
+# dualsteer-generated model=tractor_mf61_terrain source-hash=396d685a951195dccb42 sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor_terrain, with Magic Formula 6.1 tyres (a .tir file)).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`

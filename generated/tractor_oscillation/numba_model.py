@@ -1,4 +1,4 @@
-# dualsteer-generated model=tractor_oscillation source-hash=3d49c4ab4679affa0c38 sympy=1.14.0
+# dualsteer-generated model=tractor_oscillation source-hash=96594ad9bdfc7c12d94c sympy=1.14.0
 # GENERATED FILE - do not edit. Made by derive/ from the model structure in
 # derive/models.py (as tractor, with an oscillation (roll) joint at the articulation).
 # Regenerate with `dualsteer derive` (or `make derive`); `dualsteer derive --check`
