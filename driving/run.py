@@ -14,10 +14,12 @@ from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import Result, default_parameters, tip_over_event
 from dualsteer.runtime.solvers import prepare
 
+from .drive import check_drivable, check_drive
 from .driver import Driver, set_speed
 from .follower import Pose, rear_axle
 from .geometry import Geometry
 from .loop import drive
+from .outline import TYRE_WIDTH, beyond_rows, run_outline
 from .path import Path, wrap
 from .scenario import DrivenScenario, check_feasible, is_driven, load_driven_scenario, start_pose
 
@@ -95,9 +97,11 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
     model = Model.load(scenario.model)
     if not isinstance(params, ParameterSet):
         params = load_parameters(params or scenario.params or default_parameters(model), model)
+    drivetrain = check_drivable(driven, model)
     geometry = Geometry.of(params)
     joint_x = float(params.get("points.articulation")[0])
     path = check_feasible(driven, geometry, model)
+    check_drive(driven, path, drivetrain, params, geometry)
     if driven.placed:
         position, heading = start_pose(path, geometry, joint_x)
         scenario = replace(scenario, initial=replace(scenario.initial, position=position, heading=heading))
@@ -110,7 +114,7 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
     circuit = "orbitrol" if "steering_wheel" in model.input_names else "simple"
     driver = Driver(path, geometry, driven.speed, joint_x, model.state_index, tuple(model.input_names),
                     circuit=circuit, mode=driven.mode, rate=driven.rate)
-    events = [e for e in (tip_over_event(model, problem.params),) if e is not None]
+    events = [e for e in (tip_over_event(model, problem.params), driver.stall.event()) if e is not None]
     loop = drive(problem, driver, scenario.duration, method=driven.method, events=events)
     solution = loop.solution
     outputs = solution.outputs()
@@ -141,7 +145,23 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
                           tip_over=tipping.margin(model, problem.params, solution.t, outputs),
                           path=path, vineyard=driven.vineyard, path_channels=channels, driving=driving,
                           driven=driven)
+    result.driving["swept_outline"] = swept_summary(result)
     return result
+
+
+def swept_summary(run) -> dict:
+    """summary.json "driving" "swept_outline": the bounding box of the tyres' swept
+    outline (driving/outline.py) and, in a vineyard, how far it reaches beyond the rows' ends."""
+    implement = run.driven.implement if run.driven is not None else None
+    outline = run_outline(run, implement)
+    out = {"parts": "the four tyres (diameter x tyre width)" + (" and the implement" if implement else ""),
+           "tyre_width_m": TYRE_WIDTH, "extent_m": outline.extent(),
+           "implement": None if implement is None else {"length_m": implement.length, "width_m": implement.width,
+                                                        "hitch_m": implement.hitch}}
+    if run.vineyard is not None:
+        out.update(beyond_rows(outline, run.vineyard))
+        out["headland_m"] = run.vineyard.headland
+    return out
 
 
 def simulate(scenario, params=None, backend: str = "numba", progress: bool = False, label: str = ""):
