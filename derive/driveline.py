@@ -112,9 +112,15 @@ def _engine_torque(asm: Assembly, s: dict, w_e):
     d = asm.define
     w_set = asm.add_input("engine_speed_set", "rad/s",
                           "hand-throttle speed setting of the governor (no-load engine speed)")
-    rack = d("engine_rack", governor_rack(w_e, w_set, s["droop"], s["w_rated"], s["w_gov"]))
-    full = d("engine_full_load_torque", full_load_torque(w_e, s["T_pk"], s["w_pk"], s["P_rated"], s["w_rated"]))
-    torque = d("engine_torque", rack * full - s["c_e"] * w_e)
+    law = asm.law
+    rack = d("engine_rack", law("engine", "governor rack", "engine.rack",
+                                governor_rack(w_e, w_set, s["droop"], s["w_rated"], s["w_gov"]), "1",
+                                "rack (fuel) fraction of the droop governor"))
+    full = d("engine_full_load_torque", law("engine", "full-load torque", "engine.full_load_torque",
+                                            full_load_torque(w_e, s["T_pk"], s["w_pk"], s["P_rated"], s["w_rated"]),
+                                            "N m", "full-load torque curve of the engine"))
+    torque = d("engine_torque", law("engine", "engine torque", "engine.torque", rack * full - s["c_e"] * w_e, "N m",
+                                    "net torque of the engine at the crankshaft"))
     asm.add_output("engine.torque", torque, "N m")
     asm.add_output("engine.rack", rack, "1")
     asm.add_output("engine.full_load_torque", full, "N m")
@@ -134,13 +140,20 @@ def _axle(asm: Assembly, s: dict, axle: str, shaft_speed) -> dict:
     asm.add_state(StateEquation(phi, phi.diff(t) - rate, "rad",
                                 f"wind-up of the {axle} cardan shaft (gearbox minus axle side, at the shaft)",
                                 1e-2, atol=1e-6))
-    torque = d(f"shaft_{axle}_torque", s[f"k_{axle}"] * phi + s[f"c_{axle}"] * rate)
+    torque = d(f"shaft_{axle}_torque", asm.law(f"shaft_{axle}", "shaft torque", f"shaft_{axle}.torque",
+                                               s[f"k_{axle}"] * phi + s[f"c_{axle}"] * rate, "N m",
+                                               f"torque of the {axle} cardan shaft (gearbox to differential)"))
     lock = s[f"lock_{axle}"]
-    lock_torque = d(f"diff_{axle}_lock_torque", lock * (s["k_h"] * (th_l - th_r) + s["c_h"] * (w_l - w_r)) / 2)
+    lock_torque = d(f"diff_{axle}_lock_torque",
+                    asm.law(f"diff_{axle}", "differential lock", f"diff_{axle}.lock_torque",
+                            lock * (s["k_h"] * (th_l - th_r) + s["c_h"] * (w_l - w_r)) / 2, "N m",
+                            f"torque the locked {axle} differential takes from the left wheel and gives the right one"))
     for name, sign in ((left, -1), (right, 1)):
         wheel = asm.wheels[name]
         axis = wheel["carrier"].frame.y
-        on_wheel = d(f"driveline_T_{name}", s[f"i_{axle}"] * torque / 2 + sign * lock_torque)
+        on_wheel = d(f"driveline_T_{name}", asm.law(name, "driveline torque", f"driveline.T_{name}",
+                                                    s[f"i_{axle}"] * torque / 2 + sign * lock_torque, "N m",
+                                                    f"the driveline's torque on wheel {name} (its differential)"))
         asm.add_load((wheel["body"].frame, on_wheel * axis), (wheel["carrier"].frame, -on_wheel * axis))
         asm.add_output(f"driveline.T_{name}", on_wheel, "N m")
     asm.add_output(f"shaft_{axle}.torque", torque, "N m")
