@@ -51,7 +51,10 @@ class Drive:
 
     @classmethod
     def of(cls, model) -> Drive:
-        return cls(tuple(n for n in TORQUES if n in model.input_names))
+        torques = tuple(n for n in TORQUES if n in model.input_names)
+        if "engine_speed_set" in model.input_names:     # the driveline: a forward gear and the hand throttle
+            return cls(torques, reverses=False, kind="a forward gear driven by the engine's hand throttle")
+        return cls(torques)
 
 
 def check_drivable(driven, model) -> Drive:

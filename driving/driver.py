@@ -36,7 +36,7 @@ from .drive import StallWatch
 from .follower import Pose, PreviewFollower, rear_axle
 from .geometry import Geometry
 from .path import Path, wrap
-from .speed import SpeedController
+from .speed import SpeedController, ThrottleController
 
 __all__ = ["Driver", "SpeedProfile", "Sample", "LOG_CHANNELS", "set_speed", "next_cusp"]
 
@@ -90,6 +90,7 @@ class Driver:
     rate: float = 20.0               # [Hz]
     distance_min: float | None = None   # [m] the follower's L at standstill (default a + b)
     samples: list = field(default_factory=list)
+    throttle: ThrottleController | None = None   # the driveline model: the hand throttle, not wheel torques
 
     def __post_init__(self):
         self.follower = PreviewFollower(self.path, self.geometry, self.mode, loop_lag=self.time_constant + self.dt,
@@ -125,12 +126,16 @@ class Driver:
             self.follower.station = pr.s
         gamma_ref, delta_ref = self.follower.steering(pr, pose.v)
         v_set = set_speed(self.path, self.speed, pr.s, pr.direction)
-        torque = self.speed_loop.torque(v_set, pose.v, self.dt)
-        self.stall.sample(float(t), pr.s, pose.v, v_set, self.speed_loop.saturated)
         new = {}
-        for n in ("T_FL", "T_FR", "T_BL", "T_BR"):
-            if n in self.input_names:
-                new[n] = torque
+        if self.throttle is not None:
+            new["engine_speed_set"] = self.throttle.engine_speed(v_set, pose.v, self.dt)
+            self.stall.sample(float(t), pr.s, pose.v, v_set, False)    # (its message speaks of the force)
+        else:
+            torque = self.speed_loop.torque(v_set, pose.v, self.dt)
+            self.stall.sample(float(t), pr.s, pose.v, v_set, self.speed_loop.saturated)
+            for n in ("T_FL", "T_FR", "T_BL", "T_BR"):
+                if n in self.input_names:
+                    new[n] = torque
         tc = self.time_constant
         g = self.geometry
         if self.circuit == "orbitrol":

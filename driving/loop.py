@@ -104,7 +104,8 @@ def drive(problem, driver: Driver, duration: float, *, method: str = "auto", eve
 
 
 def _controlled(names) -> set:
-    return {"T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel"} & set(names)
+    return {"T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel",
+            "engine_speed_set"} & set(names)
 
 
 def _command(driver, t, y, names):

@@ -43,7 +43,7 @@ from .waypoints import fillet_path, read_waypoints
 __all__ = ["DRIVING_KEYS", "ImplementTable", "DrivenScenario", "is_driven", "load_driven_scenario", "driven_from_table",
            "check_feasible", "CONTROLLED"]
 
-CONTROLLED = ("T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel")
+CONTROLLED = ("T_FL", "T_FR", "T_BL", "T_BR", "valve_central", "valve_front", "steering_wheel", "engine_speed_set")
 
 
 class Segment(Table, tag_field="kind"):

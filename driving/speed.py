@@ -1,4 +1,5 @@
-"""The speed controller: wheel torque on the torque-driven models.
+"""The speed controllers: wheel torque on the torque-driven models, the hand
+throttle (the governor's set speed) on the driveline model.
 
 A PI law on the forward speed v [m/s] of the front frame, with the gains
 from the vehicle's mass: the total drive force
@@ -11,12 +12,20 @@ speed loop's time constant (default 0.5 s: a driver's throttle, five times
 the 0.1 s of a 20 Hz sample, slow enough that the wheels do not slip);
 the integral (its zero at 1/(4 tau), a well-damped PI) carries rolling
 resistance and slopes.  ``force_max`` [N] bounds the drive force (default:
-0.6 of the weight, about what agricultural tyres transmit)."""
+0.6 of the weight, about what agricultural tyres transmit).
+
+On the driveline model (tractor_driveline, docs/driveline.md) the driver sets
+the engine speed the governor holds, as a driver moves the hand throttle
+(:class:`ThrottleController`): the engine speed of the set travel speed
+through the gear, the axle and the tyre radius (``ratio`` [rad/s per m/s]),
+corrected by an integral of the speed error over ``tau`` [s] (default 1 s)
+that carries the governor's droop and the tyres' slip, within
+[0, ``engine_speed_max``]."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-__all__ = ["SpeedController"]
+__all__ = ["SpeedController", "ThrottleController"]
 
 GRAVITY = 9.80665
 
@@ -45,3 +54,22 @@ class SpeedController:
         self.saturated = abs(force) >= limit and force * error > 0
         force = max(-limit, min(limit, force))
         return force * self.wheel_radius / self.wheels
+
+
+@dataclass
+class ThrottleController:
+    ratio: float                # [rad/s per m/s] engine speed per travel speed (gear x axle / tyre radius)
+    engine_speed_max: float     # [rad/s] the hand throttle's end (the governor's highest setting)
+    tau: float = 1.0            # [s]
+    integral: float = field(default=0.0)        # [m/s]
+    saturated: bool = field(default=False)      # the last setting: at an end, short of the set speed
+
+    def engine_speed(self, v_set: float, v: float, dt: float) -> float:
+        """The governor's set speed [rad/s] for the next ``dt`` [s]."""
+        error = v_set - v
+        wanted = self.ratio * (v_set + self.integral)
+        setting = max(0.0, min(self.engine_speed_max, wanted))
+        self.saturated = setting != wanted and (wanted - setting) * error > 0
+        if not self.saturated:          # anti-windup: integrate only while the throttle can follow
+            self.integral += error / self.tau * dt
+        return setting

@@ -217,3 +217,46 @@ def test_bad_driveline_parameters_get_one_line_naming_the_key(params, key, value
         params.replace({key: value})
     message = str(info.value)
     assert key in message and says in message and "\n" not in message
+
+
+def _path_table(root, segments, duration=14.0):
+    return {"model": "tractor_driveline", "params": str(root / "params" / "vega85_driveline.toml"),
+            "duration": duration, "initial": {"speed": 1.5}, "path": {"segments": segments},
+            "speed": {"set": 1.5}}
+
+
+@pytest.mark.slow
+def test_the_driver_holds_the_set_speed_with_the_hand_throttle(root):
+    """A scenario by path on the driveline model: the driver moves the governor's set
+    speed (the kinematic engine speed of the set speed plus an integral of the speed
+    error), never the wheel torques; the speed holds through a 5 m arc whose wind-up
+    loads the engine."""
+    from dualsteer.driving.run import simulate_driven
+    from dualsteer.driving.scenario import load_driven_scenario
+    segments = [{"kind": "line", "length": 5.0}, {"kind": "arc", "radius": 5.0, "angle": 2.0},
+                {"kind": "line", "length": 5.0}]
+    run = simulate_driven(load_driven_scenario(_path_table(root, segments)))
+    assert run.complete
+    late = run.t > 3.0
+    assert np.max(np.abs(run.channel("speed_error")[late])) < 0.05
+    assert np.max(np.abs(run.channel("path_lateral_error"))) < 0.2
+    # no wheel torque commanded: the engine's work alone balances the energy (a torque
+    # input's work would be outside it)
+    c = run.channel
+    change = sum(c(f"energy.{k}") - c(f"energy.{k}")[0] for k in ("driveline", "vehicle"))
+    losses = c("work_driveline_loss") + c("work_tyre_loss") + c("work_hydraulic_loss")
+    assert np.max(np.abs(c("work_engine") - change - losses)) < 1e-4 * c("work_engine")[-1]
+    rack = run.channel("engine.rack")[late]
+    assert np.all((rack > 0) & (rack < 1))                       # the governor in its range throughout
+
+
+def test_a_reversing_piece_is_refused_on_the_driveline_s_forward_gear(root):
+    from dualsteer.driving.run import simulate_driven
+    from dualsteer.driving.scenario import load_driven_scenario
+    from dualsteer.runtime.files import ScenarioError
+    segments = [{"kind": "line", "length": 4.0}, {"kind": "line", "length": 3.0, "reverse": True}]
+    with pytest.raises(ScenarioError) as exc:
+        simulate_driven(load_driven_scenario(_path_table(root, segments)))
+    assert str(exc.value) == ("<scenario>: key 'path': the reversing line at s = 4 m is driven in reverse; the drive "
+                              "of model tractor_driveline (a forward gear driven by the engine's hand throttle) "
+                              "does not reverse")
