@@ -45,6 +45,8 @@ COMMANDS = {
                                            "Python) for Simulink, OpenModelica, Dymola, FMPy"),
     "turning": ("dualsteer.driving.turning", "turning and clearance diameters by ISO 789-3 (steady circle at full "
                                              "lock, both directions) per steering mode, beside the closed form"),
+    "estimate": ("dualsteer.estimation.cli", "estimate every state, tyre force, wheel load and the tip-over margin "
+                                             "from measured data (extended Kalman filter on the model)"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }

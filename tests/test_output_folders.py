@@ -280,7 +280,7 @@ def test_every_kind_of_output_folder_is_recognised_old_ones_too(toy_result, tmp_
     from dualsteer.runtime.files.run import KINDS, folder_kind
     out = toy_result.write(tmp_path / "run", plots=False)
     assert folder_kind(out) == ("simulate", False) and set(KINDS) == {
-        "simulate", "sensitivity", "measure", "calibrate", "sweep", "stability", "tipover", "turning"}
+        "simulate", "sensitivity", "measure", "calibrate", "sweep", "stability", "tipover", "turning", "estimate"}
     legacy = {"sensitivity.json": ({RUN_MARKER: {"format": 1, "shared": False}}, "sensitivity"),
               "fit.json": ({RUN_MARKER: {"format": 1, "shared": False}}, "calibrate"),
               "sensors.json": ({RUN_MARKER: {"format": 1, "shared": True}}, "measure"),

@@ -49,7 +49,7 @@ RUN_FORMAT = 1
 # the command that wrote an output folder -> its index file, which carries RUN_MARKER
 INDEX_FILES = {"simulate": "summary.json", "sensitivity": "sensitivity.json", "measure": "sensors.json",
                "calibrate": "fit.json", "sweep": "sweep.json", "stability": "summary.json",
-               "tipover": "summary.json", "turning": "summary.json"}
+               "tipover": "summary.json", "turning": "summary.json", "estimate": "summary.json"}
 KINDS = tuple(INDEX_FILES)
 MARKED_FILES = ("sweep.json", "summary.json", "sensitivity.json", "fit.json", "sensors.json")
 # the kind of a folder whose marker has none (written before kinds existed), by its index file

@@ -1,0 +1,1 @@
+"""State estimation on the generated model (``dualsteer.estimation``)."""

@@ -1,0 +1,197 @@
+"""The extended Kalman filter on the generated DAE, in the subspace of its
+differential states x (the algebraic states follow them).
+
+* Prediction: the model's own implicit step from sample to sample, a restart
+  through the solver layer (``problem.starting_from(t, y, y')`` with the
+  measured inputs, ``solver(...).solve``): the nonlinear DAE itself, by IDA or
+  IDAS at the scenario's tolerances.  The covariance P of x goes with the
+  state-transition matrix of the linearised DAE, Phi = expm(A h), and the
+  input noise through Gamma (:mod:`.linearise`: one LU of the consistency
+  system and one matrix exponential per sample, of the mean of the
+  Jacobians at the interval's two ends):
+  P <- Phi P Phi^T + Gamma Q_u Gamma^T + diag(q^2) h.
+* Update: per sensor, sequentially, with H = dh/dx through the tangent of the
+  constraint manifold (dy/dx, dy'/dx) and the output channels' Jacobian (one
+  forward difference of the outputs per differential state along that
+  tangent); gated (:mod:`.gating`); the Joseph form keeps P symmetric and
+  positive.
+* Re-projection: the corrected x is made consistent again, its algebraic
+  states and x' by a simplified Newton on the consistency system (unknowns:
+  the algebraic states and x'; differential states held) with the LU the
+  linearisation already holds, starting from the linear correction (dz =
+  dz/dx dx, dx' = A dx), to the solver's tolerances.
+
+P is kept in scaled states x / atol (each state's absolute tolerance of the
+manifest), so that pressures [Pa] and angles [rad] are numbers of one size.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from dualsteer.runtime.solvers import solver
+
+from .gating import nis, threshold
+from .linearise import Linearisation, averaged, linearise
+from .measurements import SensorModel, predicted
+
+PROJECTION_ITERATIONS = 8
+
+
+class FilterFailed(RuntimeError):
+    """The prediction's integration failed (time, cause) or a state could not be
+    made consistent again."""
+
+    def __init__(self, t: float, cause: str):
+        super().__init__(f"t = {t:.4f} s: {cause}")
+        self.t, self.cause = t, cause
+
+
+@dataclass
+class UpdateRecord:
+    """What one sensor sample did: its NIS, degrees of freedom, accepted or rejected."""
+
+    t: float
+    sensor: str
+    nis: float
+    dof: int
+    accepted: bool
+
+
+class ExtendedKalmanFilter:
+    """The filter on ``problem`` (a :class:`~dualsteer.runtime.solvers.Problem`
+    whose inputs are the measured ones): ``P0`` [state units^2] (nd x nd),
+    ``input_sd`` (per model input, sd over a sample interval [input unit]),
+    ``state_q`` (nd, white noise on the differential states [unit/sqrt(s)]),
+    ``gate`` (chi-square probability)."""
+
+    def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float):
+        self.problem = problem
+        self.model = problem.model
+        self.backend = problem.backend
+        self.diff = np.flatnonzero(~self.model.algebraic)
+        self.alg = np.flatnonzero(self.model.algebraic)
+        self.scale = np.asarray(self.model.atol, dtype=float)[self.diff]
+        self.solver = solver(problem.backend.name)
+        self.t, self.y, self.yp = float(problem.t0), np.array(problem.y0), np.array(problem.yp0)
+        self.P = P0 / np.outer(self.scale, self.scale)
+        self.Qu = np.diag(np.asarray(input_sd, dtype=float) ** 2)
+        self.q = np.asarray(state_q, dtype=float) / self.scale
+        self.gate = gate
+        self.records: list[UpdateRecord] = []
+        self._relinearise()
+
+    # -- the point and its linearisation --------------------------------------------------------
+
+    def _relinearise(self) -> None:
+        u = self.problem.inputs(self.t)
+        self.u = u
+        self.lin: Linearisation = linearise(self.backend, self.model, self.t, self.y, self.yp, self.problem.p, u)
+        self.out = self.backend.outputs(self.t, self.y, self.yp, self.problem.p, u)
+        self._jo = None
+
+    @property
+    def output_jacobian(self) -> np.ndarray:
+        """d outputs / d x_scaled (n_out x nd), forward differences of one atol along the tangent."""
+        if self._jo is None:
+            T, Tp = self.lin.tangent * self.scale, self.lin.tangent_rate * self.scale
+            jo = np.empty((len(self.out), len(self.diff)))
+            for j in range(len(self.diff)):
+                jo[:, j] = self.backend.outputs(self.t, self.y + T[:, j], self.yp + Tp[:, j], self.problem.p,
+                                                self.u) - self.out
+            self._jo = jo
+        return self._jo
+
+    @property
+    def state_tangent(self) -> np.ndarray:
+        """d y / d x_scaled (n x nd)."""
+        return self.lin.tangent * self.scale
+
+    def covariance(self) -> np.ndarray:
+        """P of the differential states [state units^2]."""
+        return self.P * np.outer(self.scale, self.scale)
+
+    def state_sd(self) -> np.ndarray:
+        """The standard deviation of every state (n)."""
+        T = self.state_tangent
+        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", T, self.P, T), 0.0))
+
+    def output_sd(self) -> np.ndarray:
+        J = self.output_jacobian
+        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", J, self.P, J), 0.0))
+
+    # -- prediction -------------------------------------------------------------------------------
+
+    def predict(self, t1: float) -> None:
+        """From the current sample to ``t1`` [s]."""
+        h = float(t1) - self.t
+        start = self.lin
+        segment = self.problem.starting_from(self.t, self.y, self.yp, times=np.array([self.t, float(t1)]))
+        sol = self.solver.solve(segment)
+        if sol.failure is not None:
+            raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")
+        self.t, self.y, self.yp = float(t1), np.array(sol.y[-1]), np.array(sol.yp[-1])
+        self._relinearise()
+        Phi, Gamma = averaged(start, self.lin).transition(h, self.scale)
+        P = Phi @ self.P @ Phi.T + Gamma @ self.Qu @ Gamma.T
+        P[np.diag_indices_from(P)] += self.q ** 2 * h
+        self.P = 0.5 * (P + P.T)
+
+    # -- update -----------------------------------------------------------------------------------
+
+    def update(self, samples: list[tuple[SensorModel, np.ndarray]]) -> int:
+        """The sensors' samples at the current time (each: the sensor and its values,
+        NaN where not sampled), sequentially; returns how many were rejected."""
+        dx = np.zeros(len(self.diff))
+        rejected = 0
+        T = self.state_tangent
+        jo = None
+        for sensor, z in samples:
+            use = np.isfinite(z)
+            if not use.any():
+                continue
+            if jo is None:
+                jo = self.output_jacobian
+            h0 = predicted(sensor, self.out, self.y)[0]
+            H = (predicted(sensor, self.out[None, :] + jo.T, self.y[None, :] + T.T) - h0).T
+            H, nu = H[use], (z - h0)[use] - H[use] @ dx
+            S = H @ self.P @ H.T + sensor.R[np.ix_(use, use)]
+            value = nis(nu, S)
+            accepted = value <= threshold(self.gate, int(use.sum()))
+            self.records.append(UpdateRecord(self.t, sensor.name, value, int(use.sum()), bool(accepted)))
+            if not accepted:
+                rejected += 1
+                continue
+            K = scipy.linalg.solve(S, H @ self.P, assume_a="pos").T
+            dx = dx + K @ nu
+            I_KH = np.eye(len(dx)) - K @ H
+            P = I_KH @ self.P @ I_KH.T + K @ sensor.R[np.ix_(use, use)] @ K.T
+            self.P = 0.5 * (P + P.T)
+        if np.any(dx):
+            self._project(dx * self.scale)
+        return rejected
+
+    def _project(self, dx: np.ndarray) -> None:
+        """x += dx, the algebraic states and x' made consistent again (module docstring)."""
+        lin = self.lin
+        y, yp = self.y + lin.tangent @ dx, self.yp + lin.tangent_rate @ dx
+        atol = np.asarray(self.model.atol, dtype=float)
+        rtol = self.problem.options.rtol
+        floor = 1e-3 * np.concatenate([atol[self.alg], atol[self.diff]])
+        na = len(self.alg)
+        for _ in range(PROJECTION_ITERATIONS):
+            r = self.backend.residual(self.t, y, yp, self.problem.p, self.u)
+            dw = -scipy.linalg.lu_solve(lin.lu, r)
+            y[self.alg] += dw[:na]
+            yp[self.diff] += dw[na:]
+            w = np.concatenate([y[self.alg], yp[self.diff]])
+            if np.all(np.abs(dw) <= floor + 1e-3 * rtol * np.abs(w)):
+                break
+        else:
+            raise FilterFailed(self.t, "the corrected state could not be made consistent again "
+                                       f"(residual {np.max(np.abs(r)):.3g} after {PROJECTION_ITERATIONS} "
+                                       "simplified Newton steps)")
+        self.y, self.yp = y, yp
+        self.out = self.backend.outputs(self.t, y, yp, self.problem.p, self.u)
+        # the tangent and Jacobians stay those of the prior point (a second-order difference)
