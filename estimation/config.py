@@ -33,6 +33,8 @@ bundled name).
     states = { V1_vy = 0.01 }                      # [state unit/sqrt(s)] on these states instead
     inputs = { T_FL = 2.0 }                        # [input unit] sd of an input over a sample interval
                                                    #   (default: its sensor's noise when logged, else 0)
+    integration = 0.1                              # [1] noise per prediction: this factor times the
+                                                   #   solver's local error tolerance, rtol |x| + atol
 
     [tipover]
     threshold = 0.2                                # [1] warn when the lower 2-sigma bound of the
@@ -99,13 +101,15 @@ class InitialTable(Table):
 
 class ProcessTable(Table):
     """``[process]``: the process noise."""
-    what = "must be a table (state_factor, states, inputs)"
+    what = "must be a table (state_factor, states, inputs, integration)"
     state_factor: Annotated[float, number(ge=0, doc="white noise on every differential state: this factor "
                                                     "times its absolute tolerance [1/sqrt(s)]")] = 0.0
     states: Annotated[dict[str, Annotated[float, number(ge=0)]],
                       _stds("white noise on these states", "state unit/sqrt(s)")] = {}
     inputs: Annotated[dict[str, Annotated[float, number(ge=0)]],
                       _stds("sd of these inputs over a sample interval", "input unit")] = {}
+    integration: Annotated[float, number(ge=0, doc="noise per prediction: this factor times the solver's local "
+                                                   "error tolerance rtol |x| + atol of each state [1]")] = 0.1
 
     def check(self, model: Model):
         _check_states(model, "states", self.states)
@@ -182,6 +186,7 @@ class EstimateConfig:
     state_factor: float
     input_noise: dict[str, float]
     tipover_threshold: float
+    integration: float = 0.1
     measured_inputs: list[str] = field(default_factory=list)
 
     @property
@@ -265,4 +270,4 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
                           dict(spec.initial.std), float(spec.initial.std_factor),
                           None if spec.initial.draw is UNSET else int(spec.initial.draw),
                           dict(spec.process.states), float(spec.process.state_factor), noise,
-                          float(spec.tipover.threshold), inputs)
+                          float(spec.tipover.threshold), float(spec.process.integration), inputs)

@@ -9,7 +9,8 @@ differential states x (the algebraic states follow them).
   input noise through Gamma (:mod:`.linearise`: one LU of the consistency
   system and one matrix exponential per sample, of the mean of the
   Jacobians at the interval's two ends):
-  P <- Phi P Phi^T + Gamma Q_u Gamma^T + diag(q^2) h.
+  P <- Phi P Phi^T + Gamma Q_u Gamma^T + diag(q^2) h + Q_int, Q_int the
+  integrator's local error tolerance per step (see ``_integration_noise``).
 * Update: per sensor, sequentially, with H = dh/dx through the tangent of the
   constraint manifold (dy/dx, dy'/dx) and the output channels' Jacobian (one
   forward difference of the outputs per differential state along that
@@ -66,7 +67,8 @@ class ExtendedKalmanFilter:
     ``state_q`` (nd, white noise on the differential states [unit/sqrt(s)]),
     ``gate`` (chi-square probability)."""
 
-    def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float):
+    def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
+                 integration: float = 1.0):
         self.problem = problem
         self.model = problem.model
         self.backend = problem.backend
@@ -79,6 +81,8 @@ class ExtendedKalmanFilter:
         self.Qu = np.diag(np.asarray(input_sd, dtype=float) ** 2)
         self.q = np.asarray(state_q, dtype=float) / self.scale
         self.gate = gate
+        self.integration = float(integration)
+        self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
         self._relinearise()
 
@@ -135,8 +139,19 @@ class ExtendedKalmanFilter:
         self._relinearise()
         Phi, Gamma = averaged(start, self.lin).transition(h, self.scale)
         P = Phi @ self.P @ Phi.T + Gamma @ self.Qu @ Gamma.T
-        P[np.diag_indices_from(P)] += self.q ** 2 * h
+        P[np.diag_indices_from(P)] += self.q ** 2 * h + self._integration_noise()
         self.P = 0.5 * (P + P.T)
+
+    def _integration_noise(self) -> np.ndarray:
+        """The solver's local error tolerance as noise per prediction (scaled):
+        (integration x (rtol |x| + atol))^2 per differential state.  The truth and
+        the prediction are integrated with different steps; in the stiff, nearly
+        algebraic directions (the pressure difference across an open valve) that
+        difference is far above what the other noise leaves there."""
+        if not self.integration:
+            return 0.0
+        x = self.y[self.diff]
+        return (self.integration * (self.problem.options.rtol * np.abs(x) + self.atol) / self.scale) ** 2
 
     # -- update -----------------------------------------------------------------------------------
 

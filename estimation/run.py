@@ -209,7 +209,8 @@ def _run(config, model, sensors, grid, rows, store, progress):
     try:
         problem = start_problem(config)
         u_sd, q = _process_noise(config, model)
-        ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate)
+        ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate,
+                                   config.integration)
         for k, t in enumerate(grid):
             if k:
                 ekf.predict(float(t))
