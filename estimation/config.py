@@ -64,6 +64,7 @@ from dualsteer.runtime.files import (
     load_parameters,
     load_scenario,
     number,
+    path_kind,
     read_toml,
     resolve_near,
     text,
@@ -155,6 +156,17 @@ class EstimateTable(Table):
             raise Fault("end", f"must be after start ({self.start:g} s), got {self.end:g}")
 
 
+def _check_file(where: str, key: str, path: Path, suffixes: tuple[str, ...]) -> None:
+    """A file of one of ``suffixes`` that exists (``key``: the key or option that names it)."""
+    named = f"option {key}" if key.startswith("--") else f"key {quoted(key)}"
+    if path.suffix.lower() not in suffixes:
+        raise EstimateError(f"{where}: {named}: a {' or '.join(suffixes)} file, got {shown(str(path))}")
+    kind = path_kind(path)
+    if kind != "file":
+        raise EstimateError(f"{where}: {named}: {shown(str(path))} " + {"folder": "is a folder", "missing": "not found"}
+                            .get(kind, "cannot be read"))
+
+
 def _check_states(model: Model, key: str, table: dict) -> None:
     diff = {s for s, a in zip(model.state_names, model.algebraic) if not a}
     for name in table:
@@ -229,8 +241,16 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
     measured_file = Path(measured) if measured is not None else base / spec.measured
     mapping_file = Path(mapping) if mapping is not None else (
         base / spec.mapping if spec.mapping is not UNSET else None)
+    _check_file(where, "--measured" if measured is not None else "measured", measured_file, (".csv", ".mf4", ".mdf"))
+    if measured_file.suffix.lower() != ".csv":
+        if mapping_file is None:
+            raise EstimateError(f"{where}: key 'mapping': required for an MDF file ({measured_file}): the table "
+                                "from logged channel names to dualsteer channels")
+        _check_file(where, "--mapping" if mapping is not None else "mapping", mapping_file, (".toml",))
     measurement = load_measurement(measured_file, model, mapping_file)
     sensors_file = base / spec.sensors if spec.sensors is not UNSET else None
+    if sensors_file is not None:
+        _check_file(where, "sensors", sensors_file, (".toml",))
     sensor_set = load_sensors(sensors_file, model)
     end = scenario.duration if spec.end is UNSET else float(spec.end)
     if end > scenario.duration * (1 + 1e-12):
@@ -254,8 +274,9 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
     for s in used:
         missing = [c for c in s.channels if c not in measurement.channels]
         if missing:
-            raise EstimateError(f"{measurement.path}: sensor {shown(s.name)} of {sensor_set.path}: channel "
-                                f"{quoted(missing[0])} is not in the file (a sensor's channels come together)")
+            raise EstimateError(f"{measurement.path}: column {quoted(missing[0])}: missing, but sensor "
+                                f"{shown(s.name)} of {sensor_set.path} measures it with "
+                                f"{', '.join(c for c in s.channels if c != missing[0])} (its channels come together)")
     inputs = [c for s in used for c in s.channels if c in model.input_names]
     measurement.check_span([c for s in used for c in s.channels], scenario.duration,
                            f"scenario {scenario.path or scenario.name}")

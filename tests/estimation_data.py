@@ -81,11 +81,11 @@ def tractor_sensors(rate: float = 100.0, imu_rate: float = 100.0) -> str:
 
 
 def estimation_file(measured: str = "measured/measured.csv", rate: float = 100.0, extra: str = "",
-                    pressures_sd: float | None = None, state_factor: float = 0.0) -> str:
-    stds = {"V1_x": 0.05, "V1_y": 0.05}           # [m] the start known to a few cm
+                    pressures_sd: float | None = None, state_factor: float = 0.0, tractor: bool = True) -> str:
+    stds = {"V1_x": 0.05, "V1_y": 0.05} if tractor else {}     # [m] the start known to a few cm
     if pressures_sd is not None:
         stds.update(dict.fromkeys(PRESSURES, pressures_sd))
-    std = "std = { " + ", ".join(f"{k} = {v}" for k, v in stds.items()) + " }\n"
+    std = "std = { " + ", ".join(f"{k} = {v}" for k, v in stds.items()) + " }\n" if stds else ""
     return (f'scenario = "scenario.toml"\nmeasured = "{measured}"\nsensors = "sensors.toml"\nrate = {rate}\n'
             f"[initial]\ndraw = 1\n{std}[process]\nstate_factor = {state_factor}\n{extra}")
 

@@ -17,6 +17,8 @@ def f(toy_calibration, root):
     t = toy_calibration
     sensors = t / "sensors.toml"
     sensors.write_text('[sensors.angle]\nchannels = ["theta"]\nnoise = 0.001\nrate = 50.0\n')
+    estimate = t / "estimate.toml"
+    estimate.write_text('scenario = "lift.toml"\nmeasured = "data/measured.csv"\nsensors = "sensors.toml"\n')
     tight = t / "tight.toml"
     tight.write_text(f'model = "tractor"\nparams = "{(root / "params" / "vega85.toml").as_posix()}"\n'
                      'duration = 5.0\n[path]\nsegments = [{ kind = "arc", radius = 1.2, angle = 3.0 }]\n'
@@ -26,7 +28,9 @@ def f(toy_calibration, root):
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
             "toy": str(root / "params" / "toy.toml"), "vega85": str(root / "params" / "vega85.toml"),
-            "rig": str(root / "tyres" / "examples" / "vega85_87_rig.csv"), "tir": str(root / "params" / "vega85.tir")}
+            "rig": str(root / "tyres" / "examples" / "vega85_87_rig.csv"), "tir": str(root / "params" / "vega85.tir"),
+            "estimate": str(estimate), "mf4": str(t / "data" / "measured.mf4"),
+            "mapping": str(t / "data" / "mapping.toml")}
 
 
 def _lines(name, f):
@@ -67,6 +71,12 @@ def _lines(name, f):
                                                                   f["rig"]],
                                                          "--base": [f["tir"], f["vega85"], f["rig"]],
                                                          "--radius": NUMBERS, "--free": ["PKY1", "PKY1,NOPE", ""]}),
+        "estimate": ([[f["estimate"], f["calib"], f["csv"]]], {"--measured": [f["csv"], f["mf4"], f["sensors"]],
+                                                               "--mapping": [f["mapping"], f["csv"]],
+                                                               "--params": [f["toy"], "toy", f["vega85"]],
+                                                               "--truth": [f["run"], f["data"], "{tmp}"],
+                                                               "--out": OUT + [f["data"], f["run"]], "--force": None,
+                                                               "--no-plots": None}),
         "plot": ([[f["run"], f["data"]], [f["run"]]], {"--channels": ["theta", "nosuch"], "--out": OUT}),
         "animate": ([[f["run"], f["data"]]], {"-o": ["{tmp}/a.html", "{tmp}/a.gif"], "--fps": NUMBERS,
                                               "--start": NUMBERS, "--end": NUMBERS, "--width": ["800", "-1"],
@@ -85,6 +95,6 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate"])
+                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate", "estimate"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))
