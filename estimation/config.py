@@ -9,6 +9,7 @@ bundled name).
                                                    #   that are not logged
     params = "../params/vega85.toml"               # default: the scenario's
     measured = "measured/measured.csv"             # or .mf4 with mapping = "measured/mapping.toml"
+                                                   #   (or the command's --measured, --mapping)
     sensors = "sensors.toml"                       # the sensor models (calibration's sensor-set format:
                                                    #   noise, bias, rate, point); default: the model's logger
     rate = 100.0                                   # [Hz] filter rate: a prediction to every multiple of
@@ -131,8 +132,8 @@ class EstimateTable(Table):
     """An estimation file (TOML)."""
     scenario: Annotated[str, text("required: a scenario file or bundled name (a string)",
                                   "model, initial state, solver settings, the inputs that are not logged")]
-    measured: Annotated[str, text("required: the measured file (.csv or .mf4) (a string)",
-                                  "the measured file")]
+    measured: Annotated[str, text("the measured file (.csv or .mf4) (a string)",
+                                  "the measured file (or the command's --measured)")] | msgspec.UnsetType = UNSET
     params: Annotated[str, text("a parameter file or bundled name (a string)",
                                 "the parameter set (default: the scenario's)")] | msgspec.UnsetType = UNSET
     mapping: Annotated[str, text("the mapping table of an MDF file (a string)",
@@ -238,6 +239,9 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
     else:
         name = resolve_near(base, spec.params, "params") if spec.params is not UNSET else None
         pset = load_parameters(name or scenario.params or default_parameters(model), model)
+    if measured is None and spec.measured is UNSET:
+        raise EstimateError(f"{where}: key 'measured': required: the measured file (.csv or .mf4), or give it "
+                            "with --measured (ds.estimate(..., measured=...))")
     measured_file = Path(measured) if measured is not None else base / spec.measured
     mapping_file = Path(mapping) if mapping is not None else (
         base / spec.mapping if spec.mapping is not UNSET else None)

@@ -119,11 +119,11 @@ class ExtendedKalmanFilter:
     def state_sd(self) -> np.ndarray:
         """The standard deviation of every state (n)."""
         T = self.state_tangent
-        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", T, self.P, T), 0.0))
+        return np.sqrt(np.maximum(((T @ self.P) * T).sum(axis=1), 0.0))
 
     def output_sd(self) -> np.ndarray:
         J = self.output_jacobian
-        return np.sqrt(np.maximum(np.einsum("ij,jk,ik->i", J, self.P, J), 0.0))
+        return np.sqrt(np.maximum(((J @ self.P) * J).sum(axis=1), 0.0))
 
     # -- prediction -------------------------------------------------------------------------------
 

@@ -11,7 +11,7 @@ def test_public_names_are_the_documented_ones():
                                "sensitivity", "identifiability", "measure", "load_sensors", "load_measurement",
                                "calibrate", "load_calibration", "Fit", "tipover",
                                "stability", "steady_state", "linearise", "modes", "export_fmu",
-                               "load_tir", "load_rig", "fit_tyre", "write_tir"}
+                               "load_tir", "load_rig", "fit_tyre", "write_tir", "estimate"}
     assert set(dir(ds)) == set(ds.__all__)
     for name in ds.__all__:
         assert getattr(ds, name) is not None, name
@@ -90,7 +90,8 @@ def test_bad_argument_types_of_the_public_functions_are_one_line_input_errors(tm
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", out=5),
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", resume="yes"),
              lambda: ds.sweep("studies/examples/toy_bore_flow.toml", scheduler=8786),
-             lambda: ds.stability(3.5), lambda: ds.tipover(gammas=None)]
+             lambda: ds.stability(3.5), lambda: ds.tipover(gammas=None),
+             lambda: ds.estimate(3), lambda: ds.estimate(tmp_path / "e.toml", measured=5)]
     for k, call in enumerate(calls):
         with pytest.raises(ds.InputError) as err:
             call()

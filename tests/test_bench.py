@@ -116,7 +116,13 @@ def test_report_has_every_target_and_baseline(tmp_path):
                                     "numba_restart": dict(driven, loop=2.4, real_time_factor=7.5, restarts=360)},
                          "orbitrol": {"numba_stepping": dict(driven, real_time_factor=3.5)},
                          "restart_overhead_per_sample": 0.005}
+    sample["estimation"] = {"baseline_simulation": dict(timing, integration=0.5, real_time_factor=20.0),
+                            "filter_wall": 5.0, "filter_all": [5.0], "steps": 1001, "span": 10.0,
+                            "real_time_factor": 2.0, "per_step_ms": 5.0, "vs_simulation": 10.0, "repeats": 1}
     text = run.render(json.loads(json.dumps(sample)))
+    assert "| extended Kalman filter at 100 Hz on headland_turn (estimation/): real-time factor | 2 x | >= 5 x | " \
+           "**no** |" in text
+    assert "| filter, 1001 steps | 5.00 | 2.00 x | 10.0 x its wall time | 5.0 ms |" in text
     assert ("| closed-loop headland turn (simple circuit, driver at 20 Hz), numba + IDA: real-time factor | 30 x "
             "| >= 20 x | yes |") in text
     assert "| simple | numba, restart | 2.40 | 7.5 x | 0.19 | 2,800 | 360 | -0.007 | +0.0003 |" in text

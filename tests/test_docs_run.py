@@ -1,5 +1,6 @@
 """Every command and Python block of docs/terrain.md, docs/stability.md,
-docs/hydraulics.md, docs/fmu.md, docs/model.md, docs/tyres.md and docs/driving.md runs as written; the circuit
+docs/hydraulics.md, docs/fmu.md, docs/model.md, docs/tyres.md, docs/driving.md and docs/estimation.md runs
+as written; the circuit
 diagrams in docs/hydraulics.md are the ones the circuit data draws today."""
 import os
 import re
@@ -14,7 +15,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = {name: (ROOT / "docs" / name).read_text()
         for name in ("terrain.md", "stability.md", "hydraulics.md", "fmu.md", "model.md", "tyres.md",
-                                     "driving.md")}
+                                     "driving.md", "estimation.md")}
 
 
 def commands(text):
@@ -34,6 +35,7 @@ def test_the_docs_show_their_commands():
     assert {c.split()[1] for c in commands(DOCS["fmu.md"])} == {"export-fmu", "validate", "info"}
     assert {c.split()[1] for c in commands(DOCS["tyres.md"])} == {"tyre-fit"}
     assert {c.split()[1] for c in commands(DOCS["driving.md"])} == {"simulate", "turning"}
+    assert {c.split()[1] for c in commands(DOCS["estimation.md"])} == {"simulate", "measure", "estimate"}
 
 
 def test_the_circuit_diagrams_in_the_docs_are_current():
