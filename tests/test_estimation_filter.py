@@ -99,3 +99,16 @@ def test_an_update_of_the_toy_arm_is_the_scalar_kalman_update_and_stays_consiste
     r = problem.backend.residual(ekf.t, ekf.y, ekf.yp, problem.p, problem.inputs(ekf.t))
     r0 = problem.backend.residual(problem.t0, problem.y0, problem.yp0, problem.p, problem.inputs(problem.t0))
     assert np.max(np.abs(r)) <= max(10 * np.max(np.abs(r0)), 1e-6)
+
+
+def test_the_warning_is_the_first_time_the_lower_bound_falls_below_the_threshold():
+    from dualsteer.estimation.tipover import WheelLoads
+    t = np.array([0.0, 0.1, 0.2, 0.3])
+    loads = np.array([[1.0, 0.9], [0.8, 0.5], [0.7, 0.35], [0.6, 0.1]])
+    sd = np.array([[0.01, 0.01], [0.01, 0.01], [0.01, 0.05], [0.01, 0.01]])
+    w = WheelLoads(t, ["A", "B"], loads, sd, 0.3)
+    assert list(w.margin) == [0.9, 0.5, 0.35, 0.1]
+    assert w.lower[2] == pytest.approx(0.25)          # 0.35 - 2 x 0.05
+    assert w.warning_time == 0.2                       # before the margin itself (0.1 at 0.3 s)
+    assert w.smallest() == {"value": 0.1, "sd": 0.01, "time": 0.3, "wheel": "B"}
+    assert WheelLoads(t, ["A", "B"], loads, sd, 0.05).warning_time is None

@@ -110,3 +110,19 @@ def test_outliers_are_rejected_and_good_samples_kept(outage):
         for t in outliers[name]:
             assert (sensor, round(t, 6)) in rejected, (sensor, t)
     assert len(rejected) <= len(outliers["V1.x"]) + len(outliers["imu.yaw_rate"]) + 2
+
+
+def test_the_tipover_warning_comes_before_the_truth_crosses_its_threshold(truth):
+    """The margin's lower 2-sigma bound warns no later than the true margin falls below the
+    threshold (side_slope_turn: an uphill wheel unloads in the first turn); on level ground
+    (headland_turn, true margin above 0.42) it does not warn."""
+    folder, est, run = truth
+    loads = wheel_loads(est)
+    true_margin = truth_loads(est, run).min(axis=1)
+    below = np.flatnonzero(true_margin < loads.threshold)
+    if folder.name.startswith("side_slope"):
+        assert len(below), "the side slope's truth should cross the threshold"
+    if len(below):
+        assert loads.warning_time is not None and loads.warning_time <= run.t[below[0]] + 1e-9
+    else:
+        assert loads.warning_time is None
