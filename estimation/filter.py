@@ -65,10 +65,14 @@ class ExtendedKalmanFilter:
     whose inputs are the measured ones): ``P0`` [state units^2] (nd x nd),
     ``input_sd`` (per model input, sd over a sample interval [input unit]),
     ``state_q`` (nd, white noise on the differential states [unit/sqrt(s)]),
-    ``gate`` (chi-square probability)."""
+    ``gate`` (chi-square probability), ``integration`` (the factor on the
+    solver's local error tolerance as noise), ``window(t0, t1)``: the measured
+    inputs over an interval as short profiles (name -> profile; the same values
+    there as the problem's whole tables, whose packing each restart would
+    otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
 
     def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
-                 integration: float = 1.0):
+                 integration: float = 1.0, window=None):
         self.problem = problem
         self.model = problem.model
         self.backend = problem.backend
@@ -82,6 +86,7 @@ class ExtendedKalmanFilter:
         self.q = np.asarray(state_q, dtype=float) / self.scale
         self.gate = gate
         self.integration = float(integration)
+        self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
         self._relinearise()
@@ -131,7 +136,9 @@ class ExtendedKalmanFilter:
         """From the current sample to ``t1`` [s]."""
         h = float(t1) - self.t
         start = self.lin
-        segment = self.problem.starting_from(self.t, self.y, self.yp, times=np.array([self.t, float(t1)]))
+        inputs = self.window(self.t, float(t1)) if self.window is not None else None
+        segment = self.problem.starting_from(self.t, self.y, self.yp, inputs=inputs,
+                                             times=np.array([self.t, float(t1)]))
         sol = self.solver.solve(segment)
         if sol.failure is not None:
             raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 from dualsteer.runtime.errors import InputError, shown
+from dualsteer.runtime.files import Profile
 from dualsteer.runtime.interrupt import raise_if_pending
 from dualsteer.runtime.solvers import InitialConditionError, prepare, solver
 from threadpoolctl import threadpool_limits
@@ -152,6 +153,27 @@ def _process_noise(config: EstimateConfig, model) -> tuple[np.ndarray, np.ndarra
     return u, q
 
 
+class InputWindows:
+    """The measured inputs of ``config`` over an interval: each a table of its
+    samples from the last one at or before t0 to the first at or after t1 (the
+    measured table's values there; held outside its samples, as it is)."""
+
+    def __init__(self, config: EstimateConfig):
+        self.series = {n: (np.asarray(config.measurement[n].t, dtype=float),
+                           np.asarray(config.measurement[n].values, dtype=float)) for n in config.measured_inputs}
+
+    def __call__(self, t0: float, t1: float) -> dict:
+        found = {}
+        for name, (ts, vs) in self.series.items():
+            a = max(int(np.searchsorted(ts, t0, side="right")) - 1, 0)
+            b = min(int(np.searchsorted(ts, t1, side="left")), len(ts) - 1)
+            if b <= a:
+                found[name] = Profile.constant(float(vs[a]))
+            else:
+                found[name] = Profile.table(ts[a:b + 1], vs[a:b + 1])
+        return found
+
+
 def start_problem(config: EstimateConfig):
     """The problem at the span's start: the scenario's consistent initial state
     (integrated to ``start`` when it is later), a draw of the prior with
@@ -210,7 +232,7 @@ def _run(config, model, sensors, grid, rows, store, progress):
         problem = start_problem(config)
         u_sd, q = _process_noise(config, model)
         ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate,
-                                   config.integration)
+                                   config.integration, InputWindows(config) if config.measured_inputs else None)
         for k, t in enumerate(grid):
             if k:
                 ekf.predict(float(t))

@@ -92,6 +92,8 @@ def load_or_compile(pairs, compile_rest=None) -> None:
     given the indices of the pairs that are then still not compiled, before
     this compiles (or loads) each of those in turn the ordinary way."""
     pairs = list(pairs)
+    if all(f.signatures for f, _ in pairs):
+        return          # all compiled or loaded already (every Model.numba() after the first: reads no index file)
     cached = [k for k, (f, s) in enumerate(pairs) if is_cached(f, s)]
     if cached:
         try:
