@@ -29,6 +29,7 @@ def schemas() -> list[tuple[str, str, type]]:
     from dualsteer.calibration.sensors import SensorSetTable
     from dualsteer.calibration.static import weighings_schema
     from dualsteer.driving.scenario import DrivenTable
+    from dualsteer.estimation.config import EstimateTable
     from dualsteer.runtime.files import ScenarioTable
     from dualsteer.studies.sweep import FitJsonTable, SweepTable
     return [
@@ -42,6 +43,7 @@ def schemas() -> list[tuple[str, str, type]]:
          weighings_schema(("FL", "FR", "BL", "BR"), ("front", "rear"))),
         ("MDF4 mapping", "the mapping of an MDF4 file's channels (calib.toml's `mapping`)", MappingTable),
         ("Sweep", "a sweep file (`dualsteer sweep`)", SweepTable),
+        ("Estimation", "an estimation file (`dualsteer estimate`; docs/estimation.md)", EstimateTable),
         ("fit.json", "a calibration's estimates and covariance (a sweep's `vary.fit`)", FitJsonTable),
     ]
 
