@@ -43,6 +43,9 @@ Public API (everything else is an implementation detail of a stage):
   :func:`fit_tyre` - MF 6.1 coefficients fitted to it with 95 % intervals ->
   :class:`~dualsteer.tyres.fit.TyreFit` (``.values``, ``.table()``); :func:`write_tir` - a ``.tir``
   file of such values; see docs/tyres.md.
+* :func:`headland` - the narrowest headland per steering mode and turn pattern from a study file ->
+  :class:`~dualsteer.driving.headland_study.HeadlandStudy` (``.rows()``, ``.text()``, ``.write(folder)``);
+  see docs/driving.md.
 * :func:`estimate` - an extended Kalman filter on the model over a measured file (an estimation
   file) -> :class:`~dualsteer.estimation.run.Estimate` (``.channel(name)``, ``.sd(name)``,
   ``.write(folder, truth=...)``): every state and output with its sd, the tip-over warning;
@@ -101,6 +104,7 @@ _API = {
     "load_rig": ("dualsteer.tyres.rig", "load_rig"),
     "fit_tyre": ("dualsteer.tyres.fit", "fit_tyre"),
     "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
+    "headland": ("dualsteer.driving.headland_study", "headland"),
     "estimate": ("dualsteer.estimation.run", "estimate"),
 }
 
@@ -115,6 +119,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.calibration.sensitivities import sensitivity as sensitivity
     from dualsteer.calibration.sensors import load_sensors as load_sensors
     from dualsteer.calibration.sensors import measure as measure
+    from dualsteer.driving.headland_study import headland as headland
     from dualsteer.driving.run import simulate as simulate
     from dualsteer.estimation.run import estimate as estimate
     from dualsteer.export.fmu import export_fmu as export_fmu
