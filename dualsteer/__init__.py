@@ -46,6 +46,10 @@ Public API (everything else is an implementation detail of a stage):
 * :func:`headland` - the narrowest headland per steering mode and turn pattern from a study file ->
   :class:`~dualsteer.driving.headland_study.HeadlandStudy` (``.rows()``, ``.text()``, ``.write(folder)``);
   see docs/driving.md.
+* :func:`estimate` - an extended Kalman filter on the model over a measured file (an estimation
+  file) -> :class:`~dualsteer.estimation.run.Estimate` (``.channel(name)``, ``.sd(name)``,
+  ``.write(folder, truth=...)``): every state and output with its sd, the tip-over warning;
+  see docs/estimation.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
@@ -101,6 +105,7 @@ _API = {
     "fit_tyre": ("dualsteer.tyres.fit", "fit_tyre"),
     "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
     "headland": ("dualsteer.driving.headland_study", "headland"),
+    "estimate": ("dualsteer.estimation.run", "estimate"),
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
@@ -116,6 +121,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.calibration.sensors import measure as measure
     from dualsteer.driving.headland_study import headland as headland
     from dualsteer.driving.run import simulate as simulate
+    from dualsteer.estimation.run import estimate as estimate
     from dualsteer.export.fmu import export_fmu as export_fmu
     from dualsteer.runtime.errors import InputError as InputError
     from dualsteer.runtime.files.data import data_path as data_path

@@ -49,6 +49,8 @@ COMMANDS = {
                                              "lock, both directions) per steering mode, beside the closed form"),
     "headland": ("dualsteer.driving.headland_cli", "the narrowest headland per steering mode and turn pattern "
                                                    "(closed-loop turns, the swept outline of tractor and implement)"),
+    "estimate": ("dualsteer.estimation.cli", "estimate every state, tyre force, wheel load and the tip-over margin "
+                                             "from measured data (extended Kalman filter on the model)"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }
