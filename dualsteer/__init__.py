@@ -43,6 +43,10 @@ Public API (everything else is an implementation detail of a stage):
   :func:`fit_tyre` - MF 6.1 coefficients fitted to it with 95 % intervals ->
   :class:`~dualsteer.tyres.fit.TyreFit` (``.values``, ``.table()``); :func:`write_tir` - a ``.tir``
   file of such values; see docs/tyres.md.
+* :func:`explore` - the Jupyter app of a scenario: sliders for parameters and inputs, each change
+  re-runs it and redraws the figures and the 3D view; pinned runs overlaid; a variant saved as an
+  ``extends`` file with its run folder -> :class:`~dualsteer.explore.app.ExploreApp`; see
+  docs/visualisation.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
@@ -97,6 +101,7 @@ _API = {
     "load_rig": ("dualsteer.tyres.rig", "load_rig"),
     "fit_tyre": ("dualsteer.tyres.fit", "fit_tyre"),
     "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
+    "explore": ("dualsteer.explore", "explore"),
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
@@ -111,6 +116,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.calibration.sensors import load_sensors as load_sensors
     from dualsteer.calibration.sensors import measure as measure
     from dualsteer.driving.run import simulate as simulate
+    from dualsteer.explore import explore as explore
     from dualsteer.export.fmu import export_fmu as export_fmu
     from dualsteer.runtime.errors import InputError as InputError
     from dualsteer.runtime.files.data import data_path as data_path

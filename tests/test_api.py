@@ -11,7 +11,7 @@ def test_public_names_are_the_documented_ones():
                                "sensitivity", "identifiability", "measure", "load_sensors", "load_measurement",
                                "calibrate", "load_calibration", "Fit", "tipover",
                                "stability", "steady_state", "linearise", "modes", "export_fmu",
-                               "load_tir", "load_rig", "fit_tyre", "write_tir"}
+                               "load_tir", "load_rig", "fit_tyre", "write_tir", "explore"}
     assert set(dir(ds)) == set(ds.__all__)
     for name in ds.__all__:
         assert getattr(ds, name) is not None, name

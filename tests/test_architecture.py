@@ -10,9 +10,9 @@ ROOT = Path(__file__).resolve().parent.parent
 PACKAGE_OF = {"derive": "dualsteer.derive", "runtime": "dualsteer.runtime",
               "generated": "dualsteer.generated", "studies": "dualsteer.studies",
               "calibration": "dualsteer.calibration", "export": "dualsteer.export", "tyres": "dualsteer.tyres",
-              "driving": "dualsteer.driving",
+              "driving": "dualsteer.driving", "explore": "dualsteer.explore",
               "dualsteer": "dualsteer"}
-STAGES = ("derive", "runtime", "generated", "studies", "calibration", "export", "driving")
+STAGES = ("derive", "runtime", "generated", "studies", "calibration", "export", "driving", "explore")
 
 
 def _module_of(path: Path) -> str:
@@ -115,6 +115,23 @@ def test_driving_builds_on_the_runtime_s_public_api_one_way():
     assert bad == []
 
 
+def test_explore_builds_on_the_runtime_s_public_api_one_way():
+    """explore/ (the Jupyter app) imports the runtime through its public modules only
+    (the rooms' packages, files, model, simulation, errors), never derive or SymPy;
+    nothing below the top-level package imports explore/ (dualsteer/__init__ names it lazily)."""
+    for folder in ("runtime", "derive", "calibration", "studies", "export", "tyres", "driving"):
+        back = [(p.name, m) for p, m in _imports(folder) if _under(m, "dualsteer.explore")]
+        assert back == [], folder
+    public = {"dualsteer.runtime", "dualsteer.runtime.solvers", "dualsteer.runtime.files",
+              "dualsteer.runtime.viewing", "dualsteer.runtime.model", "dualsteer.runtime.simulation",
+              "dualsteer.runtime.errors"}
+    found = [(p.name, m) for p, m in _imports("explore") if _under(m, "dualsteer.runtime")]
+    assert found and all(m in public for _, m in found), [f for f in found if f[1] not in public]
+    bad = [(p.name, m) for p, m in _imports("explore") if _under(m, "sympy") or _under(m, "dualsteer.derive")
+           or _under(m, "dualsteer.driving") or _under(m, "dualsteer.studies")]
+    assert bad == []
+
+
 def test_export_builds_on_the_runtime_one_way():
     """export/ imports the runtime (never derive or SymPy); nothing below the top-level
     package imports export/."""
@@ -139,7 +156,7 @@ def test_stage_folders_are_only_imported_through_dualsteer():
     `dualsteer.runtime` (two classes of every name); only the latter is installed."""
     bad = []
     for folder in ("derive", "runtime", "studies", "calibration", "export", "dualsteer", "tests", "validation",
-                   "bench", "tools", "driving"):
+                   "bench", "tools", "driving", "explore"):
         bad += [(str(p.relative_to(ROOT)), m) for p, m in _imports(folder)
                 if m.split(".")[0] in STAGES]
     assert bad == []
@@ -177,7 +194,7 @@ def test_import_dualsteer_is_cheap():
 ROOMS = ("dualsteer.runtime.solvers", "dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
          "dualsteer.studies.stability", "dualsteer.studies.equilibrium")
 PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "export", "dualsteer", "bench", "validation",
-                "tools", "driving")
+                "tools", "driving", "explore")
 
 
 def _room_of(module: str) -> str | None:

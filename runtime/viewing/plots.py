@@ -93,15 +93,20 @@ def _layout_of(make, runs):
     return None
 
 
-def prepare_figures(runs):
+def prepare_figures(runs, names: Sequence[str] | None = None):
     """Make ahead the figures (with their axes and tick objects) that the standard
     figures of ``runs`` will draw into: runs with the channels and model of the
     coming ones are enough (the layout depends on those, not on the data).  A
     generator: it yields after each figure, so that the caller can stop when the
     data has come; :func:`standard_plots` and :func:`figures` then use the figures
-    made and make the rest.  The PNGs are the same bytes either way."""
+    made and make the rest.  The PNGs are the same bytes either way.  ``names``:
+    only these standard figures (default: every standard and declared one)."""
     runs = _runs(runs)
-    makers = [*STANDARD.values(), *(lambda r, spec=spec: declared(r, spec) for spec in _declared_specs(runs).values())]
+    if names is not None:
+        makers = [STANDARD[n] for n in names]
+    else:
+        makers = [*STANDARD.values(),
+                  *(lambda r, spec=spec: declared(r, spec) for spec in _declared_specs(runs).values())]
     for make in makers:
         key = _layout_of(make, runs)
         if key is None:
