@@ -69,7 +69,7 @@ class ExploreApp:
         for name, c in explorer.controls.items():
             slider = w.FloatSlider(value=c.value, min=c.low, max=c.high, step=c.step, description=c.label,
                                    continuous_update=False, readout_format=".4g", tooltip=c.doc,
-                                   style={"description_width": "16em"}, layout=w.Layout(width="34em"))
+                                   style={"description_width": "19em"}, layout=w.Layout(width="38em"))
             slider.add_class("dualsteer-explore-control")
             slider.observe(lambda change, name=name: self._changed(name, change["new"]), names="value")
             self.sliders[name] = slider
@@ -102,7 +102,7 @@ class ExploreApp:
         tabs = w.Tab(children=[self.figures[n] for n in FIGURES] + [w.VBox([self.show_view, self.view])])
         for k, title in enumerate([*FIGURES, "3D view"]):
             tabs.set_title(k, title)
-        self.widget = w.HBox([w.VBox(column, layout=w.Layout(min_width="36em")), tabs])
+        self.widget = w.HBox([w.VBox(column, layout=w.Layout(min_width="40em")), tabs])
         self.widget.add_class("dualsteer-explore")
         self.update()
 
