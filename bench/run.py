@@ -3,7 +3,7 @@ docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
 evaluation, simulation, steps, sweep, calibration, fit, coverage, ipopt, hydraulics, fmu,
-driving, scaling) and
+driving, explore, scaling) and
 keep the others from bench/results.json)."""
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import sys
 import tempfile
 import time
 
-from . import calibration, driving, evaluation, fit, fmu, hydraulics, ipopt, simulation, steps, sweep
+from . import calibration, driving, evaluation, explore, fit, fmu, hydraulics, ipopt, simulation, steps, sweep
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"
@@ -22,7 +22,7 @@ IMG = ROOT / "docs" / "img" / "performance"
 
 
 PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "coverage",
-         "ipopt", "hydraulics", "fmu", "driving", "scaling")
+         "ipopt", "hydraulics", "fmu", "driving", "explore", "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -70,6 +70,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["fmu"] = fmu.run(quick)
     if "driving" in parts:
         res["driving"] = driving.run(quick)
+    if "explore" in parts:
+        res["explore"] = explore.run(quick)
     if not quick and "scaling" in parts:
         res["scaling"] = [in_fresh_process("chain", str(n)) for n in (2, 3, 4)]
     c_dir.cleanup()
@@ -119,6 +121,8 @@ TARGETS = [
      lambda r: r["fmu"]["fmu"]["real_time_factor"], ">=", 50.0, "x"),
     ("closed-loop headland turn (simple circuit, driver at 20 Hz), numba + IDA: real-time factor",
      lambda r: r["driving"]["simple"]["numba_stepping"]["real_time_factor"], ">=", 20.0, "x"),
+    ("ds.explore: a slider's change to the figures updated, headland turn, model warm (figures made ahead)",
+     lambda r: r["explore"]["prepared"]["wall"], "<=", 0.5, "s"),
 ]
 
 
@@ -272,6 +276,8 @@ def render(r: dict) -> str:
         L += fmu.render(r["fmu"])
     if "driving" in r:
         L += driving.render(r["driving"])
+    if "explore" in r:
+        L += explore.render(r["explore"])
     return "\n".join(L) + "\n"
 
 

@@ -12,8 +12,8 @@ import time
 from collections.abc import Callable
 
 from .controller import BACKENDS, Explorer, Outcome
-from .figures import FIGURES, figure_svgs, player_html
-from .figures import prepare as figures_ahead
+from .figures import FIGURES, player_html
+from .renderer import Renderer
 
 DEBOUNCE = 0.15          # [s] quiet time after the last change before the run starts
 REFUSED = "#c62828"      # the handle colour of a slider whose value was refused
@@ -55,13 +55,14 @@ class ExploreApp:
     ``view`` (the 3D player's output area), ``status``; ``timings`` of the last
     update [s] (``run``, ``figures``, ``view``)."""
 
-    def __init__(self, explorer: Explorer, debounce: float = DEBOUNCE, view: bool = True):
+    def __init__(self, explorer: Explorer, debounce: float = DEBOUNCE, view: bool = True, parallel: bool = True):
         try:
             import ipywidgets as w
         except ImportError:
             raise ImportError("ds.explore needs ipywidgets: pip install 'dualsteer[explore]'") from None
 
         self.explorer = explorer
+        self.renderer = Renderer(parallel)
         self.timings: dict[str, float] = {}
         self.updates = 0
         self._debounce = Debounce(debounce, self.update)
@@ -147,7 +148,7 @@ class ExploreApp:
         return outcome
 
     def _draw_figures(self) -> None:
-        svgs = figure_svgs(self.explorer.labelled())
+        svgs = self.renderer.render(self.explorer.labelled())
         for name, image in self.figures.items():
             image.value = svgs.get(name, b"")
 
@@ -158,7 +159,7 @@ class ExploreApp:
         loop = _running_loop()
         if loop is None:
             return
-        steps = figures_ahead(self.explorer.labelled())
+        steps = self.renderer.prepare(self.explorer.labelled())
 
         def step():
             if next(steps, None) is not None:
@@ -167,8 +168,12 @@ class ExploreApp:
 
     def prepare(self) -> None:
         """Make the next figures ahead now (what idle time does in a kernel)."""
-        for _ in figures_ahead(self.explorer.labelled()):
+        for _ in self.renderer.prepare(self.explorer.labelled()):
             pass
+
+    def close(self) -> None:
+        """End the app's figure worker (the widgets stay as they are)."""
+        self.renderer.close()
 
     def _draw_view(self) -> None:
         run = self.explorer.current
@@ -210,11 +215,13 @@ class ExploreApp:
 
 
 def explore(scenario, params=None, vary=None, backend: str = "numba", debounce: float = DEBOUNCE,
-            view: bool = True) -> ExploreApp:
+            view: bool = True, parallel: bool = True) -> ExploreApp:
     """The exploration app of ``scenario`` (a file, a bundled name or a table of
     scenario keys): sliders for the parameters in ``vary`` (key or ``key[i]`` ->
     None, (low, high) or (low, high, step); or a list of keys) and for the
     scenario's inputs and duration; runs once, then again when a value changes.
     ``params``: a file, a bundled name or a ParameterSet (default: the
-    scenario's); ``view``: draw the 3D player after each run."""
-    return ExploreApp(Explorer.of(scenario, params, vary, backend), debounce=debounce, view=view)
+    scenario's); ``view``: draw the 3D player after each run; ``parallel``: draw
+    half of the figures in a second process (:mod:`.renderer`)."""
+    return ExploreApp(Explorer.of(scenario, params, vary, backend), debounce=debounce, view=view,
+                      parallel=parallel)

@@ -127,6 +127,7 @@ def parameter_control(model: Model, params, name: str, spec, where: str = "vary"
         raise ExploreError(f"{where}: {quoted(name)}: no such item (allowed index: {allowed})")
     value = parameter_value(params, name)
     low, high, step = _range(name, value, spec, where)
+    low, high = min(low, value), max(high, value)       # the slider starts at the set's value
     return Control(name, entries[0]["unit"], low, high, step, value, "parameter", entries[0]["doc"])
 
 

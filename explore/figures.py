@@ -27,7 +27,7 @@ def figure_svgs(results, names=FIGURES) -> dict[str, bytes]:
             if fig is None:
                 continue
             buf = io.BytesIO()
-            fig.savefig(buf, format="svg")
+            fig.savefig(buf, format="svg", metadata={"Date": None})
             out[name] = buf.getvalue()
     return out
 

@@ -4,10 +4,11 @@ the figures' data change; a refused value is not run; a failed run keeps the
 last good figures; pins are overlaid and labelled by what differs; Save writes
 an extends variant and a run folder that reproduce the run."""
 import asyncio
+import time
 
 import numpy as np
 import pytest
-from dualsteer.explore import Debounce, ExploreError, Explorer
+from dualsteer.explore import Debounce, ExploreError, Explorer, figure_svgs
 from dualsteer.runtime.files import data_path, load_parameters, load_run, read_toml
 
 import dualsteer as ds
@@ -27,7 +28,9 @@ def headland(duration: float = 3.0) -> dict:
 
 @pytest.fixture
 def app():
-    return ds.explore(headland(), params="vega85", vary=VARY, debounce=0, view=False)
+    app = ds.explore(headland(), params="vega85", vary=VARY, debounce=0, view=False, parallel=False)
+    yield app
+    app.close()
 
 
 def test_the_controls_come_with_units_and_ranges_from_the_parameter_set_and_the_scenario(app):
@@ -86,7 +89,8 @@ def test_a_value_the_validator_refuses_is_shown_refused_and_not_run(app):
 
 
 def test_a_failed_run_says_why_in_one_line_and_keeps_the_last_good_figures():
-    app = ds.explore(headland(), params="vega85", vary={"bodies.V2.mass": (1.0, 2000.0)}, debounce=0, view=False)
+    app = ds.explore(headland(), params="vega85", vary={"bodies.V2.mass": (1.0, 2000.0)}, debounce=0, view=False,
+                     parallel=False)
     app.sliders["bodies.V2.mass"].value = 400.0            # still settles
     assert app.explorer.runs == 2
     images = {n: i.value for n, i in app.figures.items()}
@@ -141,7 +145,7 @@ def test_save_writes_an_extends_variant_and_a_run_folder_that_reproduce_the_run(
 
 
 def test_the_3d_view_is_the_animation_player_of_the_current_run():
-    app = ds.explore(headland(2.0), params="vega85", debounce=0, view=True)
+    app = ds.explore(headland(2.0), params="vega85", debounce=0, view=True, parallel=False)
     (output,) = app.view.outputs
     page = output["data"]["text/html"]
     assert page.startswith("<iframe") and "const SCENE" in page and "three" in page.lower()
@@ -174,6 +178,26 @@ def test_bad_arguments_get_one_line_errors():
         ex.pin()
     with pytest.raises(ExploreError, match="nothing to save"):
         ex.save("results/never")
+
+
+def test_the_figure_worker_draws_the_same_figures_and_the_app_draws_them_when_it_dies():
+    app = ds.explore(headland(2.0), params="vega85", debounce=0, view=False)
+    try:
+        deadline = time.monotonic() + 60
+        while not app.renderer.parallel and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert app.renderer.parallel and app.renderer.own() == ["trajectory", "angles"]
+        app.sliders["inputs.T_FL"].value = 80.0
+        results = app.explorer.labelled()
+        assert {n: bytes(i.value) for n, i in app.figures.items()} == figure_svgs(results)
+        app.renderer._process.kill()                   # the worker dies: this process draws its share
+        app.renderer._process.join()
+        assert app.renderer.render(results) == figure_svgs(results)
+        app.sliders["inputs.T_FL"].value = 70.0
+        assert app.explorer.runs == 3 and set(app.figures) == set(figure_svgs(app.explorer.labelled()))
+        assert not app.renderer.parallel and app.renderer.own() == ["trajectory", "angles", "pressures"]
+    finally:
+        app.close()
 
 
 def test_quick_changes_make_one_run():

@@ -5,7 +5,7 @@ from dualsteer._exports import lazy_exports
 _API = {
     "plots": (".plots", None), "Figures": ".plots", "standard_plots": ".plots", "save_figure": (".plots", "save"),
     "animate": ".animation", "Animation": ".animation", "AnimationError": ".animation",
-    "RunViews": ".view", "Renderer": ".video", "PlotProcess": ".plot_process",
+    "RunViews": ".view", "Renderer": ".video", "PlotProcess": ".plot_process", "run_data": ".plot_process",
     "body_pose": ".pose", "body_point": ".pose", "rotation": ".pose",
 }
 __getattr__, __dir__ = lazy_exports(__name__, _API)
