@@ -11,7 +11,8 @@ NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("
 def test_the_notebooks_exist():
     assert [p.name for p in NOTEBOOKS] == ["01_getting_started.ipynb", "02_geometry_study.ipynb",
                                            "03_hydraulic_design.ipynb", "04_calibration.ipynb",
-                                           "05_design_sweep.ipynb", "06_stability.ipynb", "07_driving.ipynb"]
+                                           "05_design_sweep.ipynb", "06_stability.ipynb", "07_driving.ipynb",
+                                           "09_explore.ipynb"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
