@@ -8,6 +8,7 @@ time before the change (what the app does between two changes in a kernel), not
 made ahead, and with the 3D view redrawn too."""
 from __future__ import annotations
 
+import os
 import statistics
 import time
 
@@ -40,6 +41,7 @@ def run(quick: bool = False) -> dict:
     while not app.renderer.parallel and time.monotonic() < deadline:      # the figure worker has started
         time.sleep(0.1)
     parallel = app.renderer.parallel
+    load_before = os.getloadavg()[0]
     plain, ahead, fresh, view = [], [], [], []
     for _ in range(rounds):
         tic = time.perf_counter()
@@ -56,7 +58,7 @@ def run(quick: bool = False) -> dict:
         return statistics.median(r[key] for r in rows)
     base = statistics.median(plain)
     res = {"rounds": rounds, "simulate": base, "simulated": float(app.explorer.current.result.t[-1]),
-           "goal": GOAL, "parallel": parallel}
+           "goal": GOAL, "parallel": parallel, "load_average": [load_before, os.getloadavg()[0]]}
     for name, rows in (("prepared", ahead), ("not_prepared", fresh), ("with_3d_view", view)):
         res[name] = {"wall": median(rows), "run": median(rows, "run"), "figures": median(rows, "figures"),
                      "view": median(rows, "view"), "ratio": median(rows) / base,
@@ -81,4 +83,8 @@ def render(r: dict) -> list[str]:
         v = r[key]
         L.append(f"| {title} | {v['wall']:.3f} | {v['run']:.3f} | {v['figures']:.3f} | {v['view']:.3f} | "
                  f"{v['ratio']:.2f} x |")
+    load = r.get("load_average")
+    if load:
+        L += ["", f"The machine's load average (1 min) was {load[0]:.1f} before and {load[1]:.1f} after the rounds "
+              "(2 cores: above about 1, other users share them and every time above grows)."]
     return L

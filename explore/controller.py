@@ -130,8 +130,9 @@ class Explorer:
         None (a range about its value) or (low, high) or (low, high, step), or a
         sequence of keys; the scenario's inputs and duration always get controls."""
         table, path = scenario_table(scenario)
-        if any(k in table for k in DRIVEN_KEYS):
-            raise ExploreError(f"{path or '<scenario>'}: a scenario by path ({', '.join(DRIVEN_KEYS)}) is not "
+        driven = [k for k in DRIVEN_KEYS if k in table]
+        if driven:
+            raise ExploreError(f"{path or '<scenario>'}: key {quoted(driven[0])}: a scenario by path is not "
                                "explored (yet): explore takes a scenario with [inputs]")
         base = scenario_from_table(table, path)
         model = Model.load(base.model)
