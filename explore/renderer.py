@@ -70,6 +70,11 @@ class Renderer:
                 self.close()
         return self._ready
 
+    @property
+    def pid(self) -> int | None:
+        """The worker's process id (None without a worker)."""
+        return self._process.pid if self._process is not None else None
+
     def own(self, names=FIGURES) -> list[str]:
         """The figures this process draws (the rest go to the worker when it is ready)."""
         return [n for n in names if n not in WORKER_FIGURES or not self.parallel]
