@@ -30,7 +30,7 @@ class Debounce:
     """``debounce()`` calls ``action`` once ``delay`` seconds after the last call
     (on the kernel's event loop); at once where there is no running loop or no delay."""
 
-    def __init__(self, delay: float, action: Callable[[], None]):
+    def __init__(self, delay: float, action: Callable[[], object]):
         self.delay, self.action = delay, action
         self._pending: asyncio.TimerHandle | None = None
 
@@ -57,29 +57,35 @@ class ExploreApp:
 
     def __init__(self, explorer: Explorer, debounce: float = DEBOUNCE, view: bool = True, parallel: bool = True):
         try:
-            import ipywidgets as w
+            import ipywidgets
         except ImportError:
             raise ImportError("ds.explore needs ipywidgets: pip install 'dualsteer[explore]'") from None
-
         self.explorer = explorer
         self.renderer = Renderer(parallel)
         self.timings: dict[str, float] = {}
         self.updates = 0
         self._debounce = Debounce(debounce, self.update)
-        self.sliders: dict[str, w.FloatSlider] = {}
-        for name, c in explorer.controls.items():
+        self._make_controls(ipywidgets)
+        self._make_outputs(ipywidgets, view)
+        self.widget = self._layout(ipywidgets)
+        self.update()
+
+    def _make_controls(self, w) -> None:
+        """A slider per control, the backend menu, Pin, Clear pins, Save and its folder, the status line."""
+        self.sliders = {}
+        for name, c in self.explorer.controls.items():
             slider = w.FloatSlider(value=c.value, min=c.low, max=c.high, step=c.step, description=c.label,
                                    continuous_update=False, readout_format=".4g", tooltip=c.doc,
                                    style={"description_width": "19em"}, layout=w.Layout(width="38em"))
             slider.add_class("dualsteer-explore-control")
             slider.observe(lambda change, name=name: self._changed(name, change["new"]), names="value")
             self.sliders[name] = slider
-        self.backend = w.Dropdown(options=BACKENDS, value=explorer.backend, description="backend")
+        self.backend = w.Dropdown(options=BACKENDS, value=self.explorer.backend, description="backend")
         self.backend.observe(lambda change: self._backend(change["new"]), names="value")
         self.pin_button = w.Button(description="Pin", tooltip="keep this run on the figures for comparison")
         self.clear_button = w.Button(description="Clear pins")
         self.save_button = w.Button(description="Save", tooltip="the variant (extends file) and the run folder")
-        self.folder = w.Text(value=f"results/explore-{explorer.base_table.get('name', 'run')}",
+        self.folder = w.Text(value=f"results/explore-{self.explorer.base_table.get('name', 'run')}",
                              description="folder")
         self.force = w.Checkbox(value=False, description="force", indent=False)
         self.pin_button.on_click(lambda _: self.pin())
@@ -87,15 +93,21 @@ class ExploreApp:
         self.save_button.on_click(lambda _: self.save())
         self.status = w.HTML()
         self.status.add_class("dualsteer-explore-status")
+
+    def _make_outputs(self, w, view: bool) -> None:
+        """An image per figure and the 3D view's output area with its switch."""
         self.figures = {name: w.Image(format="svg+xml", layout=w.Layout(width="100%")) for name in FIGURES}
         for name, image in self.figures.items():
             image.add_class(f"dualsteer-explore-{name}")
         self.show_view = w.Checkbox(value=view, description="3D view", indent=False)
         self.view = w.Output(layout=w.Layout(width="100%"))
         self.show_view.observe(lambda change: self._draw_view(), names="value")
+
+    def _layout(self, w):
+        """The controls in a column (grouped by kind) beside a tab per figure and the 3D view."""
         column = []
         for title, kind in (("parameters", "parameter"), ("inputs", "input"), ("duration", "duration")):
-            group = [s for n, s in self.sliders.items() if explorer.controls[n].kind == kind]
+            group = [s for n, s in self.sliders.items() if self.explorer.controls[n].kind == kind]
             if group:
                 column += [w.HTML(f"<b>{title}</b>"), *group]
         column += [self.backend, w.HBox([self.pin_button, self.clear_button]),
@@ -103,9 +115,9 @@ class ExploreApp:
         tabs = w.Tab(children=[self.figures[n] for n in FIGURES] + [w.VBox([self.show_view, self.view])])
         for k, title in enumerate([*FIGURES, "3D view"]):
             tabs.set_title(k, title)
-        self.widget = w.HBox([w.VBox(column, layout=w.Layout(min_width="40em")), tabs])
-        self.widget.add_class("dualsteer-explore")
-        self.update()
+        box = w.HBox([w.VBox(column, layout=w.Layout(min_width="40em")), tabs])
+        box.add_class("dualsteer-explore")
+        return box
 
     # -- what the widgets call --------------------------------------------------------------
 

@@ -145,11 +145,12 @@ def input_controls(model: Model, table: Mapping) -> list[Control]:
             out.append(Control(f"inputs.{name}", unit, low, high, _nice_step(low, high), value, "input",
                                docs.get(name, "")))
             continue
-        kind = spec.get("kind") if isinstance(spec, Mapping) else None
+        kind = str(spec.get("kind")) if isinstance(spec, Mapping) else ""
         for field, field_unit in PROFILE_FIELDS.get(kind, {}).items():
-            value = profile_field(spec, field)
-            if value is None:
+            found = profile_field(spec, field)
+            if found is None or kind == "table" and found == 0:    # a table of zeros has no amplitude to scale
                 continue
+            value = found
             unit_of = unit if field_unit == "input" else field_unit
             if field_unit == "s":
                 low, high = 0.0, max(float(table["duration"]), value)

@@ -13,7 +13,7 @@ import io
 from dualsteer.runtime.viewing import animate, plots
 
 FIGURES = ("trajectory", "angles", "pressures")
-SVG_STYLE = {"svg.fonttype": "none", "svg.hashsalt": "dualsteer-explore"}
+SVG_STYLE: dict = {"svg.fonttype": "none", "svg.hashsalt": "dualsteer-explore"}
 
 
 def figure_svgs(results, names=FIGURES) -> dict[str, bytes]:
@@ -23,7 +23,7 @@ def figure_svgs(results, names=FIGURES) -> dict[str, bytes]:
     out = {}
     with matplotlib.rc_context(SVG_STYLE):
         for name in names:
-            fig = plots.STANDARD[name](results)
+            fig = getattr(plots, name)(results)        # plots.STANDARD[name]: the function of that name
             if fig is None:
                 continue
             buf = io.BytesIO()

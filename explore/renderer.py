@@ -81,16 +81,19 @@ class Renderer:
 
     def render(self, results, names=FIGURES) -> dict[str, bytes]:
         theirs = [n for n in names if n not in self.own(names)]
-        if theirs:
+        conn = self._conn
+        if theirs and conn is not None:
             try:
-                self._conn.send(([run_data(r, Path(".")) for r in results], theirs))
+                conn.send(([run_data(r, Path(".")) for r in results], theirs))
             except (OSError, ValueError):
                 self.close()
                 theirs = []
+        else:
+            theirs = []
         out = figure_svgs(results, [n for n in names if n not in theirs])
-        if theirs:
+        if theirs and conn is not None:
             try:
-                got = self._conn.recv()
+                got = conn.recv()
             except (EOFError, OSError):
                 self.close()
                 got = None
