@@ -70,6 +70,7 @@ def run(quick: bool = False) -> dict:
     for name, rows in (("prepared", ahead), ("not_prepared", fresh), ("with_3d_view", view)):
         quiet = [r for r in rows if r["other_load"] is not None and r["other_load"] < QUIET]
         res[name] = {"wall": median(rows), "run": median(rows, "run"), "figures": median(rows, "figures"),
+                     "first_figure": median(rows, "first_figure"),
                      "view": median(rows, "view"), "ratio": median(rows) / base,
                      "other_load": median([r for r in rows if r["other_load"] is not None], "other_load")
                      if any(r["other_load"] is not None for r in rows) else None,
@@ -92,12 +93,14 @@ def render(r: dict) -> list[str]:
          "is measured (median below), and the median of the changes made while it stayed below that is given "
          "apart (quiet).", "",
          "| update | change -> figures [s] | of it: run [s] | figures [s] | 3D view [s] | vs plain simulate | "
-         "others' load [cores] | quiet changes: n, median [s] |",
-         "|---|---|---|---|---|---|---|---|"]
+         "change -> first figure (trajectory, the first tab) [s] | others' load [cores] | "
+         "quiet changes: n, median [s] |",
+         "|---|---|---|---|---|---|---|---|---|"]
     for title, key in rows:
         v = r[key]
         other = f"{v['other_load']:.2f}" if v.get("other_load") is not None else "-"
         quiet = f"{v['quiet']}, {v['quiet_wall']:.3f}" if v.get("quiet_wall") is not None else f"{v.get('quiet', 0)}, -"
+        first = f"{v['first_figure']:.3f}" if v.get("first_figure") is not None else "-"
         L.append(f"| {title} | {v['wall']:.3f} | {v['run']:.3f} | {v['figures']:.3f} | {v['view']:.3f} | "
-                 f"{v['ratio']:.2f} x | {other} | {quiet} |")
+                 f"{v['ratio']:.2f} x | {first} | {other} | {quiet} |")
     return L

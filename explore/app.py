@@ -53,7 +53,8 @@ class ExploreApp:
     """The app (shown when it is the value of a notebook cell): ``explorer`` (the
     logic), ``sliders`` (control name -> slider), ``figures`` (name -> image),
     ``view`` (the 3D player's output area), ``status``; ``timings`` of the last
-    update [s] (``run``, ``figures``, ``view``)."""
+    update [s] (``run``, ``figures``, ``view``, ``total``; ``first_figure``: from the
+    update's start to the first figure's image replaced, the trajectory of the first tab)."""
 
     def __init__(self, explorer: Explorer, debounce: float = DEBOUNCE, view: bool = True, parallel: bool = True):
         try:
@@ -64,6 +65,7 @@ class ExploreApp:
         self.renderer = Renderer(parallel)
         self.timings: dict[str, float] = {}
         self.updates = 0
+        self._started = 0.0
         self._debounce = Debounce(debounce, self.update)
         self._make_controls(ipywidgets)
         self._make_outputs(ipywidgets, view)
@@ -137,7 +139,8 @@ class ExploreApp:
 
     def update(self) -> Outcome:
         """Run with the accepted values and redraw (the last good figures stay when it fails)."""
-        tic = time.perf_counter()
+        tic = self._started = time.perf_counter()
+        self.timings = {}
         outcome = self.explorer.run()
         ran = time.perf_counter()
         if outcome.ok:
@@ -146,8 +149,8 @@ class ExploreApp:
         if outcome.ok:
             self._draw_view()
             self._in_idle_time()
-        self.timings = {"run": ran - tic, "figures": drawn - ran, "view": time.perf_counter() - drawn,
-                        "total": time.perf_counter() - tic}
+        self.timings.update({"run": ran - tic, "figures": drawn - ran, "view": time.perf_counter() - drawn,
+                             "total": time.perf_counter() - tic})
         self.updates += 1
         if outcome.ok:
             run = outcome.run
@@ -160,9 +163,15 @@ class ExploreApp:
         return outcome
 
     def _draw_figures(self) -> None:
-        svgs = self.renderer.render(self.explorer.labelled())
-        for name, image in self.figures.items():
-            image.value = svgs.get(name, b"")
+        """Each figure's image replaced as soon as it is drawn (the first tab's first)."""
+        drawn = set()
+        for name, svg in self.renderer.each(self.explorer.labelled()):
+            self.figures[name].value = svg
+            if not drawn:
+                self.timings["first_figure"] = time.perf_counter() - self._started
+            drawn.add(name)
+        for name in set(self.figures) - drawn:          # nothing to show for this run
+            self.figures[name].value = b""
 
     def _in_idle_time(self) -> None:
         """Make the next figures ahead, one a turn of the kernel's event loop (a

@@ -80,6 +80,12 @@ class Renderer:
         return [n for n in names if n not in WORKER_FIGURES or not self.parallel]
 
     def render(self, results, names=FIGURES) -> dict[str, bytes]:
+        """Name -> SVG of each figure of ``names`` that has something to show."""
+        return dict(self.each(results, names))
+
+    def each(self, results, names=FIGURES):
+        """(name, SVG) of each figure as soon as it is drawn: this process's share in
+        the order of ``names`` while the worker draws its own, then the worker's."""
         theirs = [n for n in names if n not in self.own(names)]
         conn = self._conn
         if theirs and conn is not None:
@@ -90,15 +96,16 @@ class Renderer:
                 theirs = []
         else:
             theirs = []
-        out = figure_svgs(results, [n for n in names if n not in theirs])
+        for name in names:
+            if name not in theirs:
+                yield from figure_svgs(results, [name]).items()
         if theirs and conn is not None:
             try:
                 got = conn.recv()
             except (EOFError, OSError):
                 self.close()
                 got = None
-            out.update(got if got is not None else figure_svgs(results, theirs))
-        return {n: out[n] for n in names if n in out}
+            yield from (got if got is not None else figure_svgs(results, theirs)).items()
 
     def prepare(self, results, names=FIGURES):
         """The steps of making this process's next figures ahead (a generator)."""
