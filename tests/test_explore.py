@@ -4,6 +4,8 @@ the figures' data change; a refused value is not run; a failed run keeps the
 last good figures; pins are overlaid and labelled by what differs; Save writes
 an extends variant and a run folder that reproduce the run."""
 import asyncio
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -215,11 +217,16 @@ def test_quick_changes_make_one_run():
     assert calls == [1, 2]
 
 
-def test_the_package_is_the_function_whichever_was_imported_first():
-    import dualsteer.explore
-    from dualsteer.explore.app import explore
-    assert callable(ds.explore) and callable(dualsteer.explore)
-    assert ds.explore is explore or ds.explore is dualsteer.explore
+def test_ds_explore_is_the_function_whichever_was_imported_first():
+    """An import of the package dualsteer.explore binds it to the name ``explore`` of
+    dualsteer: the package is callable as the function, in either order of imports."""
+    for code in ("import dualsteer.explore\nimport dualsteer as ds\n",
+                 "import dualsteer as ds\nds.explore\nimport dualsteer.explore.app\n",
+                 "import dualsteer as ds\n"):
+        code += ("try:\n    ds.explore(42)\nexcept ds.InputError as exc:\n"
+                 "    assert str(exc).startswith('explore: scenario: '), exc\nprint('ok')\n")
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+        assert out.returncode == 0 and out.stdout.strip() == "ok", (code, out.stderr[-1500:])
 
 
 @pytest.mark.slow
