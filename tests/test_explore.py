@@ -224,7 +224,8 @@ def test_ds_explore_is_the_function_whichever_was_imported_first():
                  "import dualsteer as ds\nds.explore\nimport dualsteer.explore.app\n",
                  "import dualsteer as ds\n"):
         code += ("try:\n    ds.explore(42)\nexcept ds.InputError as exc:\n"
-                 "    assert str(exc).startswith('explore: scenario: '), exc\nprint('ok')\n")
+                 "    assert str(exc).startswith('explore: scenario: '), exc\n"
+                 "else:\n    raise SystemExit('ds.explore(42) took a number for a scenario')\nprint('ok')\n")
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
         assert out.returncode == 0 and out.stdout.strip() == "ok", (code, out.stderr[-1500:])
 
