@@ -100,7 +100,8 @@ def test_dragging_a_slider_in_the_browser_reruns_and_redraws_the_figure(voila):
         page.drag(handle[0], handle[1], 60)
         released = time.monotonic()
         changed = (f"(() => {{ const i = document.querySelector('{IMAGE}'); "
-                   f"return i && i.src !== {first!r} && i.naturalWidth > 0 ? i.src : null }})()")
+                   f"return i && i.src !== {first!r} && i.naturalWidth > 0 && "
+                   f"{status}.startsWith('run 2') ? i.src : null }})()")
         page.wait_for(changed, min(REDRAW_LIMIT, LIMIT - (released - start)), "the figure redrawn after the drag")
         redraw = time.monotonic() - released
         assert float(page.evaluate(readout)) > mass + 50          # the slider moved to a heavier rear frame
