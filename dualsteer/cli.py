@@ -28,6 +28,8 @@ COMMANDS = {
                                           "scenario by path: the driver closes the loop)"),
     "plot": ("dualsteer.runtime.cli", "plot one run, or overlay several (PNG files)"),
     "animate": ("dualsteer.runtime.cli", "3D animation of a run: HTML player, MP4 or GIF"),
+    "describe": ("dualsteer.runtime.cli", "a model's equations: bodies, joints, loops, force-element laws "
+                                          "(LaTeX), states, sparsity, operation counts (Markdown)"),
     "sensitivity": ("dualsteer.calibration.cli", "forward sensitivities of every channel to named parameters "
                                                  "(IDAS): sensitivity.csv, plot"),
     "identifiability": ("dualsteer.calibration.cli", "which parameters given scenarios and sensors can "
@@ -45,6 +47,8 @@ COMMANDS = {
                                            "Python) for Simulink, OpenModelica, Dymola, FMPy"),
     "turning": ("dualsteer.driving.turning", "turning and clearance diameters by ISO 789-3 (steady circle at full "
                                              "lock, both directions) per steering mode, beside the closed form"),
+    "headland": ("dualsteer.driving.headland_cli", "the narrowest headland per steering mode and turn pattern "
+                                                   "(closed-loop turns, the swept outline of tractor and implement)"),
     "tyre-fit": ("dualsteer.tyres.cli", "fit MF 6.1 tyre coefficients to rig data (force and moment against slip) "
                                         "and write a .tir property file"),
 }

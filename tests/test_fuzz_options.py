@@ -21,7 +21,20 @@ def f(toy_calibration, root):
     tight.write_text(f'model = "tractor"\nparams = "{(root / "params" / "vega85.toml").as_posix()}"\n'
                      'duration = 5.0\n[path]\nsegments = [{ kind = "arc", radius = 1.2, angle = 3.0 }]\n'
                      '[speed]\nset = 1.0\n[driver]\nmode = "front"\n')
-    return {"tight": str(tight), "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
+    toy_path = t / "toy_path.toml"      # a path for a model that cannot drive one
+    toy_path.write_text('model = "toy"\nduration = 5.0\n[path]\nsegments = [{ kind = "line", length = 5.0 }]\n'
+                        '[speed]\nset = 1.0\n')
+    steep_params = t / "steep_params.toml"     # a 45 deg plane: steeper than the drive-force limit holds
+    steep_params.write_text(f'extends = "{(root / "params" / "vega85.toml").as_posix()}"\n[terrain]\n'
+                            'slope = 0.7854\nslope_heading = 0.0\n')
+    steep = t / "steep.toml"
+    steep.write_text('model = "tractor_terrain"\nparams = "steep_params.toml"\nduration = 5.0\n[path]\n'
+                     'segments = [{ kind = "line", length = 5.0 }]\n[speed]\nset = 1.0\n')
+    study = t / "headland.toml"
+    study.write_text('spacing = 2.5\nspeed = 1.0\nmodes = ["both"]\npatterns = ["U"]\n[implement]\nlength = 1.0\n'
+                     'width = 1.2\n')
+    return {"tight": str(tight), "study": str(study), "toy_path": str(toy_path), "steep": str(steep),
+            "calib": str(t / "calib.toml"), "scenario": str(t / "lift.toml"),
             "run": str(t / "run"),
             "data": str(t / "data"), "csv": str(t / "data" / "measured.csv"), "sensors": str(sensors),
             "sweep": str(root / "studies" / "examples" / "toy_bore_flow.toml"),
@@ -31,7 +44,7 @@ def f(toy_calibration, root):
 
 def _lines(name, f):
     """(positionals, options) of each command."""
-    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"]]
+    scenarios = [f["scenario"], "toy_lift", f["calib"], "headland_closed_loop", f["tight"], f["toy_path"], f["steep"]]
     keys = ["bodies.V2.mass", "cylinders.P1.friction+cylinders.P2.friction", "bodies.V2.cm[0]", "bodies.V2.mas"]
     return {
         "simulate": ([scenarios], {"--params": [f["toy"], "toy", f["vega85"]], "--backend": ["numba", "casadi"],
@@ -61,6 +74,9 @@ def _lines(name, f):
                                                           "--speed": NUMBERS + ["2", "3"],
                                                           "--backend": ["numba", "casadi"], "--out": OUT,
                                                           "--force": None}),
+        "headland": ([[f["study"], f["scenario"], f["vega85"], "nosuch.toml"]],
+                     {"--workers": ["1", "2", "0", "65", "x"], "--out": OUT + [f["run"]], "--force": None,
+                      "--no-plots": None}),
         "tipover": ([["vega85", f["vega85"], f["toy"]]], {"--gamma": ["0", "-30:30:10", "40", "0:1:1e-320"],
                                                           "--grip": NUMBERS + ["4"], "--out": OUT, "--force": None}),
         "tyre-fit": ([[f["rig"], f["csv"], f["tir"]]], {"--out": ["{tmp}/t.tir", "{tmp}", "{tmp}/afile/t.tir",
@@ -68,6 +84,10 @@ def _lines(name, f):
                                                          "--base": [f["tir"], f["vega85"], f["rig"]],
                                                          "--radius": NUMBERS, "--free": ["PKY1", "PKY1,NOPE", ""]}),
         "plot": ([[f["run"], f["data"]], [f["run"]]], {"--channels": ["theta", "nosuch"], "--out": OUT}),
+        "describe": ([["toy", "tractor", "nosuch", "", f["toy"]]],
+                     {"--out": ["{tmp}/e.md", "{tmp}/afile/e.md", "{tmp}", "{tmp}/afile", f["toy"]],
+                      "--sparsity": ["{tmp}/s.png", "{tmp}/s.txt", "{tmp}/afile/s.png", "{tmp}"],
+                      "--check": ["{tmp}/afile", "{tmp}/none.md", "{tmp}"]}),
         "animate": ([[f["run"], f["data"]]], {"-o": ["{tmp}/a.html", "{tmp}/a.gif"], "--fps": NUMBERS,
                                               "--start": NUMBERS, "--end": NUMBERS, "--width": ["800", "-1"],
                                               "--height": ["600", "0"]}),
@@ -85,6 +105,7 @@ def _prepare(name):
 
 
 @pytest.mark.parametrize("name", ["simulate", "sensitivity", "identifiability", "measure", "calibrate", "sweep",
-                                  "stability", "tipover", "turning", "tyre-fit", "plot", "animate"])
+                                  "stability", "tipover", "turning", "headland", "tyre-fit", "plot",
+                                  "animate", "describe"])
 def test_fuzz_options(name, f):
     fuzz_options(name, _prepare(name), *_lines(name, f), REQUIRED.get(name, ()))
