@@ -238,3 +238,16 @@ def test_the_backend_menu_runs_casadi_and_labels_the_difference(app):
     assert ex.current.backend == "casadi" and ex.current.result.backend == "casadi"
     assert ex.differences() == ["backend"] and ex.label(ex.current) == "now: casadi"
     assert np.allclose(ex.current.result.channel("gamma"), ex.pins[0].result.channel("gamma"), atol=2e-3)
+
+
+def test_the_docs_section_runs_as_written():
+    """docs/visualisation.md, "Exploring in Jupyter": its Python block runs (the app is made and runs once)."""
+    import re
+    from pathlib import Path
+    root = Path(__file__).resolve().parent.parent
+    text = (root / "docs" / "visualisation.md").read_text()
+    section = text.split("## Exploring in Jupyter", 1)[1].split("\n## ", 1)[0]
+    (block,) = re.findall(r"```python\n(.*?)```", section, flags=re.S)
+    code = block + "assert app.explorer.current is not None and app.explorer.runs == 1\nprint('ok')\n"
+    out = subprocess.run([sys.executable, "-c", code], cwd=root, capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0 and out.stdout.strip().endswith("ok"), out.stderr[-2000:]
