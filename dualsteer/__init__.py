@@ -50,6 +50,10 @@ Public API (everything else is an implementation detail of a stage):
   file) -> :class:`~dualsteer.estimation.run.Estimate` (``.channel(name)``, ``.sd(name)``,
   ``.write(folder, truth=...)``): every state and output with its sd, the tip-over warning;
   see docs/estimation.md.
+* :func:`explore` - the Jupyter app of a scenario: sliders for parameters and inputs, each change
+  re-runs it and redraws the figures and the 3D view; pinned runs overlaid; a variant saved as an
+  ``extends`` file with its run folder -> :class:`~dualsteer.explore.app.ExploreApp`; see
+  docs/visualisation.md.
 
 The stages are subpackages: :mod:`dualsteer.derive` (SymPy; regenerates
 :mod:`dualsteer.generated`), :mod:`dualsteer.runtime` (loads the generated code,
@@ -106,6 +110,7 @@ _API = {
     "write_tir": ("dualsteer.tyres.tir_writer", "write_tir"),
     "headland": ("dualsteer.driving.headland_study", "headland"),
     "estimate": ("dualsteer.estimation.run", "estimate"),
+    "explore": ("dualsteer.explore", "explore"),
 }
 
 if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_typecheck.py); at run time: _API
@@ -122,6 +127,7 @@ if TYPE_CHECKING:     # what type checkers see (tools/typecheck.py, tests/test_t
     from dualsteer.driving.headland_study import headland as headland
     from dualsteer.driving.run import simulate as simulate
     from dualsteer.estimation.run import estimate as estimate
+    from dualsteer.explore import explore as explore
     from dualsteer.export.fmu import export_fmu as export_fmu
     from dualsteer.runtime.errors import InputError as InputError
     from dualsteer.runtime.files.data import data_path as data_path
