@@ -13,7 +13,20 @@ import sys
 import tempfile
 import time
 
-from . import calibration, driving, estimation, evaluation, explore, fit, fmu, hydraulics, ipopt, simulation, steps, sweep
+from . import (
+    calibration,
+    driving,
+    estimation,
+    evaluation,
+    explore,
+    fit,
+    fmu,
+    hydraulics,
+    ipopt,
+    simulation,
+    steps,
+    sweep,
+)
 from .common import ROOT, in_fresh_process, machine, repeated_fresh
 
 RESULTS = ROOT / "bench" / "results.json"

@@ -132,6 +132,9 @@ def test_estimation_builds_on_the_runtime_s_and_calibration_s_public_api_one_way
              if _under(m, "dualsteer.runtime") or _under(m, "dualsteer.calibration")]
     assert found and all(m in public for _, m in found), [f for f in found if f[1] not in public]
     bad = [(p.name, m) for p, m in _imports("estimation") if _under(m, "sympy") or _under(m, "dualsteer.derive")]
+    assert bad == []
+
+
 def test_explore_builds_on_the_runtime_s_public_api_one_way():
     """explore/ (the Jupyter app) imports the runtime through its public modules only
     (the rooms' packages, files, model, simulation, errors), never derive or SymPy;
@@ -211,8 +214,7 @@ def test_import_dualsteer_is_cheap():
 ROOMS = ("dualsteer.runtime.solvers", "dualsteer.runtime.files", "dualsteer.runtime.viewing", "dualsteer.studies.sweep",
          "dualsteer.studies.stability", "dualsteer.studies.equilibrium")
 PACKAGE_CODE = ("derive", "runtime", "studies", "calibration", "export", "dualsteer", "bench", "validation",
-                "tools", "driving", "estimation")
-                "tools", "driving", "explore")
+                "tools", "driving", "estimation", "explore")
 
 
 def _room_of(module: str) -> str | None:
