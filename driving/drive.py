@@ -48,12 +48,14 @@ class Drive:
     torques: tuple
     reverses: bool = True
     kind: str = "wheel torques"
+    throttle: bool = False          # the driveline: the driver sets the engine speed, the gear is fixed
 
     @classmethod
     def of(cls, model) -> Drive:
         torques = tuple(n for n in TORQUES if n in model.input_names)
         if "engine_speed_set" in model.input_names:     # the driveline: a forward gear and the hand throttle
-            return cls(torques, reverses=False, kind="a forward gear driven by the engine's hand throttle")
+            return cls(torques, reverses=False, kind="a forward gear driven by the engine's hand throttle",
+                       throttle=True)
         return cls(torques)
 
 
@@ -86,6 +88,8 @@ def check_drive(driven, path, drive: Drive, params, geometry) -> None:
             if piece.direction < 0:
                 raise ScenarioError(f"{driven.where}: key '{key}': {path.describe(j)} is driven in reverse; "
                                     f"the drive of model {params.model.name} ({drive.kind}) does not reverse")
+    if drive.throttle:
+        _check_top_speed(driven, params)
     plane = _grade(params)
     if plane is None:
         return
@@ -109,14 +113,34 @@ def check_drive(driven, path, drive: Drive, params, geometry) -> None:
                 f"(the model has no rolling resistance)")
 
 
+def _check_top_speed(driven, params) -> None:
+    """Refuse a set speed above what the engine reaches in the selected gear (the
+    throttle's end over the gear, axle and tyre radius; no slip)."""
+    from .speed import ThrottleController
+    throttle = ThrottleController.of(params)
+    top = throttle.top_speed
+    profile = driven.speed
+    for station, v in zip(profile.stations, profile.speeds):
+        if abs(v) > top * (1 + 1e-9):
+            where = f"from s = {station:.4g} m " if len(profile.stations) > 1 else ""
+            raise ScenarioError(
+                f"{driven.where}: key 'speed': the set speed {abs(v):.3g} m/s {where}is above the top speed "
+                f"{top:.3g} m/s of model {params.model.name} in its selected gear (driveline.gearbox_ratio "
+                f"{params.get('driveline.gearbox_ratio'):.4g}: the engine's highest governed speed "
+                f"{throttle.engine_speed_max:.4g} rad/s over {throttle.ratio:.4g} rad/s per m/s); "
+                f"allowed: up to {top:.3g} m/s, or a higher gear")
+
+
 class StallWatch:
     """The terminal event's state: the driver tells it each sample whether the
     drive force was at its limit and how far the speed was from the set speed;
     after :data:`STALL_SECONDS` at the limit and more than :data:`STALL_SPEED`
     short, ``message`` says where and why (and the event fires)."""
 
-    def __init__(self, force_max: float, seconds: float = STALL_SECONDS, speed: float = STALL_SPEED):
+    def __init__(self, force_max: float, seconds: float = STALL_SECONDS, speed: float = STALL_SPEED,
+                 limit: str | None = None):
         self.force_max, self.seconds, self.speed = force_max, seconds, speed
+        self.limit = limit or f"the drive-force limit ({force_max / 1e3:.3g} kN)"   # words for the message
         self.since: float | None = None
         self.message: str | None = None
         self.at = math.inf                 # [s] the sample at which it was found
@@ -132,8 +156,7 @@ class StallWatch:
             self.at = t
             self.message = (f"the set speed {abs(v_set):.3g} m/s is not reached: at s = {station:.4g} m "
                             f"(t = {t:.4g} s) "
-                            f"the speed is {v:.3g} m/s after {t - self.since:.3g} s at the drive-force limit "
-                            f"({self.force_max / 1e3:.3g} kN)")
+                            f"the speed is {v:.3g} m/s after {t - self.since:.3g} s at {self.limit}")
 
     def event(self):
         from dualsteer.runtime.solvers import Event

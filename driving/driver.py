@@ -98,7 +98,10 @@ class Driver:
         driven = sum(1 for n in ("T_FL", "T_FR", "T_BL", "T_BR") if n in self.input_names)
         self.speed_loop = SpeedController(self.geometry.mass, self.geometry.wheel_radius, wheels=driven)
         self.last = {n: 0.0 for n in self.input_names}
-        self.stall = StallWatch(self.speed_loop.force_max)
+        limit = None
+        if self.throttle is not None:
+            limit = f"the hand throttle's end ({self.throttle.engine_speed_max:.4g} rad/s engine speed)"
+        self.stall = StallWatch(self.speed_loop.force_max, limit=limit)
 
     @property
     def dt(self) -> float:
@@ -129,7 +132,7 @@ class Driver:
         new = {}
         if self.throttle is not None:
             new["engine_speed_set"] = self.throttle.engine_speed(v_set, pose.v, self.dt)
-            self.stall.sample(float(t), pr.s, pose.v, v_set, False)    # (its message speaks of the force)
+            self.stall.sample(float(t), pr.s, pose.v, v_set, self.throttle.saturated)
         else:
             torque = self.speed_loop.torque(v_set, pose.v, self.dt)
             self.stall.sample(float(t), pr.s, pose.v, v_set, self.speed_loop.saturated)

@@ -89,15 +89,6 @@ def path_errors(path: Path, geometry: Geometry, joint_x: float, t, y, state_inde
     return out
 
 
-def hand_throttle(params: ParameterSet) -> ThrottleController:
-    """The throttle controller of a driveline model (docs/driveline.md): engine speed per
-    travel speed through the selected gear, the rear axle and the tyre radius; the
-    throttle's end at the governor's no-load speed above the rated speed."""
-    ratio = params.get("driveline.gearbox_ratio") * params.get("driveline.rear.axle_ratio") / params.get("tyre.radius")
-    top = params.get("engine.rated_speed") * (1 + params.get("engine.governor_droop"))
-    return ThrottleController(ratio, top)
-
-
 def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | None = None,
                     backend: str = "numba", label: str = "") -> DrivenResult:
     """Run a scenario by path (a :class:`DrivenScenario`, a file or a bundled name)."""
@@ -120,7 +111,7 @@ def simulate_driven(driven: DrivenScenario | str, params: ParameterSet | str | N
     if v0 < 0 and path.pieces[0].direction > 0 or v0 > 0 and path.pieces[0].direction < 0:
         raise ScenarioError(f"{driven.where}: key 'initial.speed': {v0:g} m/s drives against the path's first "
                             f"segment ({'reverse' if path.pieces[0].direction < 0 else 'forward'})")
-    throttle = hand_throttle(params) if "engine_speed_set" in model.input_names else None
+    throttle = ThrottleController.of(params) if "engine_speed_set" in model.input_names else None
     if throttle is not None and "engine_speed" not in scenario.initial.states:   # the shafts start untwisted
         states = {**scenario.initial.states, "engine_speed": throttle.ratio * v0}
         scenario = replace(scenario, initial=replace(scenario.initial, states=states))

@@ -64,6 +64,20 @@ class ThrottleController:
     integral: float = field(default=0.0)        # [m/s]
     saturated: bool = field(default=False)      # the last setting: at an end, short of the set speed
 
+    @classmethod
+    def of(cls, params) -> ThrottleController:
+        """The hand throttle of a driveline parameter set (docs/driveline.md): engine speed
+        per travel speed through the selected gear, the rear axle and the tyre radius; the
+        throttle's end at the governor's no-load speed above the rated speed."""
+        ratio = (params.get("driveline.gearbox_ratio") * params.get("driveline.rear.axle_ratio")
+                 / params.get("tyre.radius"))
+        return cls(ratio, params.get("engine.rated_speed") * (1 + params.get("engine.governor_droop")))
+
+    @property
+    def top_speed(self) -> float:
+        """[m/s] the travel speed at the throttle's end in the selected gear (no slip)."""
+        return self.engine_speed_max / self.ratio
+
     def engine_speed(self, v_set: float, v: float, dt: float) -> float:
         """The governor's set speed [rad/s] for the next ``dt`` [s]."""
         error = v_set - v

@@ -90,3 +90,38 @@ def test_a_speed_the_drive_does_not_reach_stops_the_run_there_kept_and_marked(ro
     out = run.write(tmp_path / "run", plots=False)
     import json
     assert json.loads((out / "summary.json").read_text())["status"] == "incomplete"
+
+
+def test_a_set_speed_above_the_driveline_s_top_speed_in_its_gear_is_refused_before_running(root):
+    """The top speed: the governor's no-load speed at the throttle's end, rated speed x (1 +
+    droop), over gear x rear axle ratio / tyre radius (no slip): 2.21 m/s in vega85_driveline's
+    gear 12; a set speed above it is refused naming the key, below it passes."""
+    params = load_parameters(root / "params" / "vega85_driveline.toml", "tractor_driveline")
+    ratio = params.get("driveline.gearbox_ratio") * params.get("driveline.rear.axle_ratio") / params.get("tyre.radius")
+    top = params.get("engine.rated_speed") * (1 + params.get("engine.governor_droop")) / ratio
+    assert top == pytest.approx(2.21, abs=0.01)
+    drive = Drive(("T_FL",), reverses=False, kind="a forward gear", throttle=True)
+    forward = {"segments": [{"kind": "line", "length": 10.0}]}
+    fast = load_driven_scenario(_table(root, model="tractor_driveline", path=forward, speed={"set": 3.0},
+                                       params=str(root / "params" / "vega85_driveline.toml")))
+    with pytest.raises(ScenarioError) as exc:
+        check_drive(fast, fast.path, drive, params, Geometry.of(params))
+    assert str(exc.value).startswith(f"<scenario>: key 'speed': the set speed 3 m/s is above the top speed "
+                                     f"{top:.3g} m/s of model tractor_driveline in its selected gear "
+                                     "(driveline.gearbox_ratio 4.153")
+    assert "\n" not in str(exc.value)
+    profile = load_driven_scenario(_table(root, model="tractor_driveline", path=forward,
+                                          speed={"stations": [0.0, 5.0], "speeds": [1.0, 2.5]},
+                                          params=str(root / "params" / "vega85_driveline.toml")))
+    with pytest.raises(ScenarioError, match="the set speed 2.5 m/s from s = 5 m is above the top speed"):
+        check_drive(profile, profile.path, drive, params, Geometry.of(params))
+    slow = load_driven_scenario(_table(root, model="tractor_driveline", path=forward, speed={"set": 2.0},
+                                       params=str(root / "params" / "vega85_driveline.toml")))
+    check_drive(slow, slow.path, drive, params, Geometry.of(params))
+
+
+def test_the_stall_watch_names_the_limit_it_was_held_at():
+    w = StallWatch(14.8e3, limit="the hand throttle's end (260.1 rad/s engine speed)")
+    for k in range(101):
+        w.sample(k * 0.05, 0.1 * k, 0.5, 1.0, saturated=True)
+    assert w.message.endswith("after 5 s at the hand throttle's end (260.1 rad/s engine speed)")
