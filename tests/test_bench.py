@@ -119,7 +119,15 @@ def test_report_has_every_target_and_baseline(tmp_path):
     sample["estimation"] = {"baseline_simulation": dict(timing, integration=0.5, real_time_factor=20.0),
                             "filter_wall": 5.0, "filter_all": [5.0], "steps": 1001, "span": 10.0,
                             "real_time_factor": 2.0, "per_step_ms": 5.0, "vs_simulation": 10.0, "repeats": 1}
+    change = {"wall": 0.3, "run": 0.12, "figures": 0.13, "first_figure": 0.17, "view": 0.02, "ratio": 2.0,
+              "other_load": 0.0, "quiet": 9, "quiet_wall": 0.3}
+    sample["explore"] = {"rounds": 9, "simulate": 0.15, "simulated": 10.0, "goal": 0.5, "parallel": True,
+                         "prepared": change, "not_prepared": dict(change, wall=0.6, ratio=4.0),
+                         "with_3d_view": dict(change, wall=0.32)}
     text = run.render(json.loads(json.dumps(sample)))
+    assert ("| ds.explore: a slider's change to the figures updated, headland turn, model warm (figures made ahead) "
+            "| 0.3 s | <= 0.5 s | yes |") in text
+    assert "| figures not made ahead | 0.600 | 0.120 | 0.130 | 0.020 | 4.00 x | 0.170 | 0.00 | 9, 0.300 |" in text
     assert "| extended Kalman filter at 100 Hz on headland_turn (estimation/): real-time factor | 2 x | >= 5 x | " \
            "**no** |" in text
     assert "| filter, 1001 steps | 5.00 | 2.00 x | 10.0 x its wall time | 5.0 ms |" in text
