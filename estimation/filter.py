@@ -33,9 +33,9 @@ import numpy as np
 import scipy.linalg
 from dualsteer.runtime.solvers import solver
 
-from .gating import nis, threshold
+from .gating import threshold
 from .linearise import Linearisation, averaged, linearise
-from .measurements import SensorModel, predicted
+from .measurements import SensorModel, jacobian, predicted
 
 PROJECTION_ITERATIONS = 8
 
@@ -72,23 +72,27 @@ class ExtendedKalmanFilter:
     otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
 
     def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
-                 integration: float = 1.0, window=None):
+                 integration: float = 1.0, window=None, first_step: float = 0.0):
         self.problem = problem
         self.model = problem.model
         self.backend = problem.backend
         self.diff = np.flatnonzero(~self.model.algebraic)
         self.alg = np.flatnonzero(self.model.algebraic)
         self.scale = np.asarray(self.model.atol, dtype=float)[self.diff]
-        self.solver = solver(problem.backend.name)
+        self.solver = solver("numba", persistent=True, first_step=first_step) if problem.backend.name == "numba" \
+            else solver(problem.backend.name)
         self.t, self.y, self.yp = float(problem.t0), np.array(problem.y0), np.array(problem.yp0)
         self.P = P0 / np.outer(self.scale, self.scale)
-        self.Qu = np.diag(np.asarray(input_sd, dtype=float) ** 2)
+        input_sd = np.asarray(input_sd, dtype=float)
+        self.noisy = np.flatnonzero(input_sd > 0)     # the inputs with noise: B's columns
+        self.Qu = np.diag(input_sd[self.noisy] ** 2)
         self.q = np.asarray(state_q, dtype=float) / self.scale
         self.gate = gate
         self.integration = float(integration)
         self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
+        self._eye = np.eye(len(self.diff))
         self._relinearise()
 
     # -- the point and its linearisation --------------------------------------------------------
@@ -96,7 +100,8 @@ class ExtendedKalmanFilter:
     def _relinearise(self) -> None:
         u = self.problem.inputs(self.t)
         self.u = u
-        self.lin: Linearisation = linearise(self.backend, self.model, self.t, self.y, self.yp, self.problem.p, u)
+        self.lin: Linearisation = linearise(self.backend, self.model, self.t, self.y, self.yp, self.problem.p, u,
+                                                  self.noisy)
         self.out = self.backend.outputs(self.t, self.y, self.yp, self.problem.p, u)
         self._jo = None
 
@@ -104,12 +109,9 @@ class ExtendedKalmanFilter:
     def output_jacobian(self) -> np.ndarray:
         """d outputs / d x_scaled (n_out x nd), forward differences of one atol along the tangent."""
         if self._jo is None:
-            T, Tp = self.lin.tangent * self.scale, self.lin.tangent_rate * self.scale
-            jo = np.empty((len(self.out), len(self.diff)))
-            for j in range(len(self.diff)):
-                jo[:, j] = self.backend.outputs(self.t, self.y + T[:, j], self.yp + Tp[:, j], self.problem.p,
-                                                self.u) - self.out
-            self._jo = jo
+            self._jo = self.backend.outputs_along(self.t, self.y, self.yp, self.lin.tangent * self.scale,
+                                                  self.lin.tangent_rate * self.scale, self.problem.p, self.u,
+                                                  self.out)
         return self._jo
 
     @property
@@ -146,7 +148,7 @@ class ExtendedKalmanFilter:
         self._relinearise()
         Phi, Gamma = averaged(start, self.lin).transition(h, self.scale)
         P = Phi @ self.P @ Phi.T + Gamma @ self.Qu @ Gamma.T
-        P[np.diag_indices_from(P)] += self.q ** 2 * h + self._integration_noise()
+        P += np.diag(self.q ** 2 * h + self._integration_noise())
         self.P = 0.5 * (P + P.T)
 
     def _integration_noise(self) -> np.ndarray:
@@ -167,29 +169,39 @@ class ExtendedKalmanFilter:
         NaN where not sampled), sequentially; returns how many were rejected."""
         dx = np.zeros(len(self.diff))
         rejected = 0
-        T = self.state_tangent
+        T = None
         jo = None
+        P = self.P
         for sensor, z in samples:
             use = np.isfinite(z)
-            if not use.any():
+            m = int(use.sum())
+            if not m:
                 continue
             if jo is None:
-                jo = self.output_jacobian
+                jo, T = self.output_jacobian, self.state_tangent
             h0 = predicted(sensor, self.out, self.y)[0]
-            H = (predicted(sensor, self.out[None, :] + jo.T, self.y[None, :] + T.T) - h0).T
-            H, nu = H[use], (z - h0)[use] - H[use] @ dx
-            S = H @ self.P @ H.T + sensor.R[np.ix_(use, use)]
-            value = nis(nu, S)
-            accepted = value <= threshold(self.gate, int(use.sum()))
-            self.records.append(UpdateRecord(self.t, sensor.name, value, int(use.sum()), bool(accepted)))
+            H = jacobian(sensor, self.out, self.y, jo, T, h0)
+            R = sensor.R
+            if m < len(use):
+                H, R, nu = H[use], R[np.ix_(use, use)], (z - h0)[use]
+            else:
+                nu = z - h0
+            nu = nu - H @ dx
+            HP = H @ P
+            S = HP @ H.T + R
+            solved = np.linalg.solve(S, np.column_stack([nu, HP]))      # S^-1 [nu | H P]
+            value = float(nu @ solved[:, 0])
+            accepted = value <= threshold(self.gate, m)
+            self.records.append(UpdateRecord(self.t, sensor.name, value, m, bool(accepted)))
             if not accepted:
                 rejected += 1
                 continue
-            K = scipy.linalg.solve(S, H @ self.P, assume_a="pos").T
+            K = solved[:, 1:].T                                         # P H^T S^-1
             dx = dx + K @ nu
-            I_KH = np.eye(len(dx)) - K @ H
-            P = I_KH @ self.P @ I_KH.T + K @ sensor.R[np.ix_(use, use)] @ K.T
-            self.P = 0.5 * (P + P.T)
+            I_KH = self._eye - K @ H
+            P = I_KH @ P @ I_KH.T + K @ R @ K.T
+            P = 0.5 * (P + P.T)
+        self.P = P
         if np.any(dx):
             self._project(dx * self.scale)
         return rejected
@@ -204,7 +216,7 @@ class ExtendedKalmanFilter:
         na = len(self.alg)
         for _ in range(PROJECTION_ITERATIONS):
             r = self.backend.residual(self.t, y, yp, self.problem.p, self.u)
-            dw = -scipy.linalg.lu_solve(lin.lu, r)
+            dw = -scipy.linalg.lu_solve(lin.lu, r, check_finite=False)
             y[self.alg] += dw[:na]
             yp[self.diff] += dw[na:]
             w = np.concatenate([y[self.alg], yp[self.diff]])

@@ -63,9 +63,11 @@ def averaged(a: Linearisation, b: Linearisation) -> Linearisation:
     return Linearisation(a.tangent, a.tangent_rate, 0.5 * (a.A + b.A), 0.5 * (a.B + b.B), a.lu)
 
 
-def linearise(backend, model, t: float, y, yp, p, u) -> Linearisation:
+def linearise(backend, model, t: float, y, yp, p, u, inputs=None) -> Linearisation:
     """The :class:`Linearisation` of ``model`` (its ``backend``: residual and
-    iteration matrix) at the consistent point (t, y, y') with inputs ``u``."""
+    iteration matrix) at the consistent point (t, y, y') with inputs ``u``;
+    ``inputs``: the indices of the inputs B is taken for, its columns in that
+    order (default: all; the filter needs only those with noise)."""
     alg = np.flatnonzero(model.algebraic)
     diff = np.flatnonzero(~model.algebraic)
     n, na, nd = model.n, len(alg), len(diff)
@@ -73,17 +75,18 @@ def linearise(backend, model, t: float, y, yp, p, u) -> Linearisation:
     J1 = backend.iteration_matrix(t, y, yp, p, u, 1.0)
     E = J1 - J0
     Ac = np.hstack([J0[:, alg], E[:, diff]])
-    Fu = np.empty((n, len(u)))
     u = np.asarray(u, dtype=float)
-    for j in range(len(u)):
+    columns = range(len(u)) if inputs is None else [int(j) for j in inputs]
+    Fu = np.empty((n, len(columns)))
+    for k, j in enumerate(columns):
         step = max(INPUT_STEP, INPUT_STEP * abs(u[j]))
         up, down = u.copy(), u.copy()
         up[j] += step
         down[j] -= step
-        Fu[:, j] = (backend.residual(t, y, yp, p, up) - backend.residual(t, y, yp, p, down)) / (2 * step)
-    lu = scipy.linalg.lu_factor(Ac)
-    dw_dx = -scipy.linalg.lu_solve(lu, J0[:, diff])
-    dw_du = -scipy.linalg.lu_solve(lu, Fu) if len(u) else np.zeros((n, 0))
+        Fu[:, k] = (backend.residual(t, y, yp, p, up) - backend.residual(t, y, yp, p, down)) / (2 * step)
+    lu = scipy.linalg.lu_factor(Ac, check_finite=False)
+    dw = -scipy.linalg.lu_solve(lu, np.hstack([J0[:, diff], Fu]), check_finite=False)
+    dw_dx, dw_du = dw[:, :nd], dw[:, nd:]
     tangent = np.zeros((n, nd))
     tangent[diff] = np.eye(nd)
     tangent[alg] = dw_dx[:na]

@@ -82,3 +82,21 @@ def predicted(sensor: SensorModel, out: np.ndarray, y: np.ndarray) -> np.ndarray
             R = rotation(out[:, pose[0]], out[:, pose[1]], out[:, pose[2]])
             h[:, j] += R[:, axis, :] @ lever
     return h + sensor.bias
+
+
+def jacobian(sensor: SensorModel, out: np.ndarray, y: np.ndarray, d_out: np.ndarray, d_y: np.ndarray,
+             h0: np.ndarray) -> np.ndarray:
+    """H (channels x nd): h's change along each column of (``d_out``, ``d_y``) (the
+    outputs' and states' changes, n_out x nd and n x nd) from ``h0`` = h(out, y).
+    A channel without a point is a row of them; a point's channel is h at the
+    moved outputs less h0 (its lever arm turns with the body's angles)."""
+    H = np.empty((len(sensor.channels), d_out.shape[1]))
+    moved = None
+    for j, ((kind, i), arm) in enumerate(zip(sensor.columns, sensor.arms)):
+        if arm is None:
+            H[j] = d_out[i] if kind == "output" else d_y[i]
+            continue
+        if moved is None:
+            moved = (predicted(sensor, out[None, :] + d_out.T, y[None, :] + d_y.T) - h0).T
+        H[j] = moved[j]
+    return H

@@ -27,6 +27,10 @@ from .measurements import SensorModel, sensor_models
 
 TIME_MATCH = 1e-9        # [s] a sample this close to a grid time is at it
 OUTAGE_FACTOR = 2.5      # a gap longer than this many sample intervals of a sensor is an outage
+FIRST_STEP = 0.01        # [1] IDA's first step after each re-initialisation: this fraction of 1/rate
+# (0.1 ms at 100 Hz: 8.5 steps per 10 ms instead of 11.5 from IDA's own estimate with the truth statistics
+# unchanged; 1 ms took 5.5 steps but put the articulation rate within 2 sd on 79 % of the samples instead of
+# 95 %, headland_turn 4 s: docs/estimation.md)
 
 
 @dataclass
@@ -232,7 +236,8 @@ def _run(config, model, sensors, grid, rows, store, progress):
         problem = start_problem(config)
         u_sd, q = _process_noise(config, model)
         ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate,
-                                   config.integration, InputWindows(config) if config.measured_inputs else None)
+                                   config.integration, InputWindows(config) if config.measured_inputs else None,
+                                   first_step=FIRST_STEP / config.rate)
         for k, t in enumerate(grid):
             if k:
                 ekf.predict(float(t))

@@ -41,6 +41,19 @@ class NumbaBackend:
         self.module.outputs(float(t), readonly(y), readonly(yp), readonly(p), readonly(u), out)
         return out
 
+    def outputs_along(self, t, y, yp, dY, dYP, p, u, base=None) -> np.ndarray:
+        """The outputs' changes at (y + dY[:, j], y' + dYP[:, j]) from ``base`` (default:
+        the outputs at (y, y')), one column per column of dY (n_outputs x k): a
+        forward difference along given directions, without a conversion per point."""
+        base = self.outputs(t, y, yp, p, u) if base is None else base
+        Y = readonly(np.asarray(y, dtype=float)[None, :] + np.asarray(dY, dtype=float).T)
+        YP = readonly(np.asarray(yp, dtype=float)[None, :] + np.asarray(dYP, dtype=float).T)
+        p_ro, u_ro, f, t = readonly(p), readonly(u), self.module.outputs, float(t)
+        out = np.empty((Y.shape[0], len(base)))
+        for j in range(Y.shape[0]):
+            f(t, Y[j], YP[j], p_ro, u_ro, out[j])
+        return (out - base).T
+
     def outputs_many(self, t, Y, YP, p, U) -> np.ndarray:
         """The outputs at many points (rows of Y, YP, U; len(t) x n_outputs)."""
         out = np.empty((len(t), len(self.model.output_names)))
@@ -77,6 +90,15 @@ class CasadiBackend:
             out[:] = r
             return out
         return r
+
+    def outputs_along(self, t, y, yp, dY, dYP, p, u, base=None) -> np.ndarray:
+        """As :meth:`NumbaBackend.outputs_along` (the moved points in one mapped call)."""
+        base = self.outputs(t, y, yp, p, u) if base is None else base
+        k = np.asarray(dY).shape[1]
+        Y = np.asarray(y, dtype=float)[None, :] + np.asarray(dY, dtype=float).T
+        YP = np.asarray(yp, dtype=float)[None, :] + np.asarray(dYP, dtype=float).T
+        return (self.outputs_many(np.full(k, float(t)), Y, YP, p, np.tile(np.asarray(u, dtype=float), (k, 1)))
+                - base).T
 
     def outputs_many(self, t, Y, YP, p, U) -> np.ndarray:
         """The outputs at many points in one call (CasADi maps the function over

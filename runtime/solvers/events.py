@@ -107,11 +107,15 @@ class EventWatch:
                 if t0 < t <= t_end:
                     self.instants.setdefault(t, []).append(e)
         stop = min((t for t, es in self.instants.items() if any(e.terminal for e in es)), default=t_end)
-        grid = np.union1d(times[times <= stop], [t for t in self.instants if t <= stop])
+        if self.instants:
+            grid = np.union1d(times[times <= stop], [t for t in self.instants if t <= stop])
+            self.requested = np.isin(grid, times)
+        else:                                              # (times increase: Problem.output_times)
+            grid = times
+            self.requested = np.ones(len(times), dtype=bool)
         self.grid = grid
         self.times = times                                 # the output times asked for (the budget's interval)
         self.end = t_end
-        self.requested = np.isin(grid, times)
         self.hits: list[EventHit] = []
         self.stop: EventHit | None = None
         self.located = []                                  # statistics of the re-integrations

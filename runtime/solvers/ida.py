@@ -43,39 +43,71 @@ class Step:
     native: object
 
 
-def _solver(problem, opts):
-    IDA = ida_class()
-    model = problem.model
-    module = model.numba()
-    p_ro = readonly(problem.p)
-    u_buf = np.zeros(len(model.input_names))
-    u_ro = u_buf.view()
-    u_ro.flags.writeable = False
-    counters = {"residuals": 0, "jacobians": 0}
-    res_fn, jac_fn = module.residual, module.iteration_matrix
-    evaluate = problem.packed.evaluate
+class Integrator:
+    """One scikit-sundae IDA object for a sequence of problems of one model and
+    one set of solver options (a filter's or a closed loop's sample intervals):
+    built once, then re-initialised in place at each problem's start
+    (``init_step`` on an existing solver is IDAReInit: the same memory, linear
+    solver and options; IDA restarts at first order).  :meth:`bind` points its
+    residual at another problem's parameters and inputs.  ``first_step`` [s]:
+    IDA's first step after each (re-)initialisation (0: IDA's own estimate,
+    a thousandth of the distance to the first stop, limited by y')."""
 
-    def resfn(t, y, yp, res):
-        evaluate(t, u_buf)
-        res_fn(t, y, yp, p_ro, u_ro, res)
-        counters["residuals"] += 1
+    def __init__(self, problem, first_step: float = 0.0):
+        IDA = ida_class()
+        model, opts = problem.model, problem.options
+        self.model, self.first_step = model, float(first_step)
+        self.key = _key(problem, self.first_step)
+        module = model.numba()
+        u_buf = np.zeros(len(model.input_names))
+        u_ro = u_buf.view()
+        u_ro.flags.writeable = False
+        self.counters = counters = {"residuals": 0, "jacobians": 0}
+        self._bound = bound = [None, None]          # (the inputs' evaluate, the read-only parameters)
+        res_fn, jac_fn = module.residual, module.iteration_matrix
 
-    def jacfn(t, y, yp, res, cj, JJ):
-        evaluate(t, u_buf)
-        jac_fn(t, y, yp, p_ro, u_ro, cj, JJ)
-        counters["jacobians"] += 1
+        def resfn(t, y, yp, res):
+            bound[0](t, u_buf)
+            res_fn(t, y, yp, bound[1], u_ro, res)
+            counters["residuals"] += 1
 
-    solver = IDA(resfn, jacfn=jacfn, rtol=opts.rtol, atol=absolute_tolerances(model, opts), max_step=opts.max_step,
-                 max_num_steps=opts.max_steps, algebraic_idx=np.flatnonzero(model.algebraic), linsolver="dense")
-    return solver, counters
+        def jacfn(t, y, yp, res, cj, JJ):
+            bound[0](t, u_buf)
+            jac_fn(t, y, yp, bound[1], u_ro, cj, JJ)
+            counters["jacobians"] += 1
+
+        self.native = IDA(resfn, jacfn=jacfn, rtol=opts.rtol, atol=absolute_tolerances(model, opts),
+                          max_step=opts.max_step, max_num_steps=opts.max_steps,
+                          algebraic_idx=np.flatnonzero(model.algebraic), linsolver="dense",
+                          first_step=self.first_step)
+        self.bind(problem)
+
+    def fits(self, problem) -> bool:
+        """Whether ``problem`` can be integrated by this IDA object (the same model and options)."""
+        return _key(problem, self.first_step) == self.key
+
+    def bind(self, problem) -> None:
+        """The residual from now on with ``problem``'s parameters and inputs; the counters from 0."""
+        self._bound[0] = problem.packed.evaluate
+        self._bound[1] = readonly(problem.p)
+        self.counters["residuals"] = self.counters["jacobians"] = 0
+
+
+def _key(problem, first_step: float) -> tuple:
+    opts = problem.options
+    return (id(problem.model), len(problem.p), opts.rtol, opts.atol, opts.max_step, opts.max_steps, first_step)
 
 
 class _Stepper:
     """IDA stepped toward output times within the budget; the last step's (t, y, y')."""
 
-    def __init__(self, problem, times, y0, yp0, step_callback, budget_times):
+    def __init__(self, problem, times, y0, yp0, step_callback, budget_times, integrator=None):
         self.model, self.opts = problem.model, problem.options
-        self.solver, self.counters = _solver(problem, self.opts)
+        if integrator is None:
+            integrator = Integrator(problem)
+        else:
+            integrator.bind(problem)
+        self.solver, self.counters = integrator.native, integrator.counters
         self.atol = absolute_tolerances(self.model, self.opts)
         self.deadline = time.perf_counter() + self.opts.max_wall_time
         self.h_min, self.how = smallest_mean_step(self.opts, times if budget_times is None else budget_times)
@@ -145,17 +177,20 @@ class _Stepper:
                           opts.rtol, opts.atol, opts.max_step, opts.min_step_ratio, opts.max_wall_time)
 
 
-def integrate(problem, times, y0, yp0, watch=None, step_callback=None, progress=None, budget_times=None):
+def integrate(problem, times, y0, yp0, watch=None, step_callback=None, progress=None, budget_times=None,
+              integrator=None):
     """IDA from (times[0], y0, yp0) over the output ``times``;
     ``watch.after(t, y, yp)`` at every output time (the events,
     :class:`~dualsteer.runtime.solvers.events.EventWatch`; True: stop there,
     its time is part of the wall time), ``step_callback(Step)`` after every
     accepted step, ``progress(t)`` at every output time; ``budget_times``: the
     output times the budget's interval comes from (default ``times``; these
-    may hold time events' instants too).  Returns (t, y, yp, Statistics,
+    may hold time events' instants too); ``integrator``: an :class:`Integrator`
+    to re-initialise at (times[0], y0, y0') instead of a new IDA object (one
+    that :meth:`Integrator.fits` the problem).  Returns (t, y, yp, Statistics,
     Failure or None): what was computed, up to a failure."""
     tic = time.perf_counter()
-    stepper = _Stepper(problem, times, y0, yp0, step_callback, budget_times)
+    stepper = _Stepper(problem, times, y0, yp0, step_callback, budget_times, integrator)
     ts, ys, yps = [float(times[0])], [np.array(y0)], [np.array(yp0)]
     failure = None
     for t_out in times[1:]:

@@ -68,16 +68,45 @@ class Solver:
 
 
 class IdaSolver(Solver):
-    """SUNDIALS IDA (scikit-sundae) on the numba backend."""
+    """SUNDIALS IDA (scikit-sundae) on the numba backend.
+
+    ``persistent``: keep one IDA object alive across solves and re-initialise it
+    in place at each problem's start (:class:`~.ida.Integrator`; for many short
+    solves of one model and options, e.g. restarts from sample to sample: a new
+    IDA object costs about a millisecond); a problem of another model or other
+    options gets a new one.  The result is that of a fresh solve (IDA restarts
+    at first order either way; tests/test_solvers_persistent.py).  Not for
+    nested use: a ``step_callback`` must not solve with the same solver.
+    ``first_step`` [s]: IDA's first step at each start (0: its own estimate)."""
 
     name = "numba"
 
+    def __init__(self, persistent: bool = False, first_step: float = 0.0):
+        if not (isinstance(first_step, (int, float)) and 0.0 <= first_step < float("inf")):
+            raise SolverOptionError(f"first_step: a number of seconds >= 0 (0: IDA's own estimate), "
+                                    f"got {first_step!r}")
+        self.persistent = bool(persistent)
+        self.first_step = float(first_step)
+        self._integrator = None
+
+    def _native(self, problem):
+        """The IDA object for ``problem``: the kept one when it fits, else a new one (kept when persistent)."""
+        if self._integrator is not None and self._integrator.fits(problem):
+            return self._integrator
+        integrator = ida.Integrator(problem, self.first_step)
+        if self.persistent:
+            self._integrator = integrator
+        return integrator
+
     def _integrate(self, problem, grid, watch, step_callback, progress):
         return ida.integrate(problem, grid, problem.y0, problem.yp0, watch, step_callback, progress,
-                             budget_times=watch.times if watch is not None else None)
+                             budget_times=watch.times if watch is not None else None,
+                             integrator=self._native(problem))
 
     def _segment(self, problem, t0, y0, yp0, grid):
-        t, y, yp, stats, failure = ida.integrate(problem, grid, y0, yp0)
+        # a new IDA object: the event's re-integrations run inside a solve of the kept one
+        t, y, yp, stats, failure = ida.integrate(problem, grid, y0, yp0,
+                                                 integrator=ida.Integrator(problem, self.first_step))
         return (None, None, stats) if failure else (y[1:], yp[1:], stats)
 
 
@@ -111,8 +140,8 @@ SOLVERS = {"numba": IdaSolver, "ida": IdaSolver, "casadi": IdasSolver, "idas": I
 
 
 def solver(name: str = "numba", **options) -> Solver:
-    """The solver of a backend: ``"numba"`` (IDA) or ``"casadi"`` (IDAS; options
-    ``compiled``, ``chunk``)."""
+    """The solver of a backend: ``"numba"`` (IDA; options ``persistent``,
+    ``first_step``) or ``"casadi"`` (IDAS; options ``compiled``, ``chunk``)."""
     if name not in SOLVERS:
         raise SolverOptionError(f"solver {name!r}: allowed numba, casadi")
     return SOLVERS[name](**options)
