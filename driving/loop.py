@@ -6,8 +6,9 @@ interval from the last command to the new one, so the inputs are continuous
 and a state at a sample is consistent for the next interval's inputs):
 
 * ``"restart"`` (both backends): one solve per sample interval,
-  ``problem.starting_from(t_k, y_k, y'_k, inputs=ramps)``.  Each restart
-  starts the integrator afresh (first order, a small first step): measured on
+  ``problem.starting_from(t_k, y_k, y'_k, inputs=ramps)``; on numba one IDA
+  object re-initialised in place (``solver("numba", persistent=True)``).  Each
+  restart starts the integrator afresh (first order, a small first step): measured on
   the headland turn, about 5 ms a sample on numba and 11 ms on CasADi
   (docs/driving.md), i.e. below 20x real time at 20 Hz.
 * ``"stepping"`` (numba only): one solve; the inputs are profiles with a
@@ -117,7 +118,8 @@ def _command(driver, t, y, names):
 
 
 def _by_restarts(problem, driver, samples_at, out_times, names, events):
-    run = solver(problem.backend.name)
+    # on numba one IDA object, re-initialised in place at each sample (no new object per restart)
+    run = solver("numba", persistent=True) if problem.backend.name == "numba" else solver(problem.backend.name)
     t, y, yp = float(samples_at[0]), problem.y0, problem.yp0
     ts, ys, yps = [t], [np.array(y)], [np.array(yp)]
     stats = None

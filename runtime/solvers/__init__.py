@@ -33,6 +33,11 @@ Prepare, solve::
 * Restart: ``problem.restarted(solution, at=t, inputs={...})`` (or
   ``problem.starting_from(t, y, inputs=...)``): the same problem from that
   state with changed inputs, its algebraic states and y' made consistent again.
+  Many short restarts (a filter's or a closed loop's samples):
+  ``solver("numba", persistent=True)`` keeps one IDA object and re-initialises
+  it in place at each problem's start (the fresh solve's result; no new IDA
+  object, about a millisecond, per restart); ``first_step=`` [s] sets IDA's
+  first step at each start.
 * Sensitivities (IDAS only): ``solver("casadi").solve(problem,
   sensitivities=Sensitivities(parameters=D, initial_state=S))`` - to
   directions in parameter space and to the initial differential state.
