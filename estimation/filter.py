@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.linalg.lapack import dgetrs as _dgetrs
+from scipy.linalg.lapack import dposv as _dposv
 from dualsteer.runtime.solvers import solver
 
 from .gating import threshold
@@ -100,8 +102,11 @@ class ExtendedKalmanFilter:
     def _relinearise(self) -> None:
         u = self.problem.inputs(self.t)
         self.u = u
-        self.lin: Linearisation = linearise(self.backend, self.model, self.t, self.y, self.yp, self.problem.p, u,
-                                                  self.noisy)
+        try:
+            self.lin: Linearisation = linearise(self.backend, self.model, self.t, self.y, self.yp, self.problem.p, u,
+                                                self.noisy)
+        except np.linalg.LinAlgError as exc:
+            raise FilterFailed(self.t, f"linearisation: {exc}") from None
         self.out = self.backend.outputs(self.t, self.y, self.yp, self.problem.p, u)
         self._jo = None
 
@@ -189,7 +194,7 @@ class ExtendedKalmanFilter:
             nu = nu - H @ dx
             HP = H @ P
             S = HP @ H.T + R
-            solved = np.linalg.solve(S, np.column_stack([nu, HP]))      # S^-1 [nu | H P]
+            solved = _solve_positive(S, np.column_stack([nu, HP]))      # S^-1 [nu | H P]
             value = float(nu @ solved[:, 0])
             accepted = value <= threshold(self.gate, m)
             self.records.append(UpdateRecord(self.t, sensor.name, value, m, bool(accepted)))
@@ -216,7 +221,7 @@ class ExtendedKalmanFilter:
         na = len(self.alg)
         for _ in range(PROJECTION_ITERATIONS):
             r = self.backend.residual(self.t, y, yp, self.problem.p, self.u)
-            dw = -scipy.linalg.lu_solve(lin.lu, r, check_finite=False)
+            dw = -_dgetrs(*lin.lu, r)[0]
             y[self.alg] += dw[:na]
             yp[self.diff] += dw[na:]
             w = np.concatenate([y[self.alg], yp[self.diff]])
@@ -229,3 +234,10 @@ class ExtendedKalmanFilter:
         self.y, self.yp = y, yp
         self.out = self.backend.outputs(self.t, y, yp, self.problem.p, self.u)
         # the tangent and Jacobians stay those of the prior point (a second-order difference)
+
+
+def _solve_positive(S: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """S^-1 B for a symmetric positive definite S (LAPACK's Cholesky solve, dposv,
+    called directly: a tenth of numpy's overhead for the 1 to 4 channels of a sensor)."""
+    _, x, info = _dposv(S, B)
+    return x if info == 0 else np.linalg.solve(S, B)

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+from scipy.linalg.lapack import dgesv
 
 INPUT_STEP = 1e-6        # relative step of the residual's difference in an input (at least this absolute)
 
@@ -41,7 +42,7 @@ class Linearisation:
     tangent_rate: np.ndarray
     A: np.ndarray
     B: np.ndarray
-    lu: tuple           # the LU factors of A_c (the re-projection's Newton matrix)
+    lu: tuple           # the LU factors of A_c and their pivots, as scipy.linalg.lu_factor's (the re-projection's Newton matrix)
 
     def transition(self, h: float, scale=None) -> tuple[np.ndarray, np.ndarray]:
         """(Phi, Gamma) over ``h`` [s]: dx(t+h)/dx(t) and dx(t+h)/du for an input
@@ -84,8 +85,11 @@ def linearise(backend, model, t: float, y, yp, p, u, inputs=None) -> Linearisati
         up[j] += step
         down[j] -= step
         Fu[:, k] = (backend.residual(t, y, yp, p, up) - backend.residual(t, y, yp, p, down)) / (2 * step)
-    lu = scipy.linalg.lu_factor(Ac, check_finite=False)
-    dw = -scipy.linalg.lu_solve(lu, np.hstack([J0[:, diff], Fu]), check_finite=False)
+    factors, pivots, dw, info = dgesv(Ac, np.hstack([J0[:, diff], Fu]))      # LU of A_c and the solve, one call
+    if info != 0:
+        raise np.linalg.LinAlgError(f"the consistency system is singular at t = {t:g} s (LAPACK dgesv info {info})")
+    dw = -dw
+    lu = (factors, pivots)
     dw_dx, dw_du = dw[:, :nd], dw[:, nd:]
     tangent = np.zeros((n, nd))
     tangent[diff] = np.eye(nd)
