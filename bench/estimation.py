@@ -75,6 +75,8 @@ def render(r: dict) -> list[str]:
             "|---|---|---|---|---|",
             f"| filter, {r['steps']} steps | {r['filter_wall']:.2f} | {r['real_time_factor']:.2f} x | "
             f"{r['vs_simulation']:.1f} x its wall time | {r['per_step_ms']:.1f} ms |", "",
-            "Each step restarts IDA through the solver layer (a fresh integrator starts at first order with a "
-            "small step: most of the step's time), then one LU of the consistency system, one matrix "
-            "exponential and one forward difference of the outputs per differential state (38)."]
+            "Each step restarts the prediction through the solver layer on one IDA object kept alive and "
+            "re-initialised in place (`solver(\"numba\", persistent=True)`, first step a hundredth of the "
+            "interval; IDA begins each interval at first order again: the largest part of the step's time), "
+            "then one LU of the consistency system, one matrix exponential and one forward difference of the "
+            "outputs per differential state (38)."]

@@ -4,7 +4,8 @@ differential states x (the algebraic states follow them).
 * Prediction: the model's own implicit step from sample to sample, a restart
   through the solver layer (``problem.starting_from(t, y, y')`` with the
   measured inputs, ``solver(...).solve``): the nonlinear DAE itself, by IDA or
-  IDAS at the scenario's tolerances.  The covariance P of x goes with the
+  IDAS at the scenario's tolerances; on numba one IDA object re-initialised in
+  place at every sample (``solver("numba", persistent=True)``, ``first_step``).  The covariance P of x goes with the
   state-transition matrix of the linearised DAE, Phi = expm(A h), and the
   input noise through Gamma (:mod:`.linearise`: one LU of the consistency
   system and one matrix exponential per sample, of the mean of the
@@ -30,10 +31,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
+from dualsteer.runtime.solvers import solver
 from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dposv as _dposv
-from dualsteer.runtime.solvers import solver
 
 from .gating import threshold
 from .linearise import Linearisation, averaged, linearise

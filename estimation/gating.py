@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from functools import cache
 
-import numpy as np
 from scipy.stats import chi2
 
 
@@ -17,11 +16,6 @@ from scipy.stats import chi2
 def threshold(gate: float, dof: int) -> float:
     """The NIS above which a sample of ``dof`` channels is rejected (inf for gate 1)."""
     return float("inf") if gate >= 1.0 else float(chi2.ppf(gate, dof))
-
-
-def nis(innovation: np.ndarray, S: np.ndarray) -> float:
-    """nu^T S^-1 nu."""
-    return float(innovation @ np.linalg.solve(S, innovation))
 
 
 def band(dof: int, probability: float = 0.95) -> tuple[float, float]:

@@ -42,7 +42,7 @@ class Linearisation:
     tangent_rate: np.ndarray
     A: np.ndarray
     B: np.ndarray
-    lu: tuple           # the LU factors of A_c and their pivots, as scipy.linalg.lu_factor's (the re-projection's Newton matrix)
+    lu: tuple           # A_c's LU factors and pivots, as lu_factor's (the re-projection's Newton matrix)
 
     def transition(self, h: float, scale=None) -> tuple[np.ndarray, np.ndarray]:
         """(Phi, Gamma) over ``h`` [s]: dx(t+h)/dx(t) and dx(t+h)/du for an input
