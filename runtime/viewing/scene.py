@@ -181,8 +181,10 @@ def swept_tracks(run) -> dict[str, np.ndarray]:
         for name, along in (("ahead", r), ("behind", -r)):
             out[f"swept {w.name} {name}"] = np.column_stack([x + along * c - half * s, y + along * s + half * c])
     implement = (driving_summary(run).get("swept_outline") or {}).get("implement")
-    if implement and all(run.has(n) for n in ("rear_x", "rear_y", "V2.yaw")):
-        bx, by, yaw = run.channel("rear_x"), run.channel("rear_y"), run.channel("V2.yaw")
+    wheels = run_vehicle(run).wheels
+    rear_frame = f"{wheels[-1].carrier}.yaw" if wheels else ""     # the wheels are listed front to rear
+    if implement and rear_frame and all(run.has(n) for n in ("rear_x", "rear_y", rear_frame)):
+        bx, by, yaw = run.channel("rear_x"), run.channel("rear_y"), run.channel(rear_frame)
         c, s = np.cos(yaw), np.sin(yaw)
         for end, back in (("ahead", implement["hitch_m"]), ("behind", implement["hitch_m"] + implement["length_m"])):
             for side, half in (("left", implement["width_m"] / 2), ("right", -implement["width_m"] / 2)):
