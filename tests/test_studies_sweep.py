@@ -349,7 +349,9 @@ def test_a_run_that_kills_its_worker_is_recorded_and_the_rest_completes(tmp_path
     spec = _toy({"method": "grid", "parameters": {BORE: {"values": [0.035, 0.04, 0.045]},
                                                   FLOW: {"values": [0.6e-4, 1.0e-4]}}},
                 execution={"runs_per_task": 3})
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+    # worker-saturation 1: a worker holds only the task it runs (Dask's default 1.1 assigns a
+    # second one to a one-thread worker, which dies with it: CI saw run 4 die with run 3)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}):
         with LocalCluster(n_workers=2, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0",
                           silence_logs=logging.CRITICAL) as cluster:
             with Client(cluster.scheduler_address) as client:     # (closed again: one client at a time)
