@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 from dualsteer.runtime.files import ScenarioError
 
-from .speed import GRAVITY
+from .speed import GRAVITY, ThrottleController
 
 __all__ = ["Drive", "STALL_SECONDS", "STALL_SPEED", "StallWatch", "check_drivable", "check_drive"]
 
@@ -116,7 +116,6 @@ def check_drive(driven, path, drive: Drive, params, geometry) -> None:
 def _check_top_speed(driven, params) -> None:
     """Refuse a set speed above what the engine reaches in the selected gear (the
     throttle's end over the gear, axle and tyre radius; no slip)."""
-    from .speed import ThrottleController
     throttle = ThrottleController.of(params)
     top = throttle.top_speed
     profile = driven.speed
