@@ -176,7 +176,7 @@ def test_measure_stops(long_toy, tmp_path):
 
 def test_stability_stops(tmp_path):
     out = tmp_path / "stability"
-    code, lines, seconds = interrupt(tmp_path, ["stability", "vega85", "--speeds", "0.5:10:0.25", "--out", out],
+    code, lines, seconds = interrupt(tmp_path, ["stability", "vega85", "--speeds", "0.5:10:0.02", "--out", out],
                                      "dualsteer.studies.stability.locus:steady_state", calls=3)
     assert_stopped(code, lines, seconds, "stability")
     assert not out.exists()
