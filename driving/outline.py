@@ -22,12 +22,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from dualsteer.runtime.viewing import TYRE_WIDTH, plan_outline, plan_rectangles
 
 __all__ = ["Implement", "Outline", "TYRE_WIDTH", "run_outline", "planned_outline", "beyond_rows"]
 
-TYRE_WIDTH = 0.28      # [m] a 280 mm tyre (a choice: the parameter set has no tyre width)
-WHEELS = ("FL", "FR", "BL", "BR")
-_CARRIER = {"FL": "VAL", "FR": "VAR", "BL": "V2", "BR": "V2"}     # the body whose yaw is the wheel's heading
 
 
 @dataclass(frozen=True)
@@ -60,35 +58,19 @@ class Outline:
                 "y_min": float(p[..., 1].min()), "y_max": float(p[..., 1].max())}
 
 
-def _rectangles(cx, cy, heading, length: float, width: float) -> np.ndarray:
-    """(n, 4, 2) corners of rectangles centred on (cx, cy), ``length`` along ``heading``."""
-    c, s = np.cos(heading), np.sin(heading)
-    out = np.empty((len(cx), 4, 2))
-    for k, (u, v) in enumerate(((1, 1), (1, -1), (-1, -1), (-1, 1))):
-        du, dv = u * length / 2, v * width / 2
-        out[:, k, 0] = cx + du * c - dv * s
-        out[:, k, 1] = cy + du * s + dv * c
-    return out
-
-
 def _implement(bx, by, yaw2, implement: Implement) -> np.ndarray:
     back = implement.hitch + implement.length / 2             # its centre behind the rear axle's centre
-    return _rectangles(bx - back * np.cos(yaw2), by - back * np.sin(yaw2), yaw2, implement.length,
-                       implement.width)
+    return plan_rectangles(bx - back * np.cos(yaw2), by - back * np.sin(yaw2), yaw2, implement.length,
+                           implement.width)
 
 
 def run_outline(run, implement: Implement | None = None, tyre_width: float = TYRE_WIDTH) -> Outline:
-    """The outline of a run with the tractor's outputs (``V<wheel>.x``, ``.y`` and
-    the carriers' ``.yaw``; the rear axle's centre ``rear_x``, ``rear_y`` for an implement)."""
-    diameter = 2 * float(run.param("tyre.radius"))
-    parts = {}
-    for w in WHEELS:
-        parts[f"wheel {w}"] = _rectangles(np.asarray(run.channel(f"V{w}.x")), np.asarray(run.channel(f"V{w}.y")),
-                                          np.asarray(run.channel(f"{_CARRIER[w]}.yaw")), diameter, tyre_width)
-    if implement is not None:
-        parts["implement"] = _implement(np.asarray(run.channel("rear_x")), np.asarray(run.channel("rear_y")),
-                                        np.asarray(run.channel("V2.yaw")), implement)
-    return Outline(np.asarray(run.t, dtype=float), parts)
+    """The outline of a run (runtime's :func:`~dualsteer.runtime.viewing.plan_outline`:
+    the wheels of the vehicle description, their carriers' headings; the implement
+    on the rearmost wheels' carrier behind the rear axle's centre ``rear_x``, ``rear_y``)."""
+    mounted = None if implement is None else {"hitch_m": implement.hitch, "length_m": implement.length,
+                                              "width_m": implement.width}
+    return Outline(np.asarray(run.t, dtype=float), plan_outline(run, tyre_width, mounted))
 
 
 def planned_outline(path, geometry, mode: str, implement: Implement | None = None,
@@ -116,7 +98,7 @@ def planned_outline(path, geometry, mode: str, implement: Implement | None = Non
     for name, (cx, cy, yaw, heading) in {"FL": (fx, fy, yaw1, yaw1 + delta), "FR": (fx, fy, yaw1, yaw1 + delta),
                                          "BL": (bx, by, yaw2, yaw2), "BR": (bx, by, yaw2, yaw2)}.items():
         side = half if name.endswith("L") else -half
-        parts[f"wheel {name}"] = _rectangles(cx - side * np.sin(yaw), cy + side * np.cos(yaw), heading, diameter,
+        parts[f"wheel {name}"] = plan_rectangles(cx - side * np.sin(yaw), cy + side * np.cos(yaw), heading, diameter,
                                              tyre_width)
     if implement is not None:
         parts["implement"] = _implement(bx, by, yaw2, implement)

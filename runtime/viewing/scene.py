@@ -161,35 +161,68 @@ def is_driven_run(run) -> bool:
     return bool(driving_summary(run))
 
 
-def swept_tracks(run) -> dict[str, np.ndarray]:
-    """The swept outline of a run by path: the traces (N, 2) of each tyre's two
-    outboard corners (ahead and behind; the tyre's plan rectangle: its diameter
-    along the carrier's heading, TYRE_WIDTH across), by name ``swept <wheel> ahead``
-    / ``behind``, and the four corners of a mounted implement the summary names
-    (``swept implement left ahead`` ...: ``hitch_m`` behind the rear axle's centre
-    ``rear_x``, ``rear_y``, ``length_m`` long, ``width_m`` wide); empty for other
-    runs.  The same outline as driving/outline.py."""
-    if not is_driven_run(run):
-        return {}
-    out = {}
-    for w in run_vehicle(run).wheels:
+def rectangles(cx, cy, heading, length: float, width: float) -> np.ndarray:
+    """(n, 4, 2) corners of rectangles centred on (cx, cy), ``length`` along
+    ``heading`` [rad] and ``width`` across: ahead left, ahead right, behind
+    right, behind left (around the rectangle)."""
+    cx, cy, heading = (np.asarray(a, dtype=float) for a in (cx, cy, heading))
+    c, s = np.cos(heading), np.sin(heading)
+    out = np.empty((len(cx), 4, 2))
+    for k, (u, v) in enumerate(((1, 1), (1, -1), (-1, -1), (-1, 1))):
+        du, dv = u * length / 2, v * width / 2
+        out[:, k, 0] = cx + du * c - dv * s
+        out[:, k, 1] = cy + du * s + dv * c
+    return out
+
+
+def plan_outline(run, tyre_width: float = TYRE_WIDTH, implement: dict | None = None) -> dict[str, np.ndarray]:
+    """The plan outline of a run at every output time, by part: ``wheel <name>``
+    -> (n, 4, 2) corners [m] of each tyre's plan rectangle (its diameter along
+    its carrier's heading, ``tyre_width`` across, about the wheel's centre), for
+    the wheels of the vehicle description whose pose channels the run has; with
+    ``implement`` (``hitch_m``, ``length_m``, ``width_m``: a rectangle mounted on
+    the rearmost wheels' carrier, its front edge ``hitch_m`` behind the rear
+    axle's centre ``rear_x``, ``rear_y``) also ``implement``.  The corners are in
+    :func:`rectangles`' order."""
+    wheels = run_vehicle(run).wheels
+    parts = {}
+    for w in wheels:
         if not all(run.has(n) for n in (f"{w.body}.x", f"{w.body}.y", f"{w.carrier}.yaw")):
             continue
-        x, y, yaw = run.channel(f"{w.body}.x"), run.channel(f"{w.body}.y"), run.channel(f"{w.carrier}.yaw")
-        r, half = run.param(w.tyre["radius"]), w.side * TYRE_WIDTH / 2
-        c, s = np.cos(yaw), np.sin(yaw)
-        for name, along in (("ahead", r), ("behind", -r)):
-            out[f"swept {w.name} {name}"] = np.column_stack([x + along * c - half * s, y + along * s + half * c])
-    implement = (driving_summary(run).get("swept_outline") or {}).get("implement")
-    wheels = run_vehicle(run).wheels
+        parts[f"wheel {w.name}"] = rectangles(run.channel(f"{w.body}.x"), run.channel(f"{w.body}.y"),
+                                              run.channel(f"{w.carrier}.yaw"),
+                                              2 * float(run.param(w.tyre["radius"])), tyre_width)
     rear_frame = f"{wheels[-1].carrier}.yaw" if wheels else ""     # the wheels are listed front to rear
     if implement and rear_frame and all(run.has(n) for n in ("rear_x", "rear_y", rear_frame)):
-        bx, by, yaw = run.channel("rear_x"), run.channel("rear_y"), run.channel(rear_frame)
-        c, s = np.cos(yaw), np.sin(yaw)
-        for end, back in (("ahead", implement["hitch_m"]), ("behind", implement["hitch_m"] + implement["length_m"])):
-            for side, half in (("left", implement["width_m"] / 2), ("right", -implement["width_m"] / 2)):
-                out[f"swept implement {side} {end}"] = np.column_stack([bx - back * c - half * s,
-                                                                        by - back * s + half * c])
+        yaw = np.asarray(run.channel(rear_frame), dtype=float)
+        back = implement["hitch_m"] + implement["length_m"] / 2     # its centre behind the rear axle's centre
+        parts["implement"] = rectangles(np.asarray(run.channel("rear_x")) - back * np.cos(yaw),
+                                        np.asarray(run.channel("rear_y")) - back * np.sin(yaw), yaw,
+                                        implement["length_m"], implement["width_m"])
+    return parts
+
+
+def swept_tracks(run) -> dict[str, np.ndarray]:
+    """The swept outline of a run by path (:func:`plan_outline`, with the
+    implement the run's summary names): the traces (N, 2) of each tyre's two
+    outboard corners, by name ``swept <wheel> ahead`` / ``behind``, and the four
+    corners of the implement (``swept implement left ahead`` ...); empty for
+    other runs."""
+    if not is_driven_run(run):
+        return {}
+    implement = (driving_summary(run).get("swept_outline") or {}).get("implement")
+    parts = plan_outline(run, implement=implement)
+    out = {}
+    sides = {w.name: w.side for w in run_vehicle(run).wheels}
+    for name, corners in parts.items():
+        if name == "implement":
+            for k, label in enumerate(("left ahead", "right ahead", "right behind", "left behind")):
+                out[f"swept implement {label}"] = corners[:, k]
+            continue
+        wheel = name.removeprefix("wheel ")
+        ahead, behind = (0, 3) if sides[wheel] > 0 else (1, 2)
+        out[f"swept {wheel} ahead"] = corners[:, ahead]
+        out[f"swept {wheel} behind"] = corners[:, behind]
     return out
 
 
