@@ -303,7 +303,7 @@ def _per_cylinder(runs, cyls, draw, ylabel: str, title: str):
     for ax, c in zip(axes, cyls):
         for k, run in enumerate(runs):
             draw(ax, run, k, c, many)
-        ax.set_title(f"cylinder {c}")
+        ax.set_title(f"cylinder {c}", y=1.0)    # a fixed place: matplotlib would measure every y tick label for it
         ax.set_ylabel(ylabel)
     for ax in axes[-2:]:
         ax.set_xlabel("t [s]")
