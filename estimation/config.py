@@ -34,8 +34,10 @@ bundled name).
     states = { V1_vy = 0.01 }                      # [state unit/sqrt(s)] on these states instead
     inputs = { T_FL = 2.0 }                        # [input unit] sd of an input over a sample interval
                                                    #   (default: its sensor's noise when logged, else 0)
-    integration = 0.1                              # [1] noise per prediction: this factor times the
-                                                   #   solver's local error tolerance, rtol |x| + atol
+    integration = 0.1                              # [1] the prediction's local error before it is measured
+                                                   #   (every 10th interval is integrated again at 100 x
+                                                   #   tighter tolerances): this factor times rtol |x| + atol;
+                                                   #   0: no integration noise
 
     [tipover]
     threshold = 0.2                                # [1] warn when the lower 2-sigma bound of the
@@ -110,8 +112,9 @@ class ProcessTable(Table):
                       _stds("white noise on these states", "state unit/sqrt(s)")] = {}
     inputs: Annotated[dict[str, Annotated[float, number(ge=0)]],
                       _stds("sd of these inputs over a sample interval", "input unit")] = {}
-    integration: Annotated[float, number(ge=0, doc="noise per prediction: this factor times the solver's local "
-                                                   "error tolerance rtol |x| + atol of each state [1]")] = 0.1
+    integration: Annotated[float, number(ge=0, doc="the prediction's local error before it is measured: this factor "
+                                                   "times rtol |x| + atol of each state (0: no integration noise) "
+                                                   "[1]")] = 0.1
 
     def check(self, model: Model):
         _check_states(model, "states", self.states)

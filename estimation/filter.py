@@ -11,7 +11,9 @@ differential states x (the algebraic states follow them).
   system and one matrix exponential per sample, of the mean of the
   Jacobians at the interval's two ends):
   P <- Phi P Phi^T + Gamma Q_u Gamma^T + diag(q^2) h + Q_int, Q_int the
-  integrator's local error tolerance per step (see ``_integration_noise``).
+  covariance of the prediction's own local error, measured: every
+  :data:`CALIBRATION_EVERY`-th interval is integrated again at tolerances
+  :data:`TIGHTER` times tighter (see ``_calibrate``, ``_integration_noise``).
 * Update: per sensor, sequentially, with H = dh/dx through the tangent of the
   constraint manifold (dy/dx, dy'/dx) and the output channels' Jacobian (one
   forward difference of the outputs per differential state along that
@@ -28,7 +30,7 @@ manifest), so that pressures [Pa] and angles [rad] are numbers of one size.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from dualsteer.runtime.solvers import solver
@@ -40,6 +42,8 @@ from .linearise import Linearisation, averaged, linearise
 from .measurements import SensorModel, jacobian, predicted
 
 PROJECTION_ITERATIONS = 8
+CALIBRATION_EVERY = 10   # every this many predictions one is repeated at tighter tolerances (the local error)
+TIGHTER = 100.0          # [1] the repetition's tolerances: the solver's rtol and atol over this
 
 
 class FilterFailed(RuntimeError):
@@ -67,8 +71,8 @@ class ExtendedKalmanFilter:
     whose inputs are the measured ones): ``P0`` [state units^2] (nd x nd),
     ``input_sd`` (per model input, sd over a sample interval [input unit]),
     ``state_q`` (nd, white noise on the differential states [unit/sqrt(s)]),
-    ``gate`` (chi-square probability), ``integration`` (the factor on the
-    solver's local error tolerance as noise), ``window(t0, t1)``: the measured
+    ``gate`` (chi-square probability), ``integration`` (the prediction's local
+    error before it is measured, over rtol |x| + atol; 0: no integration noise), ``window(t0, t1)``: the measured
     inputs over an interval as short profiles (name -> profile; the same values
     there as the problem's whole tables, whose packing each restart would
     otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
@@ -91,6 +95,13 @@ class ExtendedKalmanFilter:
         self.q = np.asarray(state_q, dtype=float) / self.scale
         self.gate = gate
         self.integration = float(integration)
+        # the covariance of the prediction's local error over rtol |x| + atol (nd x nd): the running mean of
+        # r r^T of the repeated predictions (_calibrate), the configured factor's integration^2 I weighing as one
+        self.local_error2 = np.eye(len(self.diff)) * self.integration ** 2
+        self.calibrations = 0
+        self.predictions = 0
+        self._fine = solver("numba", persistent=True, first_step=first_step) if problem.backend.name == "numba" \
+            else solver(problem.backend.name)
         self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
@@ -149,23 +160,48 @@ class ExtendedKalmanFilter:
         sol = self.solver.solve(segment)
         if sol.failure is not None:
             raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")
+        if self.integration and self.predictions % CALIBRATION_EVERY == 0:
+            self._calibrate(segment, sol.y[-1])
+        self.predictions += 1
         self.t, self.y, self.yp = float(t1), np.array(sol.y[-1]), np.array(sol.yp[-1])
         self._relinearise()
         Phi, Gamma = averaged(start, self.lin).transition(h, self.scale)
         P = Phi @ self.P @ Phi.T + Gamma @ self.Qu @ Gamma.T
-        P += np.diag(self.q ** 2 * h + self._integration_noise())
+        P += np.diag(self.q ** 2 * h) + self._integration_noise()
         self.P = 0.5 * (P + P.T)
 
+    def _calibrate(self, segment, y1: np.ndarray) -> None:
+        """The prediction ``y1`` of ``segment`` against the same interval integrated at
+        the tolerances over :data:`TIGHTER` (its error negligible beside the
+        prediction's): the local error r of every differential state over rtol |x| +
+        atol, its outer product r r^T into the running mean ``local_error2``.  A
+        failed repetition is no sample."""
+        options = segment.options
+        fine = self._fine.solve(replace(segment, options=replace(options, rtol=options.rtol / TIGHTER,
+                                                                 atol=options.atol / TIGHTER)))
+        if fine.failure is not None:
+            return
+        x = fine.y[-1][self.diff]
+        r = (y1[self.diff] - x) / (options.rtol * np.abs(x) + self.atol)
+        self.calibrations += 1
+        self.local_error2 += (np.outer(r, r) - self.local_error2) / (self.calibrations + 1)
+
     def _integration_noise(self) -> np.ndarray:
-        """The solver's local error tolerance as noise per prediction (scaled):
-        (integration x (rtol |x| + atol))^2 per differential state.  The truth and
-        the prediction are integrated with different steps; in the stiff, nearly
-        algebraic directions (the pressure difference across an open valve) that
-        difference is far above what the other noise leaves there."""
+        """The prediction's local error as noise per prediction (scaled, nd x nd):
+        D C D with C its measured covariance over rtol |x| + atol (``_calibrate``) and
+        D = diag(rtol |x| + atol) at the current point.  Measured rather than a
+        fraction of the tolerance because the local error differs by two orders of
+        magnitude between states (headland_turn: the pressures about 1 to 2 x (rtol
+        |x| + atol) per 10 ms, the positions and tyre deflections 0.01 to 0.1 x) and
+        is correlated between them (a lightly damped body mode after the steering's
+        end stops: with the diagonal alone its error grew to 10 sd); a single
+        factor is too large in most directions and too small in the stiff ones."""
         if not self.integration:
             return 0.0
         x = self.y[self.diff]
-        return (self.integration * (self.problem.options.rtol * np.abs(x) + self.atol) / self.scale) ** 2
+        w = self.problem.options.rtol * np.abs(x) + self.atol
+        d = w / self.scale
+        return self.local_error2 * np.outer(d, d)
 
     # -- update -----------------------------------------------------------------------------------
 

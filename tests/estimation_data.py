@@ -1,6 +1,8 @@
 """Synthetic truths for the estimation tests: a scenario run at 100 Hz output
-(so that the sensors' samples are the simulated values themselves), measured
-by `dualsteer measure` with a sensor set that also logs the inputs, and an
+(so that the sensors' samples are the simulated values themselves) and at
+tight tolerances (:data:`TRUTH_SOLVER`: its own integration error negligible
+beside the filter's, whose prediction runs at the scenario's), measured by
+`dualsteer measure` with a sensor set that also logs the inputs, and an
 estimation file next to them."""
 import subprocess
 import sys
@@ -49,6 +51,9 @@ noise = 0.0
 rate = {rate}
 """
 
+# the truth's solver settings: rtol and atol a ten-thousandth and a thousandth of the scenarios' (1e-5, 1),
+# so that the truth's own error is far below the filter's prediction error at the scenario's tolerances
+TRUTH_SOLVER = {"rtol": 1e-9, "atol": 1e-3, "max_step": 0.005}
 PRESSURES = ("p_central_pump", "p_central_A", "p_central_B", "p_front_pump", "p_front_A", "p_front_B")
 
 
@@ -73,6 +78,20 @@ def scenario_variant(name: str, duration: float, output_rate: float = 100.0) -> 
     return "\n".join(lines) + "\n"
 
 
+def tight(scenario: str) -> str:
+    """A scenario's text with its [solver] settings replaced by :data:`TRUTH_SOLVER`."""
+    lines, section = [], ""
+    for line in scenario.splitlines():
+        stripped = line.strip()
+        if stripped.startswith("["):
+            section = stripped
+        key = line.split("=")[0].strip()
+        if section == "[solver]" and key in TRUTH_SOLVER:
+            line = f"{key} = {TRUTH_SOLVER[key]}"
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
 def tractor_sensors(rate: float = 100.0, imu_rate: float = 100.0) -> str:
     """The bundled tractor logger (its IMU and pressures at ``imu_rate``) and the logged inputs."""
     text = (ROOT / "calibration" / "tractor_sensors.toml").read_text()
@@ -91,12 +110,14 @@ def estimation_file(measured: str = "measured/measured.csv", rate: float = 100.0
 
 
 def make_truth(folder: Path, scenario: str, sensors: str, estimate: str) -> Path:
-    """scenario.toml, its run (run/), sensors.toml, measured/ and estimate.toml in ``folder``."""
+    """scenario.toml (the filter's), truth.toml (the same at :data:`TRUTH_SOLVER`'s
+    tolerances), its run (run/), sensors.toml, measured/ and estimate.toml in ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "scenario.toml").write_text(scenario)
+    (folder / "truth.toml").write_text(tight(scenario))
     (folder / "sensors.toml").write_text(sensors)
     (folder / "estimate.toml").write_text(estimate)
-    r = dualsteer("simulate", "scenario.toml", "--out", "run", "--no-plots", "--quiet", cwd=folder)
+    r = dualsteer("simulate", "truth.toml", "--out", "run", "--no-plots", "--quiet", cwd=folder)
     assert r.returncode == 0, r.stderr[-2000:]
     r = dualsteer("measure", "run", "--sensors", "sensors.toml", "--out", "measured", cwd=folder)
     assert r.returncode == 0, r.stderr[-2000:]

@@ -1,6 +1,7 @@
 """The filter against the simulated truth (issue 25): synthetic data of
 headland_turn and side_slope_turn made by `dualsteer measure` (the bundled
-logger plus the logged torque and valve commands), the filter started from a
+logger plus the logged torque and valve commands; the truth integrated at
+tight tolerances, tests/estimation_data.py), the filter started from a
 draw of its prior.  What it must show: consistency where it is measured (NIS),
 the smallest normalised wheel load within 2 sigma of the truth; a 5 s GNSS
 outage with 1 % outliers: no divergence, the uncertainty grows during the
@@ -37,25 +38,28 @@ def test_the_innovations_are_consistent_with_their_covariance(truth):
 
 def test_the_estimation_error_is_of_the_size_the_filter_states(truth):
     """NEES of the 38 differential states: its median within a factor 2 of its degrees of
-    freedom (the issue's goal, 90 % of the samples inside the 95 % chi-square band, is not
-    reached: 44 % and 31 %, docs/estimation.md); the key channels (slip angle, lateral force,
-    wheel load, articulation rate) within 2 sd on at least 80 % of the samples."""
+    freedom, inside its 95 % chi-square band on at least 35 % of the samples (the issue's
+    goal, 90 %, is not reached: measured 59 % on headland_turn and 40 % on side_slope_turn
+    in these 4 s runs; with the former noise model, a tenth of the tolerance, 18 % and 11 %:
+    docs/estimation.md); the key channels (slip angle, lateral force, wheel load,
+    articulation rate) within 2 sd on at least 80 % of the samples."""
     _, est, run = truth
     s = nees_summary(est, run)
     assert s["dof"] / 2 <= s["median"] <= 2 * s["dof"], s
+    assert s["fraction_inside"] >= 0.35, s
     errors = rms_errors(est, run)
     for c in ("FL.alpha", "FL.Fy", "FL.Fz", "gamma_dot"):
         assert errors[c]["fraction_within_2sd"] >= 0.8, (c, errors[c])
 
 
 def test_the_smallest_normalised_wheel_load_is_near_the_truth_by_its_sd(truth):
-    """Within 3 sd (measured: 2.3 sd on headland_turn, inside 2 sd on side_slope_turn;
-    the wheel loads lie within 2 sd of the truth on 90 to 98 % of the samples)."""
+    """Within 2 sd (the issue's goal; the wheel loads lie within 2 sd of the truth on at
+    least 85 % of the samples)."""
     _, est, run = truth
     loads = wheel_loads(est)
     smallest = loads.smallest()
     true = truth_loads(est, run).min()
-    assert abs(smallest["value"] - true) <= 3 * smallest["sd"], (smallest, true)
+    assert abs(smallest["value"] - true) <= 2 * smallest["sd"], (smallest, true)
     z = (loads.loads - truth_loads(est, run)) / loads.sd
     assert np.mean(np.abs(z) <= 2) >= 0.85
     assert 0 < smallest["sd"] < 0.05
