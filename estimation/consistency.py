@@ -64,6 +64,31 @@ def nees_summary(estimate, truth) -> dict:
             "mean": float(np.mean(values)) if len(values) else None}
 
 
+def monte_carlo_nees(runs) -> dict:
+    """The textbook Monte-Carlo consistency test (Bar-Shalom, Li, Kirubarajan 2001,
+    5.4.2): ``runs``, pairs (estimate, truth) of N independent runs (other sensor
+    noise seeds and prior draws) of one manoeuvre; at each common time the NEES
+    averaged over the runs, which for a consistent filter is chi-square with N x
+    dof degrees of freedom over N: the fraction of the times inside its two-sided
+    95 % band, the band, the median of the averaged NEES."""
+    series = [nees(est, truth) for est, truth in runs]
+    if not series:
+        return {"runs": 0}
+    times = series[0][0]
+    for t, _ in series[1:]:
+        times = times[np.isin(np.round(times, 9), np.round(t, 9))]
+    values = np.array([v[np.isin(np.round(t, 9), np.round(times, 9))] for t, v in series])
+    n = len(series)
+    dof = int((~runs[0][0].model.algebraic).sum())
+    lo, hi = band(n * dof)
+    mean = values.mean(axis=0)
+    inside = (mean >= lo / n) & (mean <= hi / n)
+    return {"runs": n, "dof": dof, "samples": len(times), "band_95": [lo / n, hi / n],
+            "fraction_inside": float(inside.mean()) if len(times) else None,
+            "fraction_above": float((mean > hi / n).mean()) if len(times) else None,
+            "median": float(np.median(mean)) if len(times) else None}
+
+
 def nis_summary(estimate) -> dict:
     """Per sensor: updates, rejected, mean NIS / dof and the fraction in its 95 % band (accepted samples)."""
     out = {}
