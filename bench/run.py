@@ -3,7 +3,7 @@ docs/performance.md (+ docs/img/performance/scaling.png).
 ``python -m bench.run [--quick] [--only PART,...]`` (--quick: one repeat, no C
 code, no scaling; --only: measure only these parts (derive, compilation,
 evaluation, simulation, steps, sweep, calibration, fit, coverage, ipopt, hydraulics, fmu,
-driving, estimation, explore, scaling) and
+driving, estimation, mhe, explore, scaling) and
 keep the others from bench/results.json)."""
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ from . import (
     fmu,
     hydraulics,
     ipopt,
+    mhe,
     simulation,
     steps,
     sweep,
@@ -35,7 +36,7 @@ IMG = ROOT / "docs" / "img" / "performance"
 
 
 PARTS = ("derive", "compilation", "evaluation", "simulation", "steps", "sweep", "calibration", "fit", "coverage",
-         "ipopt", "hydraulics", "fmu", "driving", "estimation", "explore", "scaling")
+         "ipopt", "hydraulics", "fmu", "driving", "estimation", "mhe", "explore", "scaling")
 
 
 def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
@@ -85,6 +86,8 @@ def measure(quick: bool, parts=PARTS, previous: dict | None = None) -> dict:
         res["driving"] = driving.run(quick)
     if "estimation" in parts:
         res["estimation"] = estimation.run(quick)
+    if "mhe" in parts:
+        res["mhe"] = mhe.run(quick)
     if "explore" in parts:
         res["explore"] = explore.run(quick)
     if not quick and "scaling" in parts:
@@ -138,6 +141,8 @@ TARGETS = [
      lambda r: r["driving"]["simple"]["numba_stepping"]["real_time_factor"], ">=", 20.0, "x"),
     ("extended Kalman filter at 100 Hz on headland_turn (estimation/): real-time factor",
      lambda r: r["estimation"]["real_time_factor"], ">=", 5.0, "x"),
+    ("moving-horizon estimation, 1 s window, 100 Hz, headland_turn (estimation/mhe.py): real-time factor",
+     lambda r: r["mhe"]["real_time_factor"], ">=", 1.0, "x"),
     ("ds.explore: a slider's change to the figures updated, headland turn, model warm (figures made ahead)",
      lambda r: r["explore"]["prepared"]["wall"], "<=", 0.5, "s"),
 ]
@@ -295,6 +300,8 @@ def render(r: dict) -> str:
         L += driving.render(r["driving"])
     if "estimation" in r:
         L += estimation.render(r["estimation"])
+    if "mhe" in r:
+        L += mhe.render(r["mhe"])
     if "explore" in r:
         L += explore.render(r["explore"])
     return "\n".join(L) + "\n"

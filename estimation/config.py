@@ -41,6 +41,12 @@ bundled name).
     threshold = 0.2                                # [1] warn when the lower 2-sigma bound of the
                                                    #   smallest normalised wheel load falls below this
 
+    method = "ekf"                                 # (a top-level key) or "mhe": moving-horizon estimation
+    [mhe]                                          # only with method = "mhe" (estimation/mhe_config.py)
+    window = 1.0                                   # [s] a whole number of filter intervals
+    shift = 0.1                                    # [s] likewise, at most the window
+    iterations = 3                                 # IPOPT iterations per shift
+
 Every check is made here, before any integration: the types and bounds of all
 keys, the names of states, inputs and sensors, the measured file against the
 sensors (a sensor's channels in the file), the span within the measured file.
@@ -50,7 +56,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Literal
 
 import msgspec
 from dualsteer.calibration.data import Measurement, load_measurement
@@ -73,6 +79,8 @@ from dualsteer.runtime.files import (
 )
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
+
+from .mhe_config import MheTable, check_mhe
 
 UNSET = msgspec.UNSET
 MAX_RATE = 10_000.0             # [Hz] filter rate
@@ -151,6 +159,9 @@ class EstimateTable(Table):
     initial: InitialTable = msgspec.field(default_factory=InitialTable)
     process: ProcessTable = msgspec.field(default_factory=ProcessTable)
     tipover: TipoverTable = msgspec.field(default_factory=TipoverTable)
+    method: Annotated[Literal["ekf", "mhe"], msgspec.Meta(
+        description="the extended Kalman filter or moving-horizon estimation (estimation/mhe.py)")] = "ekf"
+    mhe: MheTable = msgspec.field(default_factory=MheTable)
 
     def check(self, model: Model):
         if self.end is not UNSET and self.end <= self.start:
@@ -201,6 +212,8 @@ class EstimateConfig:
     tipover_threshold: float
     integration: float = 0.1
     measured_inputs: list[str] = field(default_factory=list)
+    method: str = "ekf"
+    mhe: MheTable | None = None
 
     @property
     def model(self) -> Model:
@@ -234,6 +247,10 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
         raise EstimateError(f"{where}: key 'scenario': {exc}") from None
     model = Model.load(scenario.model)
     spec = validate(table, EstimateTable, where, EstimateError, model)
+    if spec.method == "mhe":
+        check_mhe(spec.mhe, spec.rate, where, EstimateError)
+    elif "mhe" in table:
+        raise EstimateError(f"{where}: key 'mhe': only with method = \"mhe\" (method is \"{spec.method}\")")
     if params is not None:
         pset = params.for_model(model) if isinstance(params, ParameterSet) else load_parameters(params, model)
     else:
@@ -295,4 +312,5 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
                           dict(spec.initial.std), float(spec.initial.std_factor),
                           None if spec.initial.draw is UNSET else int(spec.initial.draw),
                           dict(spec.process.states), float(spec.process.state_factor), noise,
-                          float(spec.tipover.threshold), float(spec.process.integration), inputs)
+                          float(spec.tipover.threshold), float(spec.process.integration), inputs, spec.method,
+                          spec.mhe if spec.method == "mhe" else None)

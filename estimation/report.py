@@ -66,6 +66,7 @@ def summary(estimate, truth=None) -> dict:
         "scenario": str(config.scenario.path or config.scenario.name),
         "measured": str(config.measurement.path),
         "estimate_file": str(config.path) if config.path else None,
+        "method": config.method,
         "rate_Hz": config.rate,
         "start": config.start, "end": config.end,
         "steps": len(estimate.t),
@@ -80,6 +81,8 @@ def summary(estimate, truth=None) -> dict:
         "outages": [{"sensor": o.sensor, "start": o.start, "end": o.end, "duration": o.duration}
                     for o in estimate.outages],
     }
+    if "mhe" in estimate.info:
+        info["mhe"] = estimate.info["mhe"]
     loads = wheel_loads(estimate)
     if loads is not None:
         info["tipover"] = {"threshold": loads.threshold, "warning_time": loads.warning_time,

@@ -219,13 +219,20 @@ def estimate(config, *, measured=None, mapping=None, params=None, progress=None)
     failure = None
     ekf = None
     with threadpool_limits(1):
-        ekf, failure = _run(config, model, sensors, grid, rows, (ts, ys, ysd, outs, osd, Ps), progress)
+        if config.method == "mhe":
+            from .mhe import moving_horizon
+            ekf, failure = moving_horizon(config, sensors, grid, rows, (ts, ys, ysd, outs, osd, Ps), progress,
+                                          start_problem, _initial_covariance(config, model),
+                                          *_process_noise(config, model))
+        else:
+            ekf, failure = _run(config, model, sensors, grid, rows, (ts, ys, ysd, outs, osd, Ps), progress)
     wall = time.perf_counter() - tic
     n, n_out, nd = model.n, len(model.output_names), int((~model.algebraic).sum())
     return Estimate(config, np.array(ts), np.array(ys).reshape(-1, n), np.array(ysd).reshape(-1, n),
                     np.array(outs).reshape(-1, n_out), np.array(osd).reshape(-1, n_out),
                     np.array(Ps).reshape(-1, nd, nd), ekf.records if ekf is not None else [],
-                    outages(config, sensors), wall, failure)
+                    outages(config, sensors), wall, failure,
+                    {"mhe": ekf.summary()} if config.method == "mhe" and ekf is not None else {})
 
 
 def _run(config, model, sensors, grid, rows, store, progress):

@@ -54,3 +54,25 @@ def valid_estimate(config, folder):
 def test_fuzz_estimation_file(files):
     fuzz_loader(lambda folder: load_estimate(folder / "estimate.toml"), files,
                 ["estimate.toml", "sensors.toml", "measured.csv"], check=valid_estimate, name="estimate")
+
+
+MHE = b'method = "mhe"\n' + ESTIMATE + b'''[mhe]
+window = 0.4
+shift = 0.1
+iterations = 3
+first_iterations = 10
+substeps = 1
+output = "smoothed"
+'''
+
+
+def valid_mhe(config, folder):
+    valid_estimate(config, folder)
+    m = config.mhe
+    assert config.method == "mhe" and 0 < m.shift <= m.window and m.iterations >= 1 and m.substeps >= 1
+    assert abs(m.window * config.rate - round(m.window * config.rate)) < 1e-6 * max(1.0, m.window * config.rate)
+
+
+def test_fuzz_estimation_file_of_moving_horizon_estimation(files):
+    fuzz_loader(lambda folder: load_estimate(folder / "estimate.toml"), dict(files, **{"estimate.toml": MHE}),
+                ["estimate.toml"], check=valid_mhe, name="estimate-mhe")
