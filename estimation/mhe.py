@@ -252,7 +252,11 @@ class MovingHorizon:
         if lam is not None and len(lam) != problem.ng:
             lam = np.concatenate([lam, np.zeros(problem.ng - len(lam))])[:problem.ng]
         for attempt in range(3):
-            w, lam, stats = problem.solve(w0, pp, lam)
+            try:
+                w, lam, stats = problem.solve(w0, pp, lam)
+            except RuntimeError as exc:           # CasADi's: an evaluation failed (NaN, inf) in IPOPT
+                raise FilterFailed(float(self.t[end]), f"IPOPT in the window {self.t[begin]:.3f} to "
+                                                       f"{self.t[end]:.3f} s: {str(exc).splitlines()[0]}") from None
             self.stats["windows" if attempt == 0 else "resolves"] += 1
             self.stats["iterations"] += int(stats.get("iter_count", 0))
             if stats.get("return_status") == "Maximum_Iterations_Exceeded":
@@ -399,7 +403,10 @@ def moving_horizon(config, sensors, grid, rows, store, progress, start_problem, 
                 t, y, yp, u = float(mhe.t[k]), mhe.y[k], mhe.yp[k], mhe.inputs_at(k)
                 if k == 0:
                     yp = np.array(problem.yp0)
-                lin = linearise(numba, mhe.model, t, y, yp, problem.p, u, [])
+                try:
+                    lin = linearise(numba, mhe.model, t, y, yp, problem.p, u, [])
+                except np.linalg.LinAlgError as exc:
+                    raise FilterFailed(t, f"linearisation of the estimate: {exc}") from None
                 T = lin.tangent * mhe.sdiff
                 out = numba.outputs(t, y, yp, problem.p, u)
                 J = numba.outputs_along(t, y, yp, T, lin.tangent_rate * mhe.sdiff, problem.p, u, out)

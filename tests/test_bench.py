@@ -120,7 +120,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
                             "filter_wall": 5.0, "filter_all": [5.0], "steps": 1001, "span": 10.0,
                             "real_time_factor": 2.0, "per_step_ms": 5.0, "vs_simulation": 10.0, "repeats": 1}
     sample["mhe"] = {"baseline_simulation": dict(timing, integration=0.5, real_time_factor=20.0, simulated=10.0),
-                     "mhe_wall": 40.0, "mhe_all": [40.0], "span": 2.0, "steps": 201, "real_time_factor": 0.05,
+                     "mhe_wall": 40.0, "mhe_all": [40.0], "span": 2.0, "steps": 201, "real_time_factor": 0.04,
+                     "overall_real_time_factor": 0.05,
                      "window_wall_mean": 2.0, "window_wall_max": 3.0, "windows": 20, "ipopt_iterations": 70,
                      "limited": 15, "vs_simulation": 400.0, "repeats": 1, "complete": True,
                      "full_window_wall_mean": 2.5, "full_window_real_time_factor": 0.04}
@@ -137,8 +138,8 @@ def test_report_has_every_target_and_baseline(tmp_path):
            "**no** |" in text
     assert "| filter, 1001 steps | 5.00 | 2.00 x | 10.0 x its wall time | 5.0 ms |" in text
     assert ("| moving-horizon estimation, 1 s window, 100 Hz, headland_turn (estimation/mhe.py): real-time factor "
-            "| 0.05 x | >= 1 x | **no** |") in text
-    assert "| MHE, 201 steps | 40.00 | 0.05 x | 400 x its wall time | 2000 / 3000 ms | 20 | 70 (15) |" in text
+            "| 0.04 x | >= 1 x | **no** |") in text
+    assert "| MHE, 201 steps | 40.00 | 0.050 x | 400 x its wall time | 2000 / 3000 ms | 20 | 70 (15) |" in text
     assert "takes 2.50 s a shift of 0.1 s: 0.040 x real time once the window is full." in text
     assert ("| closed-loop headland turn (simple circuit, driver at 20 Hz), numba + IDA: real-time factor | 30 x "
             "| >= 20 x | yes |") in text
