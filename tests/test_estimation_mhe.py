@@ -108,3 +108,18 @@ def test_a_bad_mhe_table_is_one_line_naming_the_key(toy, tmp_path, old, new, key
         load_estimate(bad)
     message = str(info.value)
     assert "\n" not in message and bad.name in message and key in message, message
+
+
+def test_moving_horizon_writes_the_filters_outputs(toy, estimates, tmp_path):
+    """estimated.csv (every step, every channel and its sd), summary.json (method, the mhe table, the
+    truth's statistics) and the figures, as `dualsteer estimate` writes them for the filter."""
+    import json
+    _, run = toy
+    out = estimates["mhe"].write(tmp_path / "out", truth=run)
+    rows = (out / "estimated.csv").read_text().splitlines()
+    assert len(rows) == 202 and {"theta", "sd(theta)", "F_P1", "sd(F_P1)"} <= set(rows[0].split(","))
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "complete" and summary["method"] == "mhe"
+    assert summary["mhe"]["window"] == 0.5 and summary["mhe"]["windows"] == 20
+    assert summary["truth"]["rms_errors"]["theta"]["rms_error"] < 0.002
+    assert (out / "estimate.png").stat().st_size > 0 and (out / "nees.png").stat().st_size > 0
