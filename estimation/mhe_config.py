@@ -23,7 +23,7 @@ MAX_NODES = 2000      # nodes of one window (window x rate x substeps): the NLP'
 
 
 class MheTable(Table):
-    """``[mhe]``: moving-horizon estimation (``method = "mhe"``)."""
+    """``[mhe]``: moving-horizon estimation (with method = "mhe")."""
     what = "must be a table (window, shift, iterations, first_iterations, substeps, output)"
     window: Annotated[float, number(gt=0, le=10.0, unit="s", doc="the horizon: the measurements of the last "
                                                                  "window seconds")] = 1.0
