@@ -41,6 +41,11 @@ bundled name).
     threshold = 0.2                                # [1] warn when the lower 2-sigma bound of the
                                                    #   smallest normalised wheel load falls below this
 
+    [parameters]                                   # estimated jointly, as random walks (.parameters)
+    "bodies.V2.mass" = { sd = 10.0, random_walk = 0.0, value = 90.0, bounds = [50.0, 200.0] }
+                                                   # [kg], [kg/sqrt(s)], [kg], [kg]: prior sd, walk,
+                                                   #   starting value (default: the set's), bounds
+
 Every check is made here, before any integration: the types and bounds of all
 keys, the names of states, inputs and sensors, the measured file against the
 sensors (a sensor's channels in the file), the span within the measured file.
@@ -73,6 +78,8 @@ from dualsteer.runtime.files import (
 )
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
+
+from .parameters import EstimatedParameter, ParameterEntry, estimated_parameters
 
 UNSET = msgspec.UNSET
 MAX_RATE = 10_000.0             # [Hz] filter rate
@@ -151,6 +158,7 @@ class EstimateTable(Table):
     initial: InitialTable = msgspec.field(default_factory=InitialTable)
     process: ProcessTable = msgspec.field(default_factory=ProcessTable)
     tipover: TipoverTable = msgspec.field(default_factory=TipoverTable)
+    parameters: dict[str, ParameterEntry] = {}
 
     def check(self, model: Model):
         if self.end is not UNSET and self.end <= self.start:
@@ -201,6 +209,7 @@ class EstimateConfig:
     tipover_threshold: float
     integration: float = 0.1
     measured_inputs: list[str] = field(default_factory=list)
+    parameters: list[EstimatedParameter] = field(default_factory=list)   # estimated jointly ([parameters])
 
     @property
     def model(self) -> Model:
@@ -295,4 +304,5 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
                           dict(spec.initial.std), float(spec.initial.std_factor),
                           None if spec.initial.draw is UNSET else int(spec.initial.draw),
                           dict(spec.process.states), float(spec.process.state_factor), noise,
-                          float(spec.tipover.threshold), float(spec.process.integration), inputs)
+                          float(spec.tipover.threshold), float(spec.process.integration), inputs,
+                          estimated_parameters(spec.parameters, pset, where, EstimateError))

@@ -25,13 +25,17 @@ differential states x (the algebraic states follow them).
 
 P is kept in scaled states x / atol (each state's absolute tolerance of the
 manifest), so that pressures [Pa] and angles [rad] are numbers of one size.
+With ``parameters`` (:class:`~.parameters.ParameterStates`) the state is
+augmented by slowly varying parameters (random walks, scaled by their prior
+sd): P is then (nd + k) x (nd + k), its last k rows theirs (:mod:`.parameters`).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
-from dualsteer.runtime.solvers import solver
+import scipy.linalg
+from dualsteer.runtime.solvers import InitialConditionError, solver
 from scipy.linalg.lapack import dgetrs as _dgetrs
 from scipy.linalg.lapack import dposv as _dposv
 
@@ -74,7 +78,13 @@ class ExtendedKalmanFilter:
     otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
 
     def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
-                 integration: float = 1.0, window=None, first_step: float = 0.0):
+                 integration: float = 1.0, window=None, first_step: float = 0.0, parameters=None):
+        self.parameters = parameters      # ParameterStates (the augmented state), or None
+        if parameters is not None:
+            try:
+                problem = parameters.start(problem)
+            except InitialConditionError as exc:
+                raise FilterFailed(problem.t0, f"the starting parameters: {exc}") from None
         self.problem = problem
         self.model = problem.model
         self.backend = problem.backend
@@ -85,6 +95,8 @@ class ExtendedKalmanFilter:
             else solver(problem.backend.name)
         self.t, self.y, self.yp = float(problem.t0), np.array(problem.y0), np.array(problem.yp0)
         self.P = P0 / np.outer(self.scale, self.scale)
+        if parameters is not None:
+            self.P = scipy.linalg.block_diag(self.P, parameters.prior())
         input_sd = np.asarray(input_sd, dtype=float)
         self.noisy = np.flatnonzero(input_sd > 0)     # the inputs with noise: B's columns
         self.Qu = np.diag(input_sd[self.noisy] ** 2)
@@ -94,7 +106,8 @@ class ExtendedKalmanFilter:
         self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
-        self._eye = np.eye(len(self.diff))
+        self._eye = np.eye(len(self.P))
+        self.plin = None
         self._relinearise()
 
     # -- the point and its linearisation --------------------------------------------------------
@@ -109,6 +122,9 @@ class ExtendedKalmanFilter:
             raise FilterFailed(self.t, f"linearisation: {exc}") from None
         self.out = self.backend.outputs(self.t, self.y, self.yp, self.problem.p, u)
         self._jo = None
+        if self.parameters is not None:
+            self.plin = self.parameters.linearise(self.backend, self.model, self.t, self.y, self.yp,
+                                                  self.problem.p, u, self.lin.lu)
 
     @property
     def output_jacobian(self) -> np.ndarray:
@@ -117,16 +133,21 @@ class ExtendedKalmanFilter:
             self._jo = self.backend.outputs_along(self.t, self.y, self.yp, self.lin.tangent * self.scale,
                                                   self.lin.tangent_rate * self.scale, self.problem.p, self.u,
                                                   self.out)
+            if self.parameters is not None:
+                self._jo = np.hstack([self._jo, self.parameters.output_columns(
+                    self.backend, self.t, self.y, self.yp, self.problem.p, self.u, self.out, self.plin)])
         return self._jo
 
     @property
     def state_tangent(self) -> np.ndarray:
-        """d y / d x_scaled (n x nd)."""
-        return self.lin.tangent * self.scale
+        """d y / d x_scaled (n x nd), and d y / d theta_scaled with parameters."""
+        T = self.lin.tangent * self.scale
+        return T if self.parameters is None else np.hstack([T, self.plin.tangent])
 
     def covariance(self) -> np.ndarray:
         """P of the differential states [state units^2]."""
-        return self.P * np.outer(self.scale, self.scale)
+        nd = len(self.diff)
+        return self.P[:nd, :nd] * np.outer(self.scale, self.scale)
 
     def state_sd(self) -> np.ndarray:
         """The standard deviation of every state (n)."""
@@ -142,7 +163,7 @@ class ExtendedKalmanFilter:
     def predict(self, t1: float) -> None:
         """From the current sample to ``t1`` [s]."""
         h = float(t1) - self.t
-        start = self.lin
+        start, pstart = self.lin, self.plin
         inputs = self.window(self.t, float(t1)) if self.window is not None else None
         segment = self.problem.starting_from(self.t, self.y, self.yp, inputs=inputs,
                                              times=np.array([self.t, float(t1)]))
@@ -151,9 +172,16 @@ class ExtendedKalmanFilter:
             raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")
         self.t, self.y, self.yp = float(t1), np.array(sol.y[-1]), np.array(sol.yp[-1])
         self._relinearise()
-        Phi, Gamma = averaged(start, self.lin).transition(h, self.scale)
+        lin = averaged(start, self.lin)
+        if self.parameters is None:
+            Phi, Gamma = lin.transition(h, self.scale)
+        else:
+            Phi, Gamma = self.parameters.transition(lin, pstart, self.plin, h, self.scale)
         P = Phi @ self.P @ Phi.T + Gamma @ self.Qu @ Gamma.T
-        P += np.diag(self.q ** 2 * h + self._integration_noise())
+        noise = self.q ** 2 * h + self._integration_noise()
+        if self.parameters is not None:
+            noise = np.concatenate([np.broadcast_to(noise, self.q.shape), self.parameters.noise(h)])
+        P += np.diag(noise)
         self.P = 0.5 * (P + P.T)
 
     def _integration_noise(self) -> np.ndarray:
@@ -172,7 +200,7 @@ class ExtendedKalmanFilter:
     def update(self, samples: list[tuple[SensorModel, np.ndarray]]) -> int:
         """The sensors' samples at the current time (each: the sensor and its values,
         NaN where not sampled), sequentially; returns how many were rejected."""
-        dx = np.zeros(len(self.diff))
+        dx = np.zeros(len(self.P))
         rejected = 0
         T = None
         jo = None
@@ -208,13 +236,20 @@ class ExtendedKalmanFilter:
             P = 0.5 * (P + P.T)
         self.P = P
         if np.any(dx):
-            self._project(dx * self.scale)
+            nd = len(self.diff)
+            self._project(dx[:nd] * self.scale, dx[nd:])
         return rejected
 
-    def _project(self, dx: np.ndarray) -> None:
-        """x += dx, the algebraic states and x' made consistent again (module docstring)."""
+    def _project(self, dx: np.ndarray, dtheta=None) -> None:
+        """x += dx (and the scaled parameters by ``dtheta``), the algebraic states and x'
+        made consistent again (module docstring), for the new parameters."""
         lin = self.lin
         y, yp = self.y + lin.tangent @ dx, self.yp + lin.tangent_rate @ dx
+        moved = self.parameters is not None and dtheta is not None and np.any(dtheta)
+        if moved:
+            y += self.plin.tangent @ dtheta
+            yp += self.plin.tangent_rate @ dtheta
+            self.problem = self.parameters.move(self.problem, dtheta)
         atol = np.asarray(self.model.atol, dtype=float)
         rtol = self.problem.options.rtol
         floor = 1e-3 * np.concatenate([atol[self.alg], atol[self.diff]])
@@ -228,12 +263,24 @@ class ExtendedKalmanFilter:
             if np.all(np.abs(dw) <= floor + 1e-3 * rtol * np.abs(w)):
                 break
         else:
-            raise FilterFailed(self.t, "the corrected state could not be made consistent again "
-                                       f"(residual {np.max(np.abs(r)):.3g} after {PROJECTION_ITERATIONS} "
-                                       "simplified Newton steps)")
+            if moved:         # the LU is the old parameters': the solver layer's consistency (a full Newton)
+                y, yp = self._consistent(y)
+            else:
+                raise FilterFailed(self.t, "the corrected state could not be made consistent again "
+                                           f"(residual {np.max(np.abs(r)):.3g} after {PROJECTION_ITERATIONS} "
+                                           "simplified Newton steps)")
         self.y, self.yp = y, yp
         self.out = self.backend.outputs(self.t, y, yp, self.problem.p, self.u)
         # the tangent and Jacobians stay those of the prior point (a second-order difference)
+
+
+    def _consistent(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """y's algebraic states and y' made consistent by the solver layer (differential states held)."""
+        try:
+            state = self.problem.starting_from(self.t, y)
+        except InitialConditionError as exc:
+            raise FilterFailed(self.t, f"the corrected state with the new parameters: {exc}") from None
+        return np.array(state.y0), np.array(state.yp0)
 
 
 def _solve_positive(S: np.ndarray, B: np.ndarray) -> np.ndarray:

@@ -1,12 +1,14 @@
 """The figures of an estimate: the key channels with their 2-sigma band (and the
 truth), the normalised wheel loads and the tip-over margin's lower bound
-with the warning, and, against a truth, the NEES with its 95 % band."""
+with the warning, the jointly estimated parameters with their 2-sigma band, and,
+against a truth, the NEES with its 95 % band."""
 from __future__ import annotations
 
 import numpy as np
 
 from .consistency import nees
 from .gating import band
+from .parameters import truth_value
 from .tipover import truth_loads, wheel_loads
 
 DEFAULT_CHANNELS = ("gamma", "gamma_dot", "FL.alpha", "FL.Fy", "FL.Fz", "V1.y", "theta", "theta_dot", "p_boom_A")
@@ -90,11 +92,35 @@ def nees_figure(estimate, truth):
     return fig
 
 
+def parameters_figure(estimate, truth=None):
+    """Each jointly estimated parameter with its 2-sigma band (and the truth run's value)."""
+    from matplotlib.figure import Figure
+    estimated = estimate.config.parameters
+    fig = Figure(figsize=(9, 2.0 * len(estimated) + 0.6))
+    axes = fig.subplots(len(estimated), 1, sharex=True, squeeze=False)[:, 0]
+    for j, (ax, e) in enumerate(zip(axes, estimated)):
+        value, sd = estimate.parameter_values[:, j], estimate.parameter_sd[:, j]
+        ax.fill_between(estimate.t, value - 2 * sd, value + 2 * sd, alpha=0.3, label="2 sd")
+        ax.plot(estimate.t, value, lw=1, label="estimate")
+        true = truth_value(truth, e.name) if truth is not None else None
+        if true is not None:
+            ax.axhline(true, color="k", ls="--", lw=0.8, label="truth")
+        ax.set_ylabel(f"{e.name}\n[{e.unit}]", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=3)
+    axes[0].set_title("parameters estimated as random walks, with their 2-sigma band", fontsize=9)
+    axes[-1].set_xlabel("t [s]")
+    fig.tight_layout()
+    return fig
+
+
 def figures(estimate, truth=None) -> dict:
     """File name -> Figure."""
     found = {"estimate.png": channels_figure(estimate, truth)}
     if wheel_loads(estimate) is not None:
         found["tipover.png"] = tipover_figure(estimate, truth)
+    if estimate.parameter_values is not None:
+        found["parameters.png"] = parameters_figure(estimate, truth)
     if truth is not None:
         found["nees.png"] = nees_figure(estimate, truth)
     return found

@@ -5,11 +5,13 @@ output folders: runtime/files/run.py ``output_folder``, kind ``estimate``):
   no output (as trajectory.csv), each followed by ``sd(<name>)``, its standard
   deviation; then the normalised wheel loads ``<wheel>.load`` with their sd,
   the tip-over ``margin``, ``sd(margin)`` and ``margin_lower`` (its lower
-  2-sigma bound) for a model with wheels;
+  2-sigma bound) for a model with wheels; the ``[parameters]`` estimated
+  jointly and ``sd(<name>)``;
 * ``units.json``;
 * ``summary.json``: status (``complete`` or ``incomplete`` with the cause),
   steps, wall time and real-time factor, the samples, rejected samples and NIS
-  per sensor, the outages, the tip-over warning, and against a truth (``--truth``)
+  per sensor, the outages, the tip-over warning, the estimated parameters
+  (:func:`.parameters.summary`), and against a truth (``--truth``)
   the NEES statistics and the RMS errors of the key channels;
 * the figures (:mod:`.plots`).
 """
@@ -21,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from dualsteer.runtime.files import RUN_MARKER, output_folder
 
+from . import parameters
 from .consistency import check_truth_folder, nees_summary, nis_summary, rms_errors
 from .tipover import truth_loads, wheel_loads
 
@@ -43,6 +46,9 @@ def table(estimate) -> tuple[list[str], np.ndarray]:
             data += [loads.loads[:, j], loads.sd[:, j]]
         header += ["margin", "sd(margin)", "margin_lower"]
         data += [loads.margin, loads.margin_sd, loads.lower]
+    if estimate.parameter_values is not None:
+        more = parameters.columns(estimate)
+        header, data = header + more[0], data + more[1]
     return header, np.column_stack(data) if len(estimate.t) else np.empty((0, len(header)))
 
 
@@ -52,6 +58,8 @@ def units(estimate) -> dict:
     for c in columns(estimate):
         unit = model.output_units.get(c) if c in model.output_names else model.state_units.get(c, "")
         found[c] = found[f"sd({c})"] = unit or ""
+    for e in estimate.config.parameters:
+        found[e.name] = found[f"sd({e.name})"] = e.unit
     return found
 
 
@@ -80,6 +88,9 @@ def summary(estimate, truth=None) -> dict:
         "outages": [{"sensor": o.sensor, "start": o.start, "end": o.end, "duration": o.duration}
                     for o in estimate.outages],
     }
+    if estimate.parameter_values is not None:
+        info["parameters"] = parameters.summary(estimate, truth)
+        info["parameters_clipped"] = estimate.parameters_clipped
     loads = wheel_loads(estimate)
     if loads is not None:
         info["tipover"] = {"threshold": loads.threshold, "warning_time": loads.warning_time,

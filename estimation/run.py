@@ -24,6 +24,7 @@ from threadpoolctl import threadpool_limits
 from .config import EstimateConfig, load_estimate
 from .filter import ExtendedKalmanFilter, FilterFailed, UpdateRecord
 from .measurements import SensorModel, sensor_models
+from .parameters import ParameterStates
 
 TIME_MATCH = 1e-9        # [s] a sample this close to a grid time is at it
 OUTAGE_FACTOR = 2.5      # a gap longer than this many sample intervals of a sensor is an outage
@@ -63,6 +64,9 @@ class Estimate:
     wall_time: float
     failure: str | None = None
     info: dict = field(default_factory=dict)
+    parameter_values: np.ndarray | None = None      # (steps x k) the [parameters] estimated, in their order
+    parameter_sd: np.ndarray | None = None          # their sd
+    parameters_clipped: int = 0                     # updates held at a bound
 
     @property
     def model(self):
@@ -215,29 +219,34 @@ def estimate(config, *, measured=None, mapping=None, params=None, progress=None)
     tic = time.perf_counter()
     grid = _grid(config, sensors)
     rows = [_sample_rows(grid, s) for s in sensors]
-    ts, ys, ysd, outs, osd, Ps = [], [], [], [], [], []
+    ts, ys, ysd, outs, osd, Ps, pv, psd = [], [], [], [], [], [], [], []
     failure = None
     ekf = None
     with threadpool_limits(1):
-        ekf, failure = _run(config, model, sensors, grid, rows, (ts, ys, ysd, outs, osd, Ps), progress)
+        ekf, failure = _run(config, model, sensors, grid, rows, (ts, ys, ysd, outs, osd, Ps, pv, psd), progress)
     wall = time.perf_counter() - tic
-    n, n_out, nd = model.n, len(model.output_names), int((~model.algebraic).sum())
-    return Estimate(config, np.array(ts), np.array(ys).reshape(-1, n), np.array(ysd).reshape(-1, n),
-                    np.array(outs).reshape(-1, n_out), np.array(osd).reshape(-1, n_out),
-                    np.array(Ps).reshape(-1, nd, nd), ekf.records if ekf is not None else [],
-                    outages(config, sensors), wall, failure)
+    n, n_out, nd, k = model.n, len(model.output_names), int((~model.algebraic).sum()), len(config.parameters)
+    found = Estimate(config, np.array(ts), np.array(ys).reshape(-1, n), np.array(ysd).reshape(-1, n),
+                     np.array(outs).reshape(-1, n_out), np.array(osd).reshape(-1, n_out),
+                     np.array(Ps).reshape(-1, nd, nd), ekf.records if ekf is not None else [],
+                     outages(config, sensors), wall, failure)
+    if k:
+        found.parameter_values, found.parameter_sd = np.array(pv).reshape(-1, k), np.array(psd).reshape(-1, k)
+        found.parameters_clipped = ekf.parameters.clipped if ekf is not None else 0
+    return found
 
 
 def _run(config, model, sensors, grid, rows, store, progress):
     """The filter's loop (one BLAS thread); returns (the filter or None, failure or None)."""
-    ts, ys, ysd, outs, osd, Ps = store
+    ts, ys, ysd, outs, osd, Ps, pv, psd = store
     ekf = None
     try:
         problem = start_problem(config)
         u_sd, q = _process_noise(config, model)
         ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate,
                                    config.integration, InputWindows(config) if config.measured_inputs else None,
-                                   first_step=FIRST_STEP / config.rate)
+                                   first_step=FIRST_STEP / config.rate,
+                                   parameters=ParameterStates(config.parameters) if config.parameters else None)
         for k, t in enumerate(grid):
             if k:
                 ekf.predict(float(t))
@@ -248,6 +257,9 @@ def _run(config, model, sensors, grid, rows, store, progress):
             outs.append(ekf.out.copy())
             osd.append(ekf.output_sd())
             Ps.append(ekf.covariance())
+            if ekf.parameters is not None:
+                pv.append(ekf.parameters.values.copy())
+                psd.append(ekf.parameters.sd(ekf.P))
             raise_if_pending()
             if progress is not None:
                 progress(float(t))

@@ -101,3 +101,44 @@ def make_truth(folder: Path, scenario: str, sensors: str, estimate: str) -> Path
     r = dualsteer("measure", "run", "--sensors", "sensors.toml", "--out", "measured", cwd=folder)
     assert r.returncode == 0, r.stderr[-2000:]
     return folder
+
+
+def make_stepped_truth(folder: Path, scenario: str, sensors: str, estimate: str, key: str, value: float,
+                       at: float) -> Path:
+    """As :func:`make_truth`, with the parameter ``key`` set to ``value`` at ``at`` [s]: the
+    run integrated to ``at``, restarted there through the solver layer with the changed
+    parameter vector (``problem.restarted``: the differential states kept, the rest made
+    consistent), and integrated on; run/parameters.json holds the values before the step."""
+    import dataclasses
+
+    import numpy as np
+    from dualsteer.runtime.files import load_parameters, load_scenario
+    from dualsteer.runtime.model import Model
+    from dualsteer.runtime.simulation import Result
+    from dualsteer.runtime.solvers import prepare, solver
+
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "scenario.toml").write_text(scenario)
+    (folder / "sensors.toml").write_text(sensors)
+    (folder / "estimate.toml").write_text(estimate)
+    spec = load_scenario(folder / "scenario.toml")
+    model = Model.load(spec.model)
+    params = load_parameters(spec.params, model)
+    problem = prepare(model, params, spec)
+    k = int(np.argmin(np.abs(problem.times - at)))
+    before = solver("numba").solve(problem, times=problem.times[:k + 1])
+    changed = params.replace({key: value})
+    after_problem = dataclasses.replace(problem, p=changed.vector(), params=changed).restarted(
+        before, times=problem.times[k:])
+    after = solver("numba").solve(after_problem)
+    assert before.failure is None and after.failure is None
+    def join(a, b):                   # the restart's first point is the step's (the state before it kept)
+        return np.concatenate([a, b[1:]])
+
+    run = Result(model, spec, params, "numba", join(before.t, after.t), join(before.y, after.y),
+                 join(before.yp, after.yp), join(before.outputs(), after.outputs()), True,
+                 after.statistics.as_dict(), None)
+    run.write(folder / "run", plots=False)
+    r = dualsteer("measure", "run", "--sensors", "sensors.toml", "--out", "measured", cwd=folder)
+    assert r.returncode == 0, r.stderr[-2000:]
+    return folder

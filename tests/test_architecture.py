@@ -118,7 +118,7 @@ def test_driving_builds_on_the_runtime_s_public_api_one_way():
 def test_estimation_builds_on_the_runtime_s_and_calibration_s_public_api_one_way():
     """estimation/ imports the runtime through its public modules (the rooms' packages, files,
     model, simulation, errors, tipping, interrupt, the runtime's command module for --force) and the
-    calibration's sensors and measured data, never derive or SymPy; nothing below the top-level
+    calibration's sensors, measured data and parameter names, never derive or SymPy; nothing below the top-level
     package imports estimation/."""
     for folder in ("runtime", "derive", "calibration", "studies", "export", "tyres", "driving"):
         back = [(p.name, m) for p, m in _imports(folder) if _under(m, "dualsteer.estimation")]
@@ -127,7 +127,7 @@ def test_estimation_builds_on_the_runtime_s_and_calibration_s_public_api_one_way
               "dualsteer.runtime.viewing", "dualsteer.runtime.model", "dualsteer.runtime.simulation",
               "dualsteer.runtime.errors", "dualsteer.runtime.tipping", "dualsteer.runtime.interrupt",
               "dualsteer.runtime.cli",
-              "dualsteer.calibration.sensors", "dualsteer.calibration.data"}
+              "dualsteer.calibration.sensors", "dualsteer.calibration.data", "dualsteer.calibration.parameters"}
     found = [(p.name, m) for p, m in _imports("estimation")
              if _under(m, "dualsteer.runtime") or _under(m, "dualsteer.calibration")]
     assert found and all(m in public for _, m in found), [f for f in found if f[1] not in public]

@@ -1,7 +1,8 @@
 """Fuzzing of the estimation file's loader (issue 25): random mutations of a
-valid estimate.toml, its sensor set and its measured CSV end in a valid load
-or a one-line InputError naming the file and the key, line or column; never
-another exception, never a hang (tests/fuzzing.py)."""
+valid estimate.toml (with a [parameters] table of jointly estimated ones), its
+sensor set and its measured CSV end in a valid load or a one-line InputError
+naming the file and the key, line or column; never another exception, never a
+hang (tests/fuzzing.py)."""
 import math
 
 import numpy as np
@@ -28,6 +29,9 @@ inputs = { valve_boom = 0.01 }
 integration = 0.2
 [tipover]
 threshold = 0.3
+[parameters]
+"bodies.V2.mass" = { sd = 10.0, random_walk = 1.0, value = 90.0, bounds = [50.0, 200.0] }
+"cylinders.P1.friction" = { sd = 20.0 }
 '''
 
 
@@ -45,6 +49,9 @@ def valid_estimate(config, folder):
     assert 0 <= config.start < config.end <= config.scenario.duration * (1 + 1e-12)
     assert all(math.isfinite(v) and v >= 0 for v in config.initial_std.values())
     assert all(math.isfinite(v) and v >= 0 for v in (*config.state_noise.values(), *config.input_noise.values()))
+    for e in config.parameters:
+        assert e.sd > 0 and math.isfinite(e.sd) and e.random_walk >= 0 and math.isfinite(e.random_walk)
+        assert e.lower < e.upper and e.lower <= e.value <= e.upper and e.entries
     for s in config.sensors:
         for c in s.channels:
             if c in config.measurement.channels:
