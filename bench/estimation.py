@@ -2,7 +2,9 @@
 (10 s, the bundled logger: GNSS 10 Hz, IMU and pressures 100 Hz, angles
 50 Hz; the torque and valve commands logged at 100 Hz): the filter at
 100 Hz against real time and against the plain simulation of the same
-scenario in the same run (numba + IDA, its real-time factor)."""
+scenario in the same run (numba + IDA, its real-time factor); and the filter
+with the tyres' cornering stiffness estimated jointly (``[parameters]``, one
+random walk: the augmented state) against the filter without it, in the same run."""
 from __future__ import annotations
 
 import tempfile
@@ -30,6 +32,9 @@ rate = 100.0
 draw = 1
 std = { V1_x = 0.05, V1_y = 0.05 }
 """
+PARAMETERS = """[parameters]
+"pacejka.Fy.a3" = { sd = 200.0, value = 900.0, random_walk = 1.0 }
+"""
 
 
 def _synthetic(folder: Path) -> Path:
@@ -42,6 +47,7 @@ def _synthetic(folder: Path) -> Path:
     (folder / "scenario.toml").write_text(text)
     (folder / "sensors.toml").write_text((ROOT / "calibration" / "tractor_sensors.toml").read_text() + SENSORS_EXTRA)
     (folder / "estimate.toml").write_text(ESTIMATE)
+    (folder / "estimate_parameters.toml").write_text(ESTIMATE + PARAMETERS)
     run = simulate(folder / "scenario.toml")
     sensors = load_sensors(folder / "sensors.toml", Model.load("tractor"))
     write_measurement(measure(run, sensors, run.scenario), sensors, folder / "measured")
@@ -56,17 +62,22 @@ def run(quick: bool = False) -> dict:
         baseline = scenario_timing(Path(tmp) / "scenario.toml", "numba", repeats)
         estimate(config)                                            # warm
         runs = sorted((estimate(config) for _ in range(repeats)), key=lambda e: e.wall_time)
+        joint = sorted((estimate(config.with_name("estimate_parameters.toml")) for _ in range(repeats)),
+                       key=lambda e: e.wall_time)
     e = runs[len(runs) // 2]
+    j = joint[len(joint) // 2]
     span = float(e.t[-1] - e.t[0])
     return {"baseline_simulation": baseline, "filter_wall": e.wall_time, "filter_all": [x.wall_time for x in runs],
             "steps": len(e.t), "span": span, "real_time_factor": span / e.wall_time,
             "per_step_ms": 1e3 * e.wall_time / max(len(e.t) - 1, 1),
-            "vs_simulation": e.wall_time / baseline["integration"], "repeats": repeats}
+            "vs_simulation": e.wall_time / baseline["integration"], "repeats": repeats,
+            "joint_wall": j.wall_time, "joint_all": [x.wall_time for x in joint],
+            "joint_vs_filter": j.wall_time / e.wall_time, "joint_real_time_factor": span / j.wall_time}
 
 
 def render(r: dict) -> list[str]:
     base = r["baseline_simulation"]
-    return ["", "## The extended Kalman filter (estimation/, docs/estimation.md)", "",
+    lines = ["", "## The extended Kalman filter (estimation/, docs/estimation.md)", "",
             "Synthetic data of `headland_turn` (10 s; the bundled logger plus the torque and valve commands at "
             "100 Hz), `dualsteer estimate` at 100 Hz on one core (one BLAS thread); warm, the median of "
             f"{r['repeats']} repeats.  Baseline in the same run: the plain simulation of the same scenario (numba + "
@@ -74,7 +85,13 @@ def render(r: dict) -> list[str]:
             "| what | wall [s] | real-time factor | vs the plain simulation | per filter step |",
             "|---|---|---|---|---|",
             f"| filter, {r['steps']} steps | {r['filter_wall']:.2f} | {r['real_time_factor']:.2f} x | "
-            f"{r['vs_simulation']:.1f} x its wall time | {r['per_step_ms']:.1f} ms |", "",
+            f"{r['vs_simulation']:.1f} x its wall time | {r['per_step_ms']:.1f} ms |"]
+    if "joint_wall" in r:
+        lines.append(f"| filter with one parameter estimated jointly (`pacejka.Fy.a3`, a random walk) | "
+                     f"{r['joint_wall']:.2f} | {r['joint_real_time_factor']:.2f} x | "
+                     f"{r['joint_vs_filter']:.2f} x the filter's wall time without it | "
+                     f"{1e3 * r['joint_wall'] / max(r['steps'] - 1, 1):.1f} ms |")
+    return lines + ["",
             "Each step restarts the prediction through the solver layer on one IDA object kept alive and "
             "re-initialised in place (`solver(\"numba\", persistent=True)`, first step a hundredth of the "
             "interval; IDA begins each interval at first order again: the largest part of the step's time), "

@@ -152,7 +152,7 @@ class ParameterStates:
     def start(self, problem):
         """``problem`` with the starting values in its parameter vector, its algebraic
         states and y' made consistent for them (InitialConditionError if they cannot be)."""
-        moved = replace(problem, p=self.vector(problem.p))
+        moved = replace(problem, p=self.vector(problem.p))          # a copy: the filter's own from here on
         if np.array_equal(moved.p, problem.p):
             return moved
         return moved.starting_from(problem.t0, problem.y0)
@@ -214,12 +214,16 @@ class ParameterStates:
         return Phi_a, Gamma_a
 
     def move(self, problem, d_scaled: np.ndarray):
-        """The estimates moved by ``d_scaled`` (held within their bounds); ``problem``
-        with them in its parameter vector."""
+        """The estimates moved by ``d_scaled`` (held within their bounds), written into
+        ``problem``'s parameter vector in place (the filter's own copy since :meth:`start`;
+        a new Problem would pack the measured input tables again: 3 ms a step on 10 s of
+        100 Hz inputs); returns ``problem``."""
         wanted = self.values + d_scaled * self.scale
         self.values = np.clip(wanted, self.lower, self.upper)
         self.clipped += int(np.count_nonzero(self.values != wanted))
-        return replace(problem, p=self.vector(problem.p))
+        for e, v in zip(self.estimated, self.values):
+            problem.p[list(e.entries)] = v
+        return problem
 
     def sd(self, P: np.ndarray) -> np.ndarray:
         """The parameters' sd [unit] from the augmented scaled P."""
