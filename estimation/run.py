@@ -77,7 +77,8 @@ class Estimate:
         return self.failure is None
 
     def channel(self, name: str) -> np.ndarray:
-        """An output channel or state over time (outputs first, as trajectory.csv)."""
+        """An output channel or state over time (outputs first, as trajectory.csv), or a
+        parameter estimated jointly."""
         return self._column(name, self.outputs, self.y)
 
     def sd(self, name: str) -> np.ndarray:
@@ -90,8 +91,12 @@ class Estimate:
             return outputs[:, model.output_names.index(name)]
         if name in model.state_index:
             return states[:, model.state_index[name]]
+        names = [e.name for e in self.config.parameters]
+        if name in names:                            # a parameter estimated jointly ([parameters])
+            found = self.parameter_values if outputs is self.outputs else self.parameter_sd
+            return found[:, names.index(name)]
         raise InputError(f"estimate: {shown(name)} is not a channel of model {model.name} (outputs and states, "
-                         "as in trajectory.csv)")
+                         "as in trajectory.csv, and the [parameters] estimated)")
 
     def rejected(self) -> dict[str, int]:
         """Rejected samples per sensor."""

@@ -216,6 +216,7 @@ def test_a_parameter_that_changes_during_the_run_is_tracked_by_its_random_walk(s
         assert np.mean(np.abs(value[part] - truth[part]) <= 2 * sd[part]) >= 0.90
         assert np.sqrt(np.mean((value[part] - truth[part]) ** 2)) < 3.0
     assert abs(value[np.searchsorted(t, 1.9)] - 100.0) < 6 and abs(value[np.searchsorted(t, 2.5)] - 120.0) < 6
+    assert np.array_equal(est.channel("bodies.V2.mass"), value) and np.array_equal(est.sd("bodies.V2.mass"), sd)
 
 
 @pytest.mark.slow
