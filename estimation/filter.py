@@ -273,7 +273,6 @@ class ExtendedKalmanFilter:
         self.out = self.backend.outputs(self.t, y, yp, self.problem.p, self.u)
         # the tangent and Jacobians stay those of the prior point (a second-order difference)
 
-
     def _consistent(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """y's algebraic states and y' made consistent by the solver layer (differential states held)."""
         try:

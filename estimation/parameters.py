@@ -69,7 +69,8 @@ class ParameterEntry(Table):
 
 @dataclass(frozen=True)
 class EstimatedParameter:
-    """One estimated parameter: its name (as the calibration names it), unit, the
+    """One estimated parameter: its name (the [parameters] key, as the calibration names
+    parameters: a key, ``key[i]``, tied keys joined by ``+``), unit, the
     entries of the parameter vector it sets, starting value, prior sd [unit],
     random walk [unit/sqrt(s)], bounds [unit]."""
 
@@ -110,7 +111,7 @@ def estimated_parameters(table: dict, params, where: str, error) -> list[Estimat
         if entry.value is msgspec.UNSET and not lower <= value <= upper:
             raise error(f"{where}: key {quoted(key + '.bounds')}: must hold the parameter set's value {value:g}, got "
                         f"[{lower:g}, {upper:g}]")
-        found.append(EstimatedParameter(direction.name, direction.unit, direction.entries, value, float(entry.sd),
+        found.append(EstimatedParameter(name, direction.unit, direction.entries, value, float(entry.sd),
                                         float(entry.random_walk), lower, upper))
     return found
 

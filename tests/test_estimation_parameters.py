@@ -236,6 +236,19 @@ def test_the_cornering_stiffness_converges_to_the_truth_on_headland_turn(tmp_pat
     assert sd[-1] < 5.0 and abs(value[-1] - 1078.0) < 5.0
 
 
+def test_tied_keys_are_one_parameter_named_as_written(toy):
+    """``a+b``: one parameter setting both entries of the parameter vector, named by the key."""
+    folder, _ = toy
+    base = (folder / "estimate.toml").read_text().split("[parameters]")[0]
+    tied = folder / "tied_parameters.toml"
+    tied.write_text(base + '[parameters]\n"bodies.P1A.mass+bodies.P1B.mass" = { sd = 1.0, random_walk = 0.1 }\n')
+    config = load_estimate(tied)
+    (e,) = config.parameters
+    names = Model.load("toy").parameter_names
+    assert e.name == "bodies.P1A.mass+bodies.P1B.mass" and e.value == 5.0 and e.unit == "kg"
+    assert sorted(names[i] for i in e.entries) == ["bodies.P1A.mass", "bodies.P1B.mass"]
+
+
 @pytest.mark.parametrize("entry, key", [
     ('"bodies.V2.mas" = { sd = 1.0 }', "parameters.bodies.V2.mas"),
     ('"bodies.V2.mass" = { sd = 0.0 }', "parameters.bodies.V2.mass.sd"),
