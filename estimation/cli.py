@@ -72,4 +72,7 @@ def run(command: str, args: argparse.Namespace) -> int:
               f"(status incomplete)", file=sys.stderr)
         return EXIT_FAILED
     print(line)
+    if result.parameter_values is not None:
+        from .parameters import described
+        print(described(result))
     return 0

@@ -258,6 +258,16 @@ def columns(estimate) -> tuple[list[str], list[np.ndarray]]:
     return header, data
 
 
+def described(estimate) -> str:
+    """One line per parameter: its final value and sd, and whether the data informed it."""
+    lines = []
+    for name, item in summary(estimate).items():
+        said = "informed" if item["informed"] else "not informed by the data"
+        lines.append(f"  {name} = {item['final']:.6g} +- {item['sd']:.3g} [{item['unit']}] ({said}: its sd "
+                     f"{item['sd_ratio']:.2g} of its sd without data)")
+    return "\n".join(["parameters estimated jointly:", *lines])
+
+
 def summary(estimate, truth=None) -> dict:
     """summary.json's ``parameters``: per parameter its start, final value and sd,
     the sd it would have without data (prior and random walk), whether the data

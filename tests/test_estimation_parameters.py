@@ -116,6 +116,7 @@ def toy(tmp_path_factory):
     out = folder / "out"
     r = dualsteer("estimate", "estimate.toml", "--truth", "run", "--out", "out", cwd=folder)
     assert r.returncode == 0, r.stderr[-2000:]
+    (folder / "stdout.txt").write_text(r.stdout)
     return folder, out
 
 
@@ -157,6 +158,8 @@ def test_the_output_folder_holds_the_parameters_with_their_sd_units_and_plot(toy
     assert mass["start"] == 80.0 and mass["prior_sd"] == 20.0 and mass["unit"] == "kg"
     assert mass["truth"] == 100.0 and mass["within_2sd"] is True and mass["bounds"] == [20.0, 400.0]
     assert summary["parameters_clipped"] == 0
+    said = (out.parent / "stdout.txt").read_text()
+    assert "bodies.V2.mass = 100" in said and "(informed:" in said and "bodies.V2.inertia[0] = 2 +- 0.5" in said
     units = json.loads((out / "units.json").read_text())
     assert units["bodies.V2.mass"] == units["sd(bodies.V2.mass)"] == "kg"
     assert (out / "parameters.png").stat().st_size > 0
