@@ -239,6 +239,21 @@ def test_the_cornering_stiffness_converges_to_the_truth_on_headland_turn(tmp_pat
     assert sd[-1] < 5.0 and abs(value[-1] - 1078.0) < 5.0
 
 
+def test_an_estimate_is_held_within_its_bounds_and_the_holds_counted(toy):
+    """The mass started at 80 kg within bounds [70, 90] kg while the truth is 100 kg: the estimate
+    never leaves them, ends at the upper bound, and the updates held there are counted."""
+    folder, _ = toy
+    base = (folder / "estimate.toml").read_text().split("[parameters]")[0]
+    bounded = folder / "bounded_parameters.toml"
+    bounded.write_text(base.replace("[initial]", "end = 1.0\n[initial]")
+                       + '[parameters]\n"bodies.V2.mass" = { sd = 20.0, value = 80.0, bounds = [70.0, 90.0] }\n')
+    est = estimate(bounded)
+    assert est.complete, est.failure
+    mass = est.channel("bodies.V2.mass")
+    assert np.all((mass >= 70.0) & (mass <= 90.0)) and mass[-1] == 90.0
+    assert est.parameters_clipped > 0 and est.summary()["parameters_clipped"] == est.parameters_clipped
+
+
 def test_tied_keys_are_one_parameter_named_as_written(toy):
     """``a+b``: one parameter setting both entries of the parameter vector, named by the key."""
     folder, _ = toy
