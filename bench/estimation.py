@@ -61,9 +61,12 @@ def run(quick: bool = False) -> dict:
         config = _synthetic(Path(tmp))
         baseline = scenario_timing(Path(tmp) / "scenario.toml", "numba", repeats)
         estimate(config)                                            # warm
-        runs = sorted((estimate(config) for _ in range(repeats)), key=lambda e: e.wall_time)
-        joint = sorted((estimate(config.with_name("estimate_parameters.toml")) for _ in range(repeats)),
-                       key=lambda e: e.wall_time)
+        runs, joint = [], []
+        for _ in range(repeats):         # alternating, so that a change of the machine's load hits both alike
+            runs.append(estimate(config))
+            joint.append(estimate(config.with_name("estimate_parameters.toml")))
+        runs.sort(key=lambda e: e.wall_time)
+        joint.sort(key=lambda e: e.wall_time)
     e = runs[len(runs) // 2]
     j = joint[len(joint) // 2]
     span = float(e.t[-1] - e.t[0])
