@@ -48,6 +48,10 @@ bundled name).
     window = 1.0                                   # [s] a whole number of filter intervals
     shift = 0.1                                    # [s] likewise, at most the window
     iterations = 3                                 # IPOPT iterations per shift
+    [parameters]                                   # estimated jointly, as random walks (.parameters)
+    "bodies.V2.mass" = { sd = 10.0, random_walk = 0.0, value = 90.0, bounds = [50.0, 200.0] }
+                                                   # [kg], [kg/sqrt(s)], [kg], [kg]: prior sd, walk,
+                                                   #   starting value (default: the set's), bounds
 
 Every check is made here, before any integration: the types and bounds of all
 keys, the names of states, inputs and sensors, the measured file against the
@@ -83,6 +87,7 @@ from dualsteer.runtime.model import Model
 from dualsteer.runtime.simulation import default_parameters
 
 from .mhe_config import MheTable, check_mhe
+from .parameters import EstimatedParameter, ParameterEntry, estimated_parameters
 
 UNSET = msgspec.UNSET
 MAX_RATE = 10_000.0             # [Hz] filter rate
@@ -165,6 +170,7 @@ class EstimateTable(Table):
     method: Annotated[Literal["ekf", "mhe"], msgspec.Meta(
         description="the extended Kalman filter or moving-horizon estimation (estimation/mhe.py)")] = "ekf"
     mhe: MheTable = msgspec.field(default_factory=MheTable)
+    parameters: dict[str, ParameterEntry] = {}
 
     def check(self, model: Model):
         if self.end is not UNSET and self.end <= self.start:
@@ -217,6 +223,7 @@ class EstimateConfig:
     measured_inputs: list[str] = field(default_factory=list)
     method: str = "ekf"
     mhe: MheTable | None = None
+    parameters: list[EstimatedParameter] = field(default_factory=list)   # estimated jointly ([parameters])
 
     @property
     def model(self) -> Model:
@@ -252,6 +259,9 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
     spec = validate(table, EstimateTable, where, EstimateError, model)
     if spec.method == "mhe":
         check_mhe(spec.mhe, spec.rate, where, EstimateError)
+        if spec.parameters:
+            raise EstimateError(f"{where}: key 'parameters': parameters are estimated jointly by the filter only "
+                                "(method = \"ekf\"), not by moving-horizon estimation")
     elif "mhe" in table:
         raise EstimateError(f"{where}: key 'mhe': only with method = \"mhe\" (method is \"{spec.method}\")")
     if params is not None:
@@ -316,4 +326,5 @@ def load_estimate(path: str | Path, *, measured=None, mapping=None, params=None)
                           None if spec.initial.draw is UNSET else int(spec.initial.draw),
                           dict(spec.process.states), float(spec.process.state_factor), noise,
                           float(spec.tipover.threshold), float(spec.process.integration), inputs, spec.method,
-                          spec.mhe if spec.method == "mhe" else None)
+                          spec.mhe if spec.method == "mhe" else None,
+                          estimated_parameters(spec.parameters, pset, where, EstimateError))
