@@ -94,6 +94,7 @@ BAD = [
     ("iterations = 3", "iterations = 3\nbogus = 1", "key 'mhe.bogus'"),
     ('method = "mhe"', 'method = "ukf"', "key 'method'"),
     ('method = "mhe"', 'method = "ekf"', "key 'mhe'"),
+    ("iterations = 3", 'iterations = 3\n[parameters]\n"bodies.V2.mass" = { sd = 20.0 }', "key 'parameters'"),
 ]
 
 
