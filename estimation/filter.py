@@ -3,9 +3,12 @@ differential states x (the algebraic states follow them).
 
 * Prediction: the model's own implicit step from sample to sample, a restart
   through the solver layer (``problem.starting_from(t, y, y')`` with the
-  measured inputs, ``solver(...).solve``): the nonlinear DAE itself, by IDA or
-  IDAS at the scenario's tolerances; on numba one IDA object re-initialised in
-  place at every sample (``solver("numba", persistent=True)``, ``first_step``).  The covariance P of x goes with the
+  measured inputs, ``solver(...).solve``): the nonlinear DAE itself; on numba
+  by TR-BDF2 in fixed steps (``solver("trbdf2", step=...)``: one compiled call
+  per sample, the iteration matrix kept while its Newton converges; IDA where
+  it does not) or by one IDA object re-initialised in place at every sample
+  (``solver("numba", persistent=True)``, ``first_step``); on casadi by IDAS at
+  the scenario's tolerances.  The covariance P of x goes with the
   state-transition matrix of the linearised DAE, Phi = expm(A h), and the
   input noise through Gamma (:mod:`.linearise`: one LU of the consistency
   system and one matrix exponential per sample, of the mean of the
@@ -71,18 +74,25 @@ class ExtendedKalmanFilter:
     solver's local error tolerance as noise), ``window(t0, t1)``: the measured
     inputs over an interval as short profiles (name -> profile; the same values
     there as the problem's whole tables, whose packing each restart would
-    otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
+    otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs); the prediction on
+    numba: ``fixed_step`` [s] > 0: TR-BDF2 in steps of at most that
+    (``solver("trbdf2")``, its iteration matrix kept across samples), else IDA
+    on one object re-initialised in place with ``first_step`` [s]."""
 
     def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
-                 integration: float = 1.0, window=None, first_step: float = 0.0):
+                 integration: float = 1.0, window=None, first_step: float = 0.0, fixed_step: float = 0.0):
         self.problem = problem
         self.model = problem.model
         self.backend = problem.backend
         self.diff = np.flatnonzero(~self.model.algebraic)
         self.alg = np.flatnonzero(self.model.algebraic)
         self.scale = np.asarray(self.model.atol, dtype=float)[self.diff]
-        self.solver = solver("numba", persistent=True, first_step=first_step) if problem.backend.name == "numba" \
-            else solver(problem.backend.name)
+        if problem.backend.name != "numba":
+            self.solver = solver(problem.backend.name)
+        elif fixed_step:
+            self.solver = solver("trbdf2", step=fixed_step, keep_matrix=True)
+        else:
+            self.solver = solver("numba", persistent=True, first_step=first_step)
         self.t, self.y, self.yp = float(problem.t0), np.array(problem.y0), np.array(problem.yp0)
         self.P = P0 / np.outer(self.scale, self.scale)
         input_sd = np.asarray(input_sd, dtype=float)

@@ -27,10 +27,13 @@ from .measurements import SensorModel, sensor_models
 
 TIME_MATCH = 1e-9        # [s] a sample this close to a grid time is at it
 OUTAGE_FACTOR = 2.5      # a gap longer than this many sample intervals of a sensor is an outage
-FIRST_STEP = 0.01        # [1] IDA's first step after each re-initialisation: this fraction of 1/rate
-# (0.1 ms at 100 Hz: 8.5 steps per 10 ms instead of 11.5 from IDA's own estimate with the truth statistics
-# unchanged; 1 ms took 5.5 steps but put the articulation rate within 2 sd on 79 % of the samples instead of
-# 95 %, headland_turn 4 s: docs/estimation.md)
+PREDICTION_STEP = 0.002  # [s] the prediction's fixed TR-BDF2 step (at most; solver("trbdf2")): 5 steps per 10 ms;
+# its error against a tight IDA solution over 10 ms intervals of headland_turn: median 0.09, 95th percentile 3.0
+# tolerances (rtol |x| + atol), IDA's at the scenario's tolerances 1.0 and 6.9 (docs/estimation.md)
+FIRST_STEP = 0.01        # [1] IDA's first step after each re-initialisation where it predicts (PREDICTION_STEP 0):
+# this fraction of 1/rate (0.1 ms at 100 Hz: 8.5 steps per 10 ms instead of 11.5 from IDA's own estimate with the
+# truth statistics unchanged; 1 ms took 5.5 steps but put the articulation rate within 2 sd on 79 % of the samples
+# instead of 95 %, headland_turn 4 s: docs/estimation.md)
 
 
 @dataclass
@@ -237,7 +240,7 @@ def _run(config, model, sensors, grid, rows, store, progress):
         u_sd, q = _process_noise(config, model)
         ekf = ExtendedKalmanFilter(problem, _initial_covariance(config, model), u_sd, q, config.gate,
                                    config.integration, InputWindows(config) if config.measured_inputs else None,
-                                   first_step=FIRST_STEP / config.rate)
+                                   first_step=FIRST_STEP / config.rate, fixed_step=PREDICTION_STEP)
         for k, t in enumerate(grid):
             if k:
                 ekf.predict(float(t))

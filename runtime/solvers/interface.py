@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..interrupt import raise_if_pending
-from . import ida, idas
+from . import ida, idas, trbdf2
 from .events import EventWatch
 from .solution import Solution
 
@@ -136,14 +136,57 @@ class IdasSolver(Solver):
         return sensitivities.solve(problem, times, request, self.compiled)
 
 
-SOLVERS = {"numba": IdaSolver, "ida": IdaSolver, "casadi": IdasSolver, "idas": IdasSolver}
+class FixedStepSolver(Solver):
+    """TR-BDF2 in fixed steps of at most ``step`` [s] on the numba backend
+    (:mod:`.trbdf2`): no error control, the local error is the caller's to bound;
+    for many short solves (a filter's predictions), not a default anywhere.
+    ``keep_matrix``: keep the iteration matrix's LU across solves (made anew
+    whenever the simplified Newton iteration stops converging)."""
+
+    name = "trbdf2"
+
+    def __init__(self, step: float = 0.0, keep_matrix: bool = False):
+        if not (isinstance(step, (int, float)) and 0.0 < step < float("inf")):
+            raise SolverOptionError(f"step: the fixed step's largest length, a number of seconds > 0, got {step!r}")
+        self.step = float(step)
+        self.keep_matrix = bool(keep_matrix)
+        self._integrator = None
+
+    def _native(self, problem):
+        if problem.backend.name != "numba":
+            raise SolverOptionError(f"solver trbdf2: the numba backend only, the problem's is {problem.backend.name}")
+        if self._integrator is None or self._integrator.model is not problem.model:
+            self._integrator = trbdf2.FixedStep(problem.model, self.step, self.keep_matrix)
+        return self._integrator
+
+    def _integrate(self, problem, grid, watch, step_callback, progress):
+        if step_callback is not None:
+            raise SolverOptionError("step_callback: IDA only (backend numba)")
+        integrator = self._native(problem)
+        if watch is None:
+            return trbdf2.integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
+        t, y, yp, stats, failure = trbdf2.integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
+        for k in range(1, len(t)):
+            if watch.after(float(t[k]), y[k], yp[k]):
+                return t[:k + 1], y[:k + 1], yp[:k + 1], stats, failure
+        return t, y, yp, stats, failure
+
+    def _segment(self, problem, t0, y0, yp0, grid):
+        integrator = trbdf2.FixedStep(problem.model, self.step, False)
+        t, y, yp, stats, failure = trbdf2.integrate(problem, grid, y0, yp0, integrator)
+        return (None, None, stats) if failure else (y[1:], yp[1:], stats)
+
+
+SOLVERS = {"numba": IdaSolver, "ida": IdaSolver, "casadi": IdasSolver, "idas": IdasSolver,
+           "trbdf2": FixedStepSolver}
 
 
 def solver(name: str = "numba", **options) -> Solver:
     """The solver of a backend: ``"numba"`` (IDA; options ``persistent``,
-    ``first_step``) or ``"casadi"`` (IDAS; options ``compiled``, ``chunk``)."""
+    ``first_step``), ``"casadi"`` (IDAS; options ``compiled``, ``chunk``) or
+    ``"trbdf2"`` (fixed-step TR-BDF2 on numba; options ``step``, ``keep_matrix``)."""
     if name not in SOLVERS:
-        raise SolverOptionError(f"solver {name!r}: allowed numba, casadi")
+        raise SolverOptionError(f"solver {name!r}: allowed numba, casadi, trbdf2")
     return SOLVERS[name](**options)
 
 
