@@ -75,8 +75,7 @@ def render(r: dict) -> list[str]:
             "|---|---|---|---|---|",
             f"| filter, {r['steps']} steps | {r['filter_wall']:.2f} | {r['real_time_factor']:.2f} x | "
             f"{r['vs_simulation']:.1f} x its wall time | {r['per_step_ms']:.1f} ms |", "",
-            "Each step restarts the prediction through the solver layer on one IDA object kept alive and "
-            "re-initialised in place (`solver(\"numba\", persistent=True)`, first step a hundredth of the "
-            "interval; IDA begins each interval at first order again: the largest part of the step's time), "
-            "then one LU of the consistency system, one matrix exponential and one forward difference of the "
-            "outputs per differential state (38)."]
+            "Each step restarts the prediction through the solver layer: TR-BDF2 in fixed 2 ms steps in one "
+            "compiled call (`solver(\"trbdf2\", step=0.002, keep_matrix=True)`, its Newton matrix from the "
+            "filter's own linearisation), then one LU of the consistency system, one matrix exponential and one "
+            "forward difference of the outputs per differential state (38)."]

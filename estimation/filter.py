@@ -18,8 +18,8 @@ differential states x (the algebraic states follow them).
 * Update: per sensor, sequentially, with H = dh/dx through the tangent of the
   constraint manifold (dy/dx, dy'/dx) and the output channels' Jacobian (one
   forward difference of the outputs per differential state along that
-  tangent); gated (:mod:`.gating`); the Joseph form keeps P symmetric and
-  positive.
+  tangent); gated (:mod:`.gating`); the Joseph form, multiplied out into
+  products of nd x m blocks (m a sensor's channels) and symmetrised.
 * Re-projection: the corrected x is made consistent again, its algebraic
   states and x' by a simplified Newton on the consistency system (unknowns:
   the algebraic states and x'; differential states held) with the LU the
@@ -87,6 +87,7 @@ class ExtendedKalmanFilter:
         self.diff = np.flatnonzero(~self.model.algebraic)
         self.alg = np.flatnonzero(self.model.algebraic)
         self.scale = np.asarray(self.model.atol, dtype=float)[self.diff]
+        self.fixed = problem.backend.name == "numba" and bool(fixed_step)
         if problem.backend.name != "numba":
             self.solver = solver(problem.backend.name)
         elif fixed_step:
@@ -104,7 +105,6 @@ class ExtendedKalmanFilter:
         self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
-        self._eye = np.eye(len(self.diff))
         self._relinearise()
 
     # -- the point and its linearisation --------------------------------------------------------
@@ -156,6 +156,8 @@ class ExtendedKalmanFilter:
         inputs = self.window(self.t, float(t1)) if self.window is not None else None
         segment = self.problem.starting_from(self.t, self.y, self.yp, inputs=inputs,
                                              times=np.array([self.t, float(t1)]))
+        if self.fixed:
+            self.solver.supply_matrix(segment, start.dF_dy, start.dF_dyp)   # the linearisation's, at the prior point
         sol = self.solver.solve(segment)
         if sol.failure is not None:
             raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")
@@ -213,8 +215,10 @@ class ExtendedKalmanFilter:
                 continue
             K = solved[:, 1:].T                                         # P H^T S^-1
             dx = dx + K @ nu
-            I_KH = self._eye - K @ H
-            P = I_KH @ P @ I_KH.T + K @ R @ K.T
+            # the Joseph form (I - K H) P (I - K H)^T + K R K^T, multiplied out (the same for any K):
+            # P - K (H P) - (K (H P))^T + K S K^T, products of nd x m blocks instead of two nd x nd x nd
+            KHP = K @ HP
+            P = P - KHP - KHP.T + K @ S @ K.T
             P = 0.5 * (P + P.T)
         self.P = P
         if np.any(dx):

@@ -43,6 +43,8 @@ class Linearisation:
     A: np.ndarray
     B: np.ndarray
     lu: tuple           # A_c's LU factors and pivots, as lu_factor's (the re-projection's Newton matrix)
+    dF_dy: np.ndarray | None = None     # F_y and F_y' (n x n) at the point (the prediction's Newton matrix)
+    dF_dyp: np.ndarray | None = None
 
     def transition(self, h: float, scale=None) -> tuple[np.ndarray, np.ndarray]:
         """(Phi, Gamma) over ``h`` [s]: dx(t+h)/dx(t) and dx(t+h)/du for an input
@@ -97,4 +99,4 @@ def linearise(backend, model, t: float, y, yp, p, u, inputs=None) -> Linearisati
     A = dw_dx[na:]
     rate = np.zeros((n, nd))
     rate[diff] = A
-    return Linearisation(tangent, rate, A, dw_du[na:], lu)
+    return Linearisation(tangent, rate, A, dw_du[na:], lu, J0, E)

@@ -118,7 +118,13 @@ def _grid(config: EstimateConfig, sensors: list[SensorModel]) -> np.ndarray:
     extra = [s.times[(s.times > config.start) & (s.times <= config.end)] for s in sensors]
     times = np.unique(np.concatenate([grid, *extra]))
     keep = np.concatenate([[True], np.diff(times) > TIME_MATCH])       # samples at a grid time are at it
-    return times[keep]
+    times = times[keep]
+    # ... and the step is at the grid time itself (not at a sample time a rounding away from it)
+    near = np.clip(np.searchsorted(grid, times), 1, len(grid) - 1)
+    near = np.where(np.abs(grid[near - 1] - times) < np.abs(grid[near] - times), near - 1, near)
+    at_grid = np.abs(grid[near] - times) <= TIME_MATCH
+    times[at_grid] = grid[near[at_grid]]
+    return times
 
 
 def _sample_rows(grid: np.ndarray, sensor: SensorModel) -> dict[int, int]:

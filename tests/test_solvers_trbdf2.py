@@ -71,9 +71,9 @@ def test_where_newton_fails_at_short_steps_ida_takes_the_interval(toy_lift):
 def test_restarts_of_the_tractor_are_as_exact_as_idas(tmp_path):
     """Twenty 10 ms restarts of headland_turn (a filter's predictions: the torque commands as
     tables over each interval) in steps of 2 ms: the differential states' errors against IDA at
-    rtol 1e-10 and a thousandth of the absolute tolerances, in units of the tolerance, have a median no larger than IDA's at the
-    scenario's tolerances (measured: TR-BDF2 0.09, IDA 1.0 over 300 intervals of the filter's
-    bench data) and a largest value within 50."""
+    rtol 1e-10 and a thousandth of the absolute tolerances, in units of the tolerance, have a
+    median no larger than IDA's at the scenario's tolerances (measured: TR-BDF2 0.09, IDA 1.0
+    over 300 intervals of the filter's bench data) and a largest value within 50."""
     problem = _problem("headland_turn")
     base = solver("numba").solve(problem, times=np.linspace(0.0, 3.0, 301))
     diff = ~problem.model.algebraic

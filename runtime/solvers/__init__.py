@@ -37,7 +37,12 @@ Prepare, solve::
   ``solver("numba", persistent=True)`` keeps one IDA object and re-initialises
   it in place at each problem's start (the fresh solve's result; no new IDA
   object, about a millisecond, per restart); ``first_step=`` [s] sets IDA's
-  first step at each start.
+  first step at each start.  ``solver("trbdf2", step=h, keep_matrix=True)``:
+  fixed-step TR-BDF2 on the numba residual (:mod:`.trbdf2`; no error control,
+  second order, L-stable; one compiled call per output interval; IDA takes an
+  interval where its Newton iteration fails), for short restarts whose local
+  error the caller bounds (the filter's predictions); ``supply_matrix(problem,
+  F_y, F_y')`` gives its next solve's Newton matrix from a caller's Jacobians.
 * Sensitivities (IDAS only): ``solver("casadi").solve(problem,
   sensitivities=Sensitivities(parameters=D, initial_state=S))`` - to
   directions in parameter space and to the initial differential state.
@@ -53,6 +58,7 @@ from dualsteer._exports import lazy_exports
 _API = {
     "prepare": ".problem", "Problem": ".problem",
     "solver": ".interface", "solve": ".interface", "Solver": ".interface", "IdaSolver": ".interface",
+    "FixedStepSolver": ".interface",
     "IdasSolver": ".interface", "SolverOptionError": ".interface",
     "Solution": ".solution", "Statistics": ".solution", "Failure": ".solution", "FailureKind": ".solution",
     "EventHit": ".solution", "constraint_residuals": ".solution",

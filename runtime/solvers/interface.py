@@ -15,6 +15,8 @@ propagates.
 """
 from __future__ import annotations
 
+import numpy as np
+
 from ..errors import InputError
 from ..interrupt import raise_if_pending
 from . import ida, idas, trbdf2
@@ -158,6 +160,13 @@ class FixedStepSolver(Solver):
         if self._integrator is None or self._integrator.model is not problem.model:
             self._integrator = trbdf2.FixedStep(problem.model, self.step, self.keep_matrix)
         return self._integrator
+
+    def supply_matrix(self, problem, dF_dy, dF_dyp) -> None:
+        """The next solve's first iteration matrix F_y + c F_y' from its parts at (or near)
+        ``problem``'s start, instead of the model's own evaluation there (a caller that has
+        them: a filter's linearisation); only how fast the Newton iteration converges
+        depends on it."""
+        self._native(problem).supply_matrix(np.asarray(dF_dy, dtype=float), np.asarray(dF_dyp, dtype=float))
 
     def _integrate(self, problem, grid, watch, step_callback, progress):
         if step_callback is not None:

@@ -42,6 +42,8 @@ from scipy.linalg.lapack import dgetrf
 from ..interrupt import raise_if_pending
 from .backends import readonly
 from .budget import absolute_tolerances, offending
+from .ida import Integrator as IdaIntegrator
+from .ida import integrate as ida_integrate
 from .solution import Failure, FailureKind, Statistics
 
 SOLVER = "TR-BDF2 fixed step (dualsteer, numba)"
@@ -172,9 +174,24 @@ class FixedStep:
         self.u_ro = self.u.view()
         self.u_ro.flags.writeable = False
         self.lu = None              # (LU factors C-ordered, pivots, h)
+        self.parts = None           # (F_y, F_y') supplied for the next solve's first matrix
         self.rate_memory = np.array([20.0])
         self.counters = {"steps": 0, "residuals": 0, "jacobians": 0, "splits": 0, "ida_intervals": 0}
         self._ida = None            # the IDA object of the intervals where the fixed step's Newton fails
+
+    def supply_matrix(self, dF_dy: np.ndarray, dF_dyp: np.ndarray) -> None:
+        """The next solve's first iteration matrix from its parts F_y and F_y' (n x n) at
+        or near its start (a caller that has them already: a filter's linearisation)."""
+        self.parts = (dF_dy, dF_dyp)
+
+    def _supplied(self, h: float) -> None:
+        dF_dy, dF_dyp = self.parts
+        self.parts = None
+        lu, piv, info = dgetrf(dF_dy + (C_FACTOR / h) * dF_dyp)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"the supplied iteration matrix is singular (LAPACK dgetrf info {info})")
+        self.lu = (np.ascontiguousarray(lu), np.asarray(piv, dtype=np.int64), h)
+        self.rate_memory[0] = 20.0
 
     def _matrix(self, problem, t: float, h: float) -> None:
         u = problem.inputs(t)
@@ -196,7 +213,10 @@ class FixedStep:
         advance = _kernel()
         done_total = 0
         fresh = False
-        if self.lu is None or abs(self.lu[2] - h) > 1e-9 * h:
+        if self.parts is not None:
+            self._supplied(h)
+            fresh = True
+        elif self.lu is None or abs(self.lu[2] - h) > 1e-9 * h:
             self._matrix(problem, t0, h)
             fresh = True
         while done_total < steps:
@@ -232,11 +252,9 @@ class FixedStep:
     def by_ida(self, problem, t0: float, t1: float) -> str | None:
         """IDA from (t0, self.y, self.yp) to t1 (where the simplified Newton iteration
         failed even in steps 64 times shorter: a valve's steep opening); None, or its cause."""
-        from .ida import Integrator, integrate as ida_integrate
-
         segment = problem.starting_from(t0, self.y, self.yp, times=np.array([t0, t1]))
         if self._ida is None or not self._ida.fits(segment):
-            self._ida = Integrator(segment)
+            self._ida = IdaIntegrator(segment)
         t, y, yp, stats, failure = ida_integrate(segment, segment.times, segment.y0, segment.yp0,
                                                  integrator=self._ida)
         self.counters["ida_intervals"] += 1
@@ -256,7 +274,7 @@ def integrate(problem, times, y0, yp0, integrator: FixedStep, progress=None):
     model, opts = problem.model, problem.options
     atol = absolute_tolerances(model, opts)
     fs = integrator
-    if not fs.keep_matrix:
+    if not fs.keep_matrix and fs.parts is None:
         fs.lu = None
     fs.counters.update(steps=0, residuals=0, jacobians=0, splits=0, ida_intervals=0)
     fs.y[:], fs.yp[:] = y0, yp0
