@@ -158,6 +158,12 @@ class PackedInputs:
         return cls(np.array(first, dtype=np.int64), np.array(count, dtype=np.int64),
                    np.array(starts + [0.0]), np.array(rows + [_row()]).reshape(-1, ROW))
 
+    @staticmethod
+    def kernel_function():
+        """The plain function behind :meth:`evaluate`, ``(t, first, count, starts, rows, out)``,
+        for a caller's own numba kernel to compile in (the fixed-step solver's)."""
+        return _evaluate
+
     def evaluate(self, t: float, out: np.ndarray) -> np.ndarray:
         (_JITTED[0] if _JITTED else _kernel())(float(t), self.first, self.count, self.starts, self.rows, out)
         return out

@@ -65,9 +65,9 @@ def _kernel():
     if not _KERNEL:
         import numba
 
-        from ..files.piecewise import _evaluate
+        from ..files import PackedInputs
 
-        inputs_at = numba.njit(cache=True)(_evaluate)
+        inputs_at = numba.njit(cache=True)(PackedInputs.kernel_function())
 
         @numba.njit(cache=True)
         def solve_lu(lu, piv, b):
