@@ -13,6 +13,7 @@ prediction (estimation/config.py puts them into the scenario's inputs).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from dualsteer.runtime.viewing import rotation
@@ -36,8 +37,9 @@ class SensorModel:
     columns: list            # per channel: ("output", i) or ("state", i), and the pose columns of a point
     arms: list               # per channel: None, or (lever arm [m] in body axes, axis index)
 
-    @property
+    @cached_property
     def R(self) -> np.ndarray:
+        """noise^2 per channel (channels x channels; made once: the filter reads it at every sample)."""
         return np.eye(len(self.channels)) * self.noise ** 2
 
 
