@@ -19,7 +19,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..interrupt import raise_if_pending
-from . import ida, idas, trbdf2
+from . import ida, idas
 from .events import EventWatch
 from .solution import Solution
 
@@ -138,6 +138,14 @@ class IdasSolver(Solver):
         return sensitivities.solve(problem, times, request, self.compiled)
 
 
+def _trbdf2():
+    """The fixed-step module, imported when first used (it imports scipy.linalg, which a
+    simulate does not need: tests/test_solver_imports.py)."""
+    from . import trbdf2
+
+    return trbdf2
+
+
 class FixedStepSolver(Solver):
     """TR-BDF2 in fixed steps of at most ``step`` [s] on the numba backend
     (:mod:`.trbdf2`): no error control, the local error is the caller's to bound;
@@ -158,7 +166,7 @@ class FixedStepSolver(Solver):
         if problem.backend.name != "numba":
             raise SolverOptionError(f"solver trbdf2: the numba backend only, the problem's is {problem.backend.name}")
         if self._integrator is None or self._integrator.model is not problem.model:
-            self._integrator = trbdf2.FixedStep(problem.model, self.step, self.keep_matrix)
+            self._integrator = _trbdf2().FixedStep(problem.model, self.step, self.keep_matrix)
         return self._integrator
 
     def supply_matrix(self, problem, dF_dy, dF_dyp) -> None:
@@ -172,17 +180,18 @@ class FixedStepSolver(Solver):
         if step_callback is not None:
             raise SolverOptionError("step_callback: IDA only (backend numba)")
         integrator = self._native(problem)
+        integrate = _trbdf2().integrate
         if watch is None:
-            return trbdf2.integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
-        t, y, yp, stats, failure = trbdf2.integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
+            return integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
+        t, y, yp, stats, failure = integrate(problem, grid, problem.y0, problem.yp0, integrator, progress)
         for k in range(1, len(t)):
             if watch.after(float(t[k]), y[k], yp[k]):
                 return t[:k + 1], y[:k + 1], yp[:k + 1], stats, failure
         return t, y, yp, stats, failure
 
     def _segment(self, problem, t0, y0, yp0, grid):
-        integrator = trbdf2.FixedStep(problem.model, self.step, False)
-        t, y, yp, stats, failure = trbdf2.integrate(problem, grid, y0, yp0, integrator)
+        integrator = _trbdf2().FixedStep(problem.model, self.step, False)
+        t, y, yp, stats, failure = _trbdf2().integrate(problem, grid, y0, yp0, integrator)
         return (None, None, stats) if failure else (y[1:], yp[1:], stats)
 
 
