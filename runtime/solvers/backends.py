@@ -17,6 +17,25 @@ def readonly(a) -> np.ndarray:
     return v
 
 
+_ROWS: list = []
+
+
+def _rows_kernel():
+    """``rows(f, t, Y, YP, p, u, out)``: ``f(t, Y[j], YP[j], p, u, out[j])`` for every row j
+    in one compiled loop (a model's outputs at many points; a Python loop costs about
+    3 us a call more).  Compiled on first use, from numba's cache after that."""
+    if not _ROWS:
+        import numba
+
+        @numba.njit(cache=True)
+        def rows(f, t, Y, YP, p, u, out):
+            for j in range(Y.shape[0]):
+                f(t, Y[j], YP[j], p, u, out[j])
+
+        _ROWS.append(rows)
+    return _ROWS[0]
+
+
 class NumbaBackend:
     name = "numba"
 
@@ -50,8 +69,7 @@ class NumbaBackend:
         YP = readonly(np.asarray(yp, dtype=float)[None, :] + np.asarray(dYP, dtype=float).T)
         p_ro, u_ro, f, t = readonly(p), readonly(u), self.module.outputs, float(t)
         out = np.empty((Y.shape[0], len(base)))
-        for j in range(Y.shape[0]):
-            f(t, Y[j], YP[j], p_ro, u_ro, out[j])
+        _rows_kernel()(f, t, Y, YP, p_ro, u_ro, out)
         return (out - base).T
 
     def outputs_many(self, t, Y, YP, p, U) -> np.ndarray:
