@@ -95,8 +95,7 @@ def render(r: dict) -> list[str]:
                      f"{r['joint_vs_filter']:.2f} x the filter's wall time without it | "
                      f"{1e3 * r['joint_wall'] / max(r['steps'] - 1, 1):.1f} ms |")
     return lines + ["",
-            "Each step restarts the prediction through the solver layer on one IDA object kept alive and "
-            "re-initialised in place (`solver(\"numba\", persistent=True)`, first step a hundredth of the "
-            "interval; IDA begins each interval at first order again: the largest part of the step's time), "
-            "then one LU of the consistency system, one matrix exponential and one forward difference of the "
-            "outputs per differential state (38)."]
+            "Each step restarts the prediction through the solver layer: TR-BDF2 in fixed 2 ms steps in one "
+            "compiled call (`solver(\"trbdf2\", step=0.002, keep_matrix=True)`, its Newton matrix from the "
+            "filter's own linearisation), then one LU of the consistency system, one matrix exponential and one "
+            "forward difference of the outputs per differential state (38)."]

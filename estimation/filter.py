@@ -3,9 +3,12 @@ differential states x (the algebraic states follow them).
 
 * Prediction: the model's own implicit step from sample to sample, a restart
   through the solver layer (``problem.starting_from(t, y, y')`` with the
-  measured inputs, ``solver(...).solve``): the nonlinear DAE itself, by IDA or
-  IDAS at the scenario's tolerances; on numba one IDA object re-initialised in
-  place at every sample (``solver("numba", persistent=True)``, ``first_step``).  The covariance P of x goes with the
+  measured inputs, ``solver(...).solve``): the nonlinear DAE itself; on numba
+  by TR-BDF2 in fixed steps (``solver("trbdf2", step=...)``: one compiled call
+  per sample, the iteration matrix kept while its Newton converges; IDA where
+  it does not) or by one IDA object re-initialised in place at every sample
+  (``solver("numba", persistent=True)``, ``first_step``); on casadi by IDAS at
+  the scenario's tolerances.  The covariance P of x goes with the
   state-transition matrix of the linearised DAE, Phi = expm(A h), and the
   input noise through Gamma (:mod:`.linearise`: one LU of the consistency
   system and one matrix exponential per sample, of the mean of the
@@ -17,8 +20,8 @@ differential states x (the algebraic states follow them).
 * Update: per sensor, sequentially, with H = dh/dx through the tangent of the
   constraint manifold (dy/dx, dy'/dx) and the output channels' Jacobian (one
   forward difference of the outputs per differential state along that
-  tangent); gated (:mod:`.gating`); the Joseph form keeps P symmetric and
-  positive.
+  tangent); gated (:mod:`.gating`); the Joseph form, multiplied out into
+  products of nd x m blocks (m a sensor's channels) and symmetrised.
 * Re-projection: the corrected x is made consistent again, its algebraic
   states and x' by a simplified Newton on the consistency system (unknowns:
   the algebraic states and x'; differential states held) with the LU the
@@ -79,10 +82,14 @@ class ExtendedKalmanFilter:
     error before it is measured, over rtol |x| + atol; 0: no integration noise), ``window(t0, t1)``: the measured
     inputs over an interval as short profiles (name -> profile; the same values
     there as the problem's whole tables, whose packing each restart would
-    otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs)."""
+    otherwise repeat: 2 ms a step for 10 s of 100 Hz inputs); the prediction on
+    numba: ``fixed_step`` [s] > 0: TR-BDF2 in steps of at most that
+    (``solver("trbdf2")``, its iteration matrix kept across samples), else IDA
+    on one object re-initialised in place with ``first_step`` [s]."""
 
     def __init__(self, problem, P0: np.ndarray, input_sd: np.ndarray, state_q: np.ndarray, gate: float,
-                 integration: float = 1.0, window=None, first_step: float = 0.0, parameters=None):
+                 integration: float = 1.0, window=None, first_step: float = 0.0, fixed_step: float = 0.0,
+                 parameters=None):
         self.parameters = parameters      # ParameterStates (the augmented state), or None
         if parameters is not None:
             try:
@@ -95,8 +102,13 @@ class ExtendedKalmanFilter:
         self.diff = np.flatnonzero(~self.model.algebraic)
         self.alg = np.flatnonzero(self.model.algebraic)
         self.scale = np.asarray(self.model.atol, dtype=float)[self.diff]
-        self.solver = solver("numba", persistent=True, first_step=first_step) if problem.backend.name == "numba" \
-            else solver(problem.backend.name)
+        self.fixed = problem.backend.name == "numba" and bool(fixed_step)
+        if problem.backend.name != "numba":
+            self.solver = solver(problem.backend.name)
+        elif fixed_step:
+            self.solver = solver("trbdf2", step=fixed_step, keep_matrix=True)
+        else:
+            self.solver = solver("numba", persistent=True, first_step=first_step)
         self.t, self.y, self.yp = float(problem.t0), np.array(problem.y0), np.array(problem.yp0)
         self.P = P0 / np.outer(self.scale, self.scale)
         if parameters is not None:
@@ -117,7 +129,6 @@ class ExtendedKalmanFilter:
         self.window = window        # (t0, t1) -> the measured inputs over the interval (name -> profile), or None
         self.atol = np.asarray(self.model.atol, dtype=float)[self.diff] * problem.options.atol
         self.records: list[UpdateRecord] = []
-        self._eye = np.eye(len(self.P))
         self.plin = None
         self._relinearise()
 
@@ -178,6 +189,8 @@ class ExtendedKalmanFilter:
         inputs = self.window(self.t, float(t1)) if self.window is not None else None
         segment = self.problem.starting_from(self.t, self.y, self.yp, inputs=inputs,
                                              times=np.array([self.t, float(t1)]))
+        if self.fixed:
+            self.solver.supply_matrix(segment, start.dF_dy, start.dF_dyp)   # the linearisation's, at the prior point
         sol = self.solver.solve(segment)
         if sol.failure is not None:
             raise FilterFailed(sol.failure.time, f"prediction: {sol.failure.cause}")
@@ -269,8 +282,10 @@ class ExtendedKalmanFilter:
                 continue
             K = solved[:, 1:].T                                         # P H^T S^-1
             dx = dx + K @ nu
-            I_KH = self._eye - K @ H
-            P = I_KH @ P @ I_KH.T + K @ R @ K.T
+            # the Joseph form (I - K H) P (I - K H)^T + K R K^T, multiplied out (the same for any K):
+            # P - K (H P) - (K (H P))^T + K S K^T, products of nd x m blocks instead of two nd x nd x nd
+            KHP = K @ HP
+            P = P - KHP - KHP.T + K @ S @ K.T
             P = 0.5 * (P + P.T)
         self.P = P
         if np.any(dx):
