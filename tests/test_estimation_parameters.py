@@ -16,6 +16,7 @@ estimation/parameters.py), against independent numbers and known truths:
 """
 import dataclasses
 import json
+import re
 
 import numpy as np
 import pytest
@@ -159,7 +160,11 @@ def test_the_output_folder_holds_the_parameters_with_their_sd_units_and_plot(toy
     assert mass["truth"] == 100.0 and mass["within_2sd"] is True and mass["bounds"] == [20.0, 400.0]
     assert summary["parameters_clipped"] == 0
     said = (out.parent / "stdout.txt").read_text()
-    assert "bodies.V2.mass = 100" in said and "(informed:" in said and "bodies.V2.inertia[0] = 2 +- 0.5" in said
+    printed = re.search(r"bodies\.V2\.mass = (\S+) \+- (\S+) \[kg\] \(informed:", said)
+    assert printed, said                     # the line says the value, its sd, its unit and that it is informed
+    value, sd = float(printed.group(1)), float(printed.group(2))
+    assert value == pytest.approx(mass["final"], rel=1e-5) and abs(value - 100.0) <= 2 * sd
+    assert "bodies.V2.inertia[0] = 2 +- 0.5" in said
     units = json.loads((out / "units.json").read_text())
     assert units["bodies.V2.mass"] == units["sd(bodies.V2.mass)"] == "kg"
     assert (out / "parameters.png").stat().st_size > 0
