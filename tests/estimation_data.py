@@ -163,3 +163,16 @@ def make_stepped_truth(folder: Path, scenario: str, sensors: str, estimate: str,
     r = dualsteer("measure", "run", "--sensors", "sensors.toml", "--out", "measured", cwd=folder)
     assert r.returncode == 0, r.stderr[-2000:]
     return folder
+
+
+def scenario_point(name: str, fraction: float = 0.5):
+    """(problem, t, y, y') of a bundled scenario's numba run at ``fraction`` of its output times."""
+    from dualsteer.runtime.files import load_scenario
+    from dualsteer.runtime.model import Model
+    from dualsteer.runtime.solvers import prepare, solver
+
+    scenario = load_scenario(name)
+    problem = prepare(Model.load(scenario.model), scenario.params, scenario)
+    sol = solver("numba").solve(problem)
+    k = int(fraction * (len(sol.t) - 1))
+    return problem, float(sol.t[k]), sol.y[k], sol.yp[k]

@@ -13,15 +13,7 @@ from dualsteer.estimation.measurements import SensorModel
 from dualsteer.runtime.files import load_scenario
 from dualsteer.runtime.model import Model
 from dualsteer.runtime.solvers import prepare, solver
-
-
-def _point(name, fraction=0.5):
-    scenario = load_scenario(name)
-    model = Model.load(scenario.model)
-    problem = prepare(model, scenario.params, scenario)
-    sol = solver("numba").solve(problem)
-    k = int(fraction * (len(sol.t) - 1))
-    return problem, float(sol.t[k]), sol.y[k], sol.yp[k]
+from estimation_data import scenario_point
 
 
 @pytest.mark.parametrize("name", ["toy_lift", "headland_turn"])
@@ -29,7 +21,7 @@ def test_the_transition_matrix_matches_differences_of_the_solver_restarts(name):
     """Phi = expm(A h) of the consistency system's Jacobians against central differences of
     restarts through the solver layer (each differential state moved by 100 atol, the rest
     made consistent by the solver layer): the same to 2 % of the largest entry, scaled by atol."""
-    problem, t, y, yp = _point(name)
+    problem, t, y, yp = scenario_point(name)
     model = problem.model
     diff = np.flatnonzero(~model.algebraic)
     h = 0.01
@@ -54,7 +46,7 @@ def test_the_tangent_keeps_the_constraints():
     """dz/dx and dx'/dx: a change of the differential states with the algebraic states
     and derivatives the tangent gives leaves the residual unchanged to second order, a
     thousandth of what the differential change alone does (headland turn)."""
-    problem, t, y, yp = _point("headland_turn")
+    problem, t, y, yp = scenario_point("headland_turn")
     model = problem.model
     u = problem.inputs(t)
     lin = linearise(problem.backend, model, t, y, yp, problem.p, u)

@@ -27,7 +27,7 @@ from dualsteer.estimation.run import estimate
 from dualsteer.runtime.errors import InputError
 from dualsteer.runtime.files import load_run, load_scenario
 from dualsteer.runtime.model import Model
-from dualsteer.runtime.solvers import prepare, solver
+from dualsteer.runtime.solvers import solver
 from estimation_data import (
     TOY_SCENARIO,
     TOY_SENSORS,
@@ -35,6 +35,7 @@ from estimation_data import (
     estimation_file,
     make_stepped_truth,
     make_truth,
+    scenario_point,
     scenario_variant,
     tractor_sensors,
 )
@@ -43,15 +44,6 @@ from scipy.stats import chi2
 DRAWS = 40               # repeated noise draws of the coverage test
 TOY_PARAMETERS = ('[parameters]\n"bodies.V2.mass" = { sd = 20.0, value = 80.0, bounds = [20.0, 400.0] }   # [kg]\n'
                   '"bodies.V2.inertia[0]" = { sd = 0.5 }                                   # [kg m^2]\n')
-
-
-def _point(name, fraction=0.5):
-    scenario = load_scenario(name)
-    model = Model.load(scenario.model)
-    problem = prepare(model, scenario.params, scenario)
-    sol = solver("numba").solve(problem)
-    k = int(fraction * (len(sol.t) - 1))
-    return problem, float(sol.t[k]), sol.y[k], sol.yp[k]
 
 
 def _states(problem, key, sd):
@@ -72,7 +64,7 @@ def test_the_parameter_columns_match_differences_of_the_solver_restarts(name, ke
     scaled units (x / atol per parameter sd).  Measured: toy 2.5 % (its dx'/dp changes by 41 %
     along the interval; 15 % from the start's Jacobians alone, 0.2 % over 0.1 ms), tractor
     5.6 % (the central pressures; 0.6 % over 1 ms)."""
-    problem, t, y, _ = _point(name)
+    problem, t, y, _ = scenario_point(name)
     start = problem.starting_from(t, y)             # a consistent point (a solution's y' is interpolated)
     y, yp = start.y0, start.yp0
     model = problem.model
